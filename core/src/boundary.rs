@@ -1,0 +1,41 @@
+//! The [`Boundary`] extension trait: the domain the cells live in.
+
+use crate::geometry::{Polygon, Vec2};
+
+/// Read-only view given to a boundary after each accepted configuration.
+#[non_exhaustive]
+pub struct BoundaryContext<'a> {
+    /// Accepted configurations so far.
+    pub acceptances: u64,
+    /// Iterations (proposals) so far.
+    pub iterations: u64,
+    /// Current domain.
+    pub domain: &'a Polygon,
+}
+
+impl<'a> BoundaryContext<'a> {
+    /// Build a context.
+    pub fn new(acceptances: u64, iterations: u64, domain: &'a Polygon) -> Self {
+        BoundaryContext {
+            acceptances,
+            iterations,
+            domain,
+        }
+    }
+}
+
+/// The domain polygon and its walls. Moves that leave the domain are rejected by the engine.
+pub trait Boundary: Send + Sync {
+    /// The domain at the start of a run (counter-clockwise simple polygon, µm).
+    fn initial_domain(&self) -> Polygon;
+
+    /// Whether a generator may sit at `p`. Default: inside the current domain (closed).
+    fn admits(&self, domain: &Polygon, p: Vec2) -> bool {
+        domain.contains(p)
+    }
+
+    /// Optional hook after every iteration: return a new domain to move a wall.
+    fn update(&mut self, _ctx: &BoundaryContext<'_>) -> Option<Polygon> {
+        None
+    }
+}

@@ -1,0 +1,45 @@
+//! Cell types, per-cell mechanical parameters and per-cell records.
+
+use crate::geometry::CellId;
+use serde::{Deserialize, Serialize};
+
+/// Index of a cell type in the scenario's type table.
+pub type CellTypeId = u16;
+
+/// Mechanical parameters of Eq. 1 for one cell.
+///
+/// ```math
+/// E_i = \tfrac12 k (P_i - 2\sqrt{\pi A_i})^2 - \tfrac12 \sum_j \gamma_{ij} l_{ij} - \lambda \log(A_i / A_0)
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Mechanics {
+    /// Cortex stiffness `k` (ε/µm²).
+    pub stiffness: f64,
+    /// Adhesion coefficient `γ` (ε/µm); an interface uses the lower of its two cells' values.
+    pub adhesion: f64,
+    /// Internal pressure coefficient `λ` (ε).
+    pub pressure: f64,
+}
+
+/// A named cell type.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CellType {
+    /// Stable name used in scenarios and state files.
+    pub name: String,
+    /// Mechanical parameters of cells of this type.
+    pub mechanics: Mechanics,
+}
+
+/// Bookkeeping for one live cell.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CellRecord {
+    /// Stable id (also the generator id in the tessellation).
+    pub id: CellId,
+    /// Cell type.
+    pub cell_type: CellTypeId,
+    /// Mother cell, if the cell was born by division.
+    pub parent: Option<CellId>,
+    /// Birth time in acceptances (0 for initial cells).
+    pub birth: u64,
+}

@@ -1,0 +1,448 @@
+//! The Metropolis Monte Carlo engine.
+//!
+//! One *iteration* is one proposal: pick cells, displace each by an
+//! exponentially distributed distance in a uniformly random direction,
+//! re-tessellate locally and accept the whole configuration with the
+//! Metropolis probability
+//!
+//! ```math
+//! P_\text{acc} = \min\left(1, e^{-\Delta E / k_B T}\right),
+//! ```
+//!
+//! where `ΔE` is summed over the cells whose polygons changed only
+//! ([`Tessellation::affected`]). Time is counted in accepted configurations
+//! ("acceptances"); one acceptance is `minutes_per_acceptance` minutes.
+//!
+//! **Architecture invariant:** the engine is the only code that mutates the
+//! tessellation; plugins only compute.
+
+use crate::boundary::{Boundary, BoundaryContext};
+use crate::cell::{CellRecord, CellType, Mechanics};
+use crate::energy::{EnergyContext, EnergyTerm};
+use crate::geometry::{CellId, MoveError, Polygon, Tessellation, Vec2};
+use crate::SimRng;
+use rand::RngExt;
+use serde::{Deserialize, Serialize};
+
+/// How cells are picked for one proposal.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum MoveScheme {
+    /// The paper's move: `max(1, round(fraction · N))` distinct cells move together
+    /// and the configuration is accepted or rejected as a whole.
+    Collective {
+        /// Fraction of cells moved per proposal, in (0, 1].
+        fraction: f64,
+    },
+    /// One cell per proposal.
+    Single,
+}
+
+/// Monte Carlo parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MonteCarloConfig {
+    /// Effective temperature `k_B T` (ε), > 0.
+    pub temperature: f64,
+    /// Move scheme.
+    pub scheme: MoveScheme,
+    /// Mean of the exponential step-length distribution (µm), > 0.
+    pub mean_step: f64,
+    /// Physical time of one accepted configuration (minutes).
+    pub minutes_per_acceptance: f64,
+}
+
+/// Counters over the whole run.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Stats {
+    /// Iterations (proposals) made.
+    pub proposals: u64,
+    /// Proposals accepted.
+    pub accepted: u64,
+    /// Proposals rejected by the Metropolis test.
+    pub rejected_metropolis: u64,
+    /// Proposals rejected because a moved generator would leave the domain.
+    pub rejected_outside: u64,
+    /// Proposals rejected because a moved generator would coincide with another one.
+    pub rejected_coincident: u64,
+    /// Proposals rejected because the energy change was not finite.
+    pub rejected_degenerate: u64,
+}
+
+/// What happened to one proposal.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Outcome {
+    /// The configuration was accepted.
+    Accepted,
+    /// Rejected by the Metropolis test.
+    RejectedMetropolis,
+    /// A moved generator would have left the domain.
+    RejectedOutside,
+    /// A moved generator would have landed on another one.
+    RejectedCoincident,
+    /// The energy change was not finite.
+    RejectedDegenerate,
+}
+
+/// Everything needed to build an [`Engine`].
+pub struct EngineSetup {
+    /// The domain and its walls.
+    pub boundary: Box<dyn Boundary>,
+    /// Energy terms, summed per cell.
+    pub energy_terms: Vec<Box<dyn EnergyTerm>>,
+    /// Cell type table; `CellRecord::cell_type` indexes it.
+    pub cell_types: Vec<CellType>,
+    /// Initial cells and their generator positions (µm).
+    pub cells: Vec<(CellRecord, Vec2)>,
+    /// Monte Carlo parameters.
+    pub monte_carlo: MonteCarloConfig,
+    /// The run's random-number generator, already seeded.
+    pub rng: SimRng,
+}
+
+/// Errors building or driving an engine.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EngineError {
+    /// The initial configuration has no cells.
+    #[error("the tissue has no cells")]
+    NoCells,
+    /// A cell refers to a type that is not in the table.
+    #[error("cell {id} has type index {index}, but only {count} cell types are defined")]
+    UnknownType {
+        /// Cell id.
+        id: CellId,
+        /// Type index.
+        index: usize,
+        /// Number of types.
+        count: usize,
+    },
+    /// The initial positions cannot be tessellated.
+    #[error("initial configuration: {0}")]
+    Geometry(#[from] MoveError),
+    /// Invalid Monte Carlo parameters.
+    #[error("invalid Monte Carlo parameters: {}", .0.join("; "))]
+    Config(Vec<String>),
+    /// The initial energy is not finite.
+    #[error("the initial energy is not finite (cell {id}: {energy})")]
+    NonFiniteEnergy {
+        /// First offending cell.
+        id: CellId,
+        /// Its energy.
+        energy: f64,
+    },
+}
+
+impl MonteCarloConfig {
+    /// Every problem with these values.
+    pub fn problems(&self) -> Vec<String> {
+        let mut p = Vec::new();
+        if !(self.temperature > 0.0 && self.temperature.is_finite()) {
+            p.push(format!(
+                "temperature must be > 0 and finite, got {}",
+                self.temperature
+            ));
+        }
+        if !(self.mean_step > 0.0 && self.mean_step.is_finite()) {
+            p.push(format!(
+                "mean_step must be > 0 µm and finite, got {}",
+                self.mean_step
+            ));
+        }
+        if !(self.minutes_per_acceptance > 0.0 && self.minutes_per_acceptance.is_finite()) {
+            p.push(format!(
+                "minutes_per_acceptance must be > 0 and finite, got {}",
+                self.minutes_per_acceptance
+            ));
+        }
+        if let MoveScheme::Collective { fraction } = self.scheme {
+            if !(fraction > 0.0 && fraction <= 1.0) {
+                p.push(format!("move fraction must be in (0, 1], got {fraction}"));
+            }
+        }
+        p
+    }
+}
+
+/// The simulation state and the Monte Carlo driver.
+pub struct Engine {
+    tess: Tessellation,
+    boundary: Box<dyn Boundary>,
+    terms: Vec<Box<dyn EnergyTerm>>,
+    types: Vec<CellType>,
+    /// Indexed by cell id; `None` for ids not alive.
+    records: Vec<Option<CellRecord>>,
+    /// Effective mechanics, indexed by cell id.
+    mechanics: Vec<Mechanics>,
+    /// Cached per-cell energy (ε), indexed by cell id.
+    energies: Vec<f64>,
+    total: f64,
+    reference_area: f64,
+    cfg: MonteCarloConfig,
+    rng: SimRng,
+    stats: Stats,
+    // Scratch buffers, reused on every proposal.
+    stamp: Vec<u64>,
+    picked: Vec<usize>,
+    moves: Vec<(CellId, Vec2)>,
+    saved: Vec<(CellId, f64)>,
+}
+
+impl Engine {
+    /// Build the engine: tessellate the initial positions and compute every cell energy.
+    pub fn new(setup: EngineSetup) -> Result<Engine, EngineError> {
+        let problems = setup.monte_carlo.problems();
+        if !problems.is_empty() {
+            return Err(EngineError::Config(problems));
+        }
+        if setup.cells.is_empty() {
+            return Err(EngineError::NoCells);
+        }
+        let max_id = setup.cells.iter().map(|(r, _)| r.id).max().unwrap_or(0) as usize;
+        let mut records = vec![None; max_id + 1];
+        let zero = Mechanics {
+            stiffness: 0.0,
+            adhesion: 0.0,
+            pressure: 0.0,
+        };
+        let mut mechanics = vec![zero; max_id + 1];
+        for (r, _) in &setup.cells {
+            let t = setup
+                .cell_types
+                .get(r.cell_type as usize)
+                .ok_or(EngineError::UnknownType {
+                    id: r.id,
+                    index: r.cell_type as usize,
+                    count: setup.cell_types.len(),
+                })?;
+            records[r.id as usize] = Some(*r);
+            mechanics[r.id as usize] = t.mechanics;
+        }
+        let domain = setup.boundary.initial_domain();
+        let gens: Vec<(CellId, Vec2)> = setup.cells.iter().map(|(r, p)| (r.id, *p)).collect();
+        let tess = Tessellation::new(domain, &gens)?;
+        let mut engine = Engine {
+            reference_area: tess.domain().area() / tess.len() as f64,
+            tess,
+            boundary: setup.boundary,
+            terms: setup.energy_terms,
+            types: setup.cell_types,
+            records,
+            mechanics,
+            energies: vec![0.0; max_id + 1],
+            total: 0.0,
+            cfg: setup.monte_carlo,
+            rng: setup.rng,
+            stats: Stats::default(),
+            stamp: Vec::new(),
+            picked: Vec::new(),
+            moves: Vec::new(),
+            saved: Vec::new(),
+        };
+        engine.refresh_all_energies();
+        if let Some(&id) = engine
+            .tess
+            .ids()
+            .iter()
+            .find(|&&id| !engine.energies[id as usize].is_finite())
+        {
+            return Err(EngineError::NonFiniteEnergy {
+                id,
+                energy: engine.energies[id as usize],
+            });
+        }
+        Ok(engine)
+    }
+
+    fn cell_energy_now(&self, id: CellId) -> f64 {
+        let ctx = EnergyContext::new(id, self.tess.geometry(id), &self.mechanics, self.reference_area);
+        self.terms.iter().map(|t| t.cell_energy(&ctx)).sum()
+    }
+
+    /// Recompute every cached cell energy and the running total (e.g. after a domain change).
+    pub fn refresh_all_energies(&mut self) {
+        self.reference_area = self.tess.domain().area() / self.tess.len().max(1) as f64;
+        let mut total = 0.0;
+        for i in 0..self.tess.ids().len() {
+            let id = self.tess.ids()[i];
+            let e = self.cell_energy_now(id);
+            self.energies[id as usize] = e;
+            total += e;
+        }
+        self.total = total;
+    }
+
+    /// Sum of the per-cell energies recomputed from the cached geometry (ε).
+    pub fn recompute_total_energy(&self) -> f64 {
+        self.tess.ids().iter().map(|&id| self.cell_energy_now(id)).sum()
+    }
+
+    /// Total energy recomputed from a fresh tessellation of the current positions (ε).
+    /// Slow; for tests and drift checks.
+    pub fn recompute_total_energy_from_scratch(&self) -> Result<f64, MoveError> {
+        let gens: Vec<(CellId, Vec2)> = self
+            .tess
+            .ids()
+            .iter()
+            .map(|&id| (id, self.tess.position(id).unwrap_or_default()))
+            .collect();
+        let fresh = Tessellation::new(self.tess.domain().clone(), &gens)?;
+        let a0 = fresh.domain().area() / fresh.len() as f64;
+        Ok(fresh
+            .ids()
+            .iter()
+            .map(|&id| {
+                let ctx = EnergyContext::new(id, fresh.geometry(id), &self.mechanics, a0);
+                self.terms.iter().map(|t| t.cell_energy(&ctx)).sum::<f64>()
+            })
+            .sum())
+    }
+
+    /// Running total energy (ε), updated incrementally by accepted moves.
+    pub fn total_energy(&self) -> f64 {
+        self.total
+    }
+    /// Cached energy of one live cell (ε).
+    pub fn cell_energy(&self, id: CellId) -> f64 {
+        self.energies[id as usize]
+    }
+    /// The tessellation.
+    pub fn tessellation(&self) -> &Tessellation {
+        &self.tess
+    }
+    /// Record of a live cell. Panics if `id` is not alive.
+    pub fn cell(&self, id: CellId) -> &CellRecord {
+        self.records[id as usize].as_ref().expect("cell is alive")
+    }
+    /// Effective mechanics of a cell.
+    pub fn mechanics(&self, id: CellId) -> &Mechanics {
+        &self.mechanics[id as usize]
+    }
+    /// The cell type table.
+    pub fn cell_types(&self) -> &[CellType] {
+        &self.types
+    }
+    /// `A_0 = domain area / N` (µm²).
+    pub fn reference_area(&self) -> f64 {
+        self.reference_area
+    }
+    /// Counters.
+    pub fn stats(&self) -> &Stats {
+        &self.stats
+    }
+    /// Monte Carlo parameters.
+    pub fn config(&self) -> &MonteCarloConfig {
+        &self.cfg
+    }
+    /// Physical time (hours) of the accepted configurations so far.
+    pub fn hours(&self) -> f64 {
+        self.stats.accepted as f64 * self.cfg.minutes_per_acceptance / 60.0
+    }
+    /// The RNG (for plugins the engine drives, e.g. fate cycles).
+    pub fn rng_mut(&mut self) -> &mut SimRng {
+        &mut self.rng
+    }
+    /// The current domain.
+    pub fn domain(&self) -> &Polygon {
+        self.tess.domain()
+    }
+
+    fn moves_per_proposal(&self) -> usize {
+        let n = self.tess.len();
+        match self.cfg.scheme {
+            MoveScheme::Single => 1,
+            MoveScheme::Collective { fraction } => ((fraction * n as f64).round() as usize).clamp(1, n),
+        }
+    }
+
+    /// Pick `m` distinct indices into `ids()` (Floyd's algorithm with a stamp array).
+    fn pick(&mut self, m: usize) {
+        let n = self.tess.len();
+        self.picked.clear();
+        if self.stamp.len() < n {
+            self.stamp.resize(n, 0);
+        }
+        let tag = self.stats.proposals;
+        for j in (n - m)..n {
+            let t = self.rng.random_range(0..=j);
+            let chosen = if self.stamp[t] == tag { j } else { t };
+            self.stamp[chosen] = tag;
+            self.picked.push(chosen);
+        }
+    }
+
+    /// Make one proposal and accept or reject it.
+    pub fn step(&mut self) -> Outcome {
+        self.stats.proposals += 1;
+        let outcome = self.propose();
+        match outcome {
+            Outcome::Accepted => self.stats.accepted += 1,
+            Outcome::RejectedMetropolis => self.stats.rejected_metropolis += 1,
+            Outcome::RejectedOutside => self.stats.rejected_outside += 1,
+            Outcome::RejectedCoincident => self.stats.rejected_coincident += 1,
+            Outcome::RejectedDegenerate => self.stats.rejected_degenerate += 1,
+        }
+        let ctx = BoundaryContext::new(self.stats.accepted, self.stats.proposals, self.tess.domain());
+        if let Some(domain) = self.boundary.update(&ctx) {
+            match self.tess.set_domain(domain) {
+                Ok(()) => self.refresh_all_energies(),
+                Err(e) => tracing::warn!("boundary update refused: {e}"),
+            }
+        }
+        outcome
+    }
+
+    fn propose(&mut self) -> Outcome {
+        let m = self.moves_per_proposal();
+        self.pick(m);
+        self.moves.clear();
+        let mean = self.cfg.mean_step;
+        for k in 0..m {
+            let id = self.tess.ids()[self.picked[k]];
+            let u: f64 = self.rng.random();
+            let theta: f64 = self.rng.random::<f64>() * std::f64::consts::TAU;
+            let r = -mean * (1.0 - u).ln();
+            let old = self.tess.position(id).unwrap_or_default();
+            let new = Vec2::new(old.x + r * theta.cos(), old.y + r * theta.sin());
+            if !self.boundary.admits(self.tess.domain(), new) {
+                return Outcome::RejectedOutside;
+            }
+            self.moves.push((id, new));
+        }
+        match self.tess.move_cells(&self.moves) {
+            Ok(()) => {}
+            Err(MoveError::Coincident { .. }) => return Outcome::RejectedCoincident,
+            Err(_) => return Outcome::RejectedOutside,
+        }
+        self.saved.clear();
+        let mut delta = 0.0;
+        for k in 0..self.tess.affected().len() {
+            let id = self.tess.affected()[k];
+            let new_e = self.cell_energy_now(id);
+            let old_e = self.energies[id as usize];
+            self.saved.push((id, old_e));
+            self.energies[id as usize] = new_e;
+            delta += new_e - old_e;
+        }
+        let accept = if !delta.is_finite() {
+            None
+        } else if delta <= 0.0 {
+            Some(true)
+        } else {
+            let u: f64 = self.rng.random();
+            Some(u < (-delta / self.cfg.temperature).exp())
+        };
+        if accept == Some(true) {
+            self.tess.commit();
+            self.total += delta;
+            Outcome::Accepted
+        } else {
+            self.tess.revert();
+            for &(id, e) in &self.saved {
+                self.energies[id as usize] = e;
+            }
+            if accept.is_none() {
+                Outcome::RejectedDegenerate
+            } else {
+                Outcome::RejectedMetropolis
+            }
+        }
+    }
+}

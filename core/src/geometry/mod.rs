@@ -1,0 +1,60 @@
+//! Geometry: points, simple polygons, half-plane clipping and the
+//! incrementally updated, domain-clipped Voronoi tessellation.
+//!
+//! Units: every length is in µm, every area in µm².
+
+mod clip;
+mod polygon;
+mod tessellation;
+mod vec2;
+
+pub use clip::clip_cell;
+pub use polygon::{Polygon, PolygonError};
+pub use tessellation::{MoveError, Tessellation};
+pub use vec2::Vec2;
+
+use serde::{Deserialize, Serialize};
+
+/// Stable identifier of a cell (and of its generator). Never reused within a run.
+pub type CellId = u32;
+
+/// What lies across a cell edge.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub enum Neighbor {
+    /// Another cell.
+    Cell(CellId),
+    /// The domain boundary; the index is the domain polygon edge
+    /// (edge `k` runs from vertex `k` to vertex `k + 1`).
+    Wall(u32),
+}
+
+/// One straight edge of a clipped Voronoi cell, in counter-clockwise order.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Edge {
+    /// What lies across the edge.
+    pub neighbor: Neighbor,
+    /// Start point (µm).
+    pub a: Vec2,
+    /// End point (µm).
+    pub b: Vec2,
+    /// Length |b − a| (µm).
+    pub length: f64,
+}
+
+/// The clipped Voronoi polygon of one cell.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CellGeometry {
+    /// Area (µm²).
+    pub area: f64,
+    /// Perimeter (µm): the sum of the edge lengths, walls included.
+    pub perimeter: f64,
+    /// Boundary edges in counter-clockwise order; no zero-length edges.
+    pub edges: Vec<Edge>,
+}
+
+impl CellGeometry {
+    /// Whether any edge of the cell lies on the domain boundary.
+    pub fn touches_wall(&self) -> bool {
+        self.edges.iter().any(|e| matches!(e.neighbor, Neighbor::Wall(_)))
+    }
+}

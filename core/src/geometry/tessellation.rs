@@ -1,0 +1,649 @@
+//! The incrementally updated, domain-clipped Voronoi tessellation.
+
+use super::clip::{clip_cell_with, ClipScratch};
+use super::polygon::Polygon;
+use super::vec2::Vec2;
+use super::{CellGeometry, CellId};
+use spade::handles::FixedVertexHandle;
+use spade::{DelaunayTriangulation, HasPosition, Point2, PositionInTriangulation, Triangulation};
+
+/// Why a change to the tessellation was refused. On error nothing changed.
+#[derive(thiserror::Error, Debug, Clone, PartialEq)]
+pub enum MoveError {
+    /// The generator would lie outside the (closed) domain.
+    #[error("cell {id}: position ({x}, {y}) µm is outside the domain")]
+    OutsideDomain {
+        /// The cell.
+        id: CellId,
+        /// Requested x (µm).
+        x: f64,
+        /// Requested y (µm).
+        y: f64,
+    },
+    /// The generator would coincide exactly with another generator.
+    #[error("cell {id}: position coincides with the generator of cell {other}")]
+    Coincident {
+        /// The cell.
+        id: CellId,
+        /// The cell already at that position.
+        other: CellId,
+    },
+    /// A coordinate is NaN or infinite (or beyond spade's range, |x| > 3e60 µm).
+    #[error("cell {id}: non-finite position")]
+    NonFinite {
+        /// The cell.
+        id: CellId,
+    },
+    /// No live cell has this id.
+    #[error("unknown cell {id}")]
+    UnknownCell {
+        /// The id.
+        id: CellId,
+    },
+    /// A live cell already has this id.
+    #[error("cell id {id} is already in use")]
+    DuplicateId {
+        /// The id.
+        id: CellId,
+    },
+}
+
+/// Vertex data stored in the Delaunay triangulation.
+#[derive(Clone, Copy, Debug)]
+struct Site {
+    /// Position handed to spade (underflow-mitigated copy of `pos`).
+    spade: Point2<f64>,
+    /// The true generator position (µm).
+    pos: Vec2,
+    id: CellId,
+}
+
+impl HasPosition for Site {
+    type Scalar = f64;
+    #[inline]
+    fn position(&self) -> Point2<f64> {
+        self.spade
+    }
+}
+
+impl Site {
+    fn new(id: CellId, pos: Vec2) -> Site {
+        Site {
+            spade: spade_point(pos),
+            pos,
+            id,
+        }
+    }
+}
+
+#[inline]
+fn spade_point(p: Vec2) -> Point2<f64> {
+    spade::mitigate_underflow(Point2::new(p.x, p.y))
+}
+
+type Dt = DelaunayTriangulation<Site>;
+
+#[derive(Clone, Debug)]
+struct CellData {
+    id: CellId,
+    pos: Vec2,
+    handle: FixedVertexHandle,
+    geom: CellGeometry,
+    /// Whether the geometry at the last commit is already in `saved`.
+    saved: bool,
+}
+
+#[derive(Clone, Debug)]
+enum Undo {
+    Moved { id: CellId, old: Vec2 },
+    Inserted { id: CellId },
+    Removed { id: CellId, pos: Vec2 },
+    Domain(Polygon),
+}
+
+const NONE: u32 = u32::MAX;
+
+/// Domain-clipped Voronoi tessellation of a set of generators (µm), kept up
+/// to date under moves, insertions and removals, with transactional
+/// [`commit`](Tessellation::commit) / [`revert`](Tessellation::revert).
+///
+/// The cell of generator `i` is
+///
+/// ```math
+/// C_i = D \cap \{\mathbf x : |\mathbf x - \mathbf p_i| \le |\mathbf x - \mathbf p_j|\ \forall j\},
+/// ```
+///
+/// computed by clipping the domain `D` with the bisectors of the Delaunay
+/// neighbours of `i` (see [`clip_cell`](super::clip_cell)).
+///
+/// Internally a spade Delaunay triangulation carries the ids; maps from id
+/// to cell data are `Vec`-indexed (memory grows with the largest id ever
+/// used, 4 bytes per id), no hashing, so everything is deterministic.
+#[derive(Clone, Debug)]
+pub struct Tessellation {
+    domain: Polygon,
+    dt: Dt,
+    cells: Vec<CellData>,
+    index_of: Vec<u32>,
+    ids: Vec<CellId>,
+    journal: Vec<Undo>,
+    saved: Vec<(CellId, CellGeometry)>,
+    pool: Vec<CellGeometry>,
+    affected: Vec<CellId>,
+    pending: Vec<CellId>,
+    scratch: ClipScratch,
+}
+
+impl Tessellation {
+    /// Builds the tessellation of `generators` (id, position in µm) in
+    /// `domain`. All positions must be finite, inside the closed domain and
+    /// pairwise distinct; ids must be distinct (they may be sparse).
+    pub fn new(domain: Polygon, generators: &[(CellId, Vec2)]) -> Result<Tessellation, MoveError> {
+        for &(id, p) in generators {
+            if !p.is_finite() {
+                return Err(MoveError::NonFinite { id });
+            }
+            if !domain.contains(p) {
+                return Err(MoveError::OutsideDomain { id, x: p.x, y: p.y });
+            }
+        }
+        let mut by_id: Vec<CellId> = generators.iter().map(|g| g.0).collect();
+        by_id.sort_unstable();
+        if let Some(w) = by_id.windows(2).find(|w| w[0] == w[1]) {
+            return Err(MoveError::DuplicateId { id: w[0] });
+        }
+        let mut by_pos: Vec<Site> = generators.iter().map(|&(id, p)| Site::new(id, p)).collect();
+        by_pos.sort_unstable_by(|a, b| {
+            a.spade
+                .x
+                .total_cmp(&b.spade.x)
+                .then(a.spade.y.total_cmp(&b.spade.y))
+                .then(a.id.cmp(&b.id))
+        });
+        if let Some(w) = by_pos.windows(2).find(|w| w[0].spade == w[1].spade) {
+            return Err(MoveError::Coincident {
+                id: w[1].id,
+                other: w[0].id,
+            });
+        }
+        let mut t = Tessellation {
+            domain,
+            dt: Dt::new(),
+            cells: Vec::with_capacity(generators.len()),
+            index_of: Vec::new(),
+            ids: by_id,
+            journal: Vec::new(),
+            saved: Vec::new(),
+            pool: Vec::new(),
+            affected: Vec::new(),
+            pending: Vec::new(),
+            scratch: ClipScratch::default(),
+        };
+        let max_id = t.ids.last().copied();
+        if let Some(m) = max_id {
+            t.index_of = vec![NONE; m as usize + 1];
+        }
+        for &(id, pos) in generators {
+            t.index_of[id as usize] = t.cells.len() as u32;
+            t.cells.push(CellData {
+                id,
+                pos,
+                handle: FixedVertexHandle::from_index(0),
+                geom: CellGeometry::default(),
+                saved: false,
+            });
+        }
+        t.triangulate().map_err(|_| {
+            let id = generators
+                .iter()
+                .find(|g| spade::validate_vertex(&spade_point(g.1)).is_err())
+                .map_or(0, |g| g.0);
+            MoveError::NonFinite { id }
+        })?;
+        for k in 0..t.cells.len() {
+            t.compute(k);
+        }
+        Ok(t)
+    }
+
+    /// (Re)builds the triangulation from the cells in ascending id order.
+    fn triangulate(&mut self) -> Result<(), spade::InsertionError> {
+        let sites: Vec<Site> = self
+            .ids
+            .iter()
+            .map(|&id| {
+                let c = &self.cells[self.index_of[id as usize] as usize];
+                Site::new(id, c.pos)
+            })
+            .collect();
+        self.dt = Dt::bulk_load_stable(sites)?;
+        for v in self.dt.fixed_vertices() {
+            let id = self.dt.vertex(v).data().id;
+            let k = self.index_of[id as usize] as usize;
+            self.cells[k].handle = v;
+        }
+        Ok(())
+    }
+
+    /// The domain polygon.
+    pub fn domain(&self) -> &Polygon {
+        &self.domain
+    }
+
+    /// Number of live cells.
+    pub fn len(&self) -> usize {
+        self.cells.len()
+    }
+
+    /// Whether there are no cells.
+    pub fn is_empty(&self) -> bool {
+        self.cells.is_empty()
+    }
+
+    #[inline]
+    fn slot(&self, id: CellId) -> Option<usize> {
+        match self.index_of.get(id as usize) {
+            Some(&k) if k != NONE => Some(k as usize),
+            _ => None,
+        }
+    }
+
+    /// Whether `id` is a live cell.
+    pub fn contains(&self, id: CellId) -> bool {
+        self.slot(id).is_some()
+    }
+
+    /// Generator position of `id` (µm), `None` if unknown.
+    pub fn position(&self, id: CellId) -> Option<Vec2> {
+        self.slot(id).map(|k| self.cells[k].pos)
+    }
+
+    /// Live ids, ascending.
+    pub fn ids(&self) -> &[CellId] {
+        &self.ids
+    }
+
+    /// The cached clipped Voronoi cell of `id`; always up to date.
+    ///
+    /// # Panics
+    /// If `id` is not a live cell.
+    pub fn geometry(&self, id: CellId) -> &CellGeometry {
+        let k = self
+            .slot(id)
+            .unwrap_or_else(|| panic!("Tessellation::geometry: unknown cell {id}"));
+        &self.cells[k].geom
+    }
+
+    /// Delaunay neighbours of `id` (counter-clockwise around it), written into
+    /// `out` after clearing it. Empty for an unknown id. For cocircular
+    /// generators this may include neighbours sharing only a Voronoi vertex.
+    pub fn neighbors(&self, id: CellId, out: &mut Vec<CellId>) {
+        out.clear();
+        if let Some(k) = self.slot(id) {
+            let v = self.dt.vertex(self.cells[k].handle);
+            out.extend(v.out_edges().map(|e| e.to().data().id));
+        }
+    }
+
+    /// Live cells whose geometry was recomputed by the changes since the last
+    /// [`commit`](Self::commit) / [`revert`](Self::revert): ascending, without
+    /// duplicates; removed cells are not listed. Every cell whose geometry
+    /// changed is listed.
+    pub fn affected(&self) -> &[CellId] {
+        &self.affected
+    }
+
+    /// Moves generators, in order (µm). Affected cells are the moved cells
+    /// and their Delaunay neighbours before and after each move. Geometry is
+    /// recomputed once at the end. On error nothing changed (moves already
+    /// applied by this call are rolled back). Moves are applied in sequence,
+    /// so a target equal to the current position of a cell moved later in the
+    /// same call is [`MoveError::Coincident`].
+    pub fn move_cells(&mut self, moves: &[(CellId, Vec2)]) -> Result<(), MoveError> {
+        for &(id, p) in moves {
+            if self.slot(id).is_none() {
+                return Err(MoveError::UnknownCell { id });
+            }
+            if !p.is_finite() {
+                return Err(MoveError::NonFinite { id });
+            }
+            if !self.domain.contains(p) {
+                return Err(MoveError::OutsideDomain { id, x: p.x, y: p.y });
+            }
+        }
+        let mark = self.journal.len();
+        for &(id, p) in moves {
+            let old = self.cells[self.index_of[id as usize] as usize].pos;
+            if let Err(e) = self.raw_move(id, p, true) {
+                while self.journal.len() > mark {
+                    if let Some(u) = self.journal.pop() {
+                        self.raw_undo(u);
+                    }
+                }
+                self.pending.clear();
+                return Err(e);
+            }
+            self.journal.push(Undo::Moved { id, old });
+        }
+        self.recompute_pending();
+        Ok(())
+    }
+
+    /// Adds a cell with generator at `pos` (µm). Affected: the new cell and its
+    /// Delaunay neighbours.
+    pub fn insert_cell(&mut self, id: CellId, pos: Vec2) -> Result<(), MoveError> {
+        if self.slot(id).is_some() {
+            return Err(MoveError::DuplicateId { id });
+        }
+        if !pos.is_finite() {
+            return Err(MoveError::NonFinite { id });
+        }
+        if !self.domain.contains(pos) {
+            return Err(MoveError::OutsideDomain {
+                id,
+                x: pos.x,
+                y: pos.y,
+            });
+        }
+        self.raw_insert(id, pos, true)?;
+        self.journal.push(Undo::Inserted { id });
+        self.recompute_pending();
+        Ok(())
+    }
+
+    /// Removes a cell. Affected: its former Delaunay neighbours.
+    pub fn remove_cell(&mut self, id: CellId) -> Result<(), MoveError> {
+        let Some(k) = self.slot(id) else {
+            return Err(MoveError::UnknownCell { id });
+        };
+        let pos = self.cells[k].pos;
+        self.raw_remove(id, true);
+        self.journal.push(Undo::Removed { id, pos });
+        self.recompute_pending();
+        Ok(())
+    }
+
+    /// Accepts all changes since the last commit/revert; clears
+    /// [`affected`](Self::affected).
+    pub fn commit(&mut self) {
+        self.journal.clear();
+        for (id, g) in self.saved.drain(..) {
+            if let Some(k) = slot_of(&self.index_of, id) {
+                self.cells[k].saved = false;
+            }
+            self.pool.push(g);
+        }
+        self.affected.clear();
+    }
+
+    /// Undoes every change since the last commit. Afterwards positions, ids
+    /// and every cached [`CellGeometry`] are bit-identical to the state at the
+    /// last commit (saved copies are restored, nothing is recomputed). The
+    /// Delaunay triangulation may differ in the choice of diagonals of
+    /// cocircular generators.
+    pub fn revert(&mut self) {
+        while let Some(u) = self.journal.pop() {
+            self.raw_undo(u);
+        }
+        self.pending.clear();
+        while let Some((id, mut g)) = self.saved.pop() {
+            if let Some(k) = slot_of(&self.index_of, id) {
+                std::mem::swap(&mut self.cells[k].geom, &mut g);
+                self.cells[k].saved = false;
+            }
+            self.pool.push(g);
+        }
+        self.affected.clear();
+    }
+
+    /// Replaces the domain (e.g. a moving wall) and recomputes every cell
+    /// (all become affected). Part of the current transaction: `revert`
+    /// restores the old domain. Errs, with nothing changed, if a generator
+    /// would lie outside the new domain (the lowest such id is reported).
+    pub fn set_domain(&mut self, domain: Polygon) -> Result<(), MoveError> {
+        for &id in &self.ids {
+            let p = self.cells[self.index_of[id as usize] as usize].pos;
+            if !domain.contains(p) {
+                return Err(MoveError::OutsideDomain { id, x: p.x, y: p.y });
+            }
+        }
+        let old = std::mem::replace(&mut self.domain, domain);
+        self.journal.push(Undo::Domain(old));
+        self.pending.extend_from_slice(&self.ids);
+        self.recompute_pending();
+        Ok(())
+    }
+
+    /// Re-triangulates from scratch and recomputes every cell (all become
+    /// affected; `revert` restores the previous cached geometry).
+    pub fn rebuild(&mut self) {
+        if self.triangulate().is_err() {
+            // Unreachable: every stored position was accepted by spade before.
+            tracing::error!("Tessellation::rebuild: re-triangulation failed");
+            return;
+        }
+        self.pending.extend_from_slice(&self.ids);
+        self.recompute_pending();
+    }
+
+    // ----- internals -------------------------------------------------------
+
+    /// Pushes the Delaunay neighbours of the vertex `h` onto `pending`.
+    fn push_neighbors(&mut self, h: FixedVertexHandle) {
+        let v = self.dt.vertex(h);
+        self.pending.extend(v.out_edges().map(|e| e.to().data().id));
+    }
+
+    /// Removes the spade vertex of slot `k`, fixing the handle of the vertex
+    /// spade swaps into the freed slot.
+    fn dt_remove(&mut self, k: usize) {
+        let h = self.cells[k].handle;
+        self.dt.remove(h);
+        if h.index() < self.dt.num_vertices() {
+            let moved = self.dt.vertex(h).data().id;
+            let km = self.index_of[moved as usize] as usize;
+            self.cells[km].handle = h;
+        }
+    }
+
+    /// Inserts a site; `hint` must be a valid handle or `None`.
+    fn dt_insert(&mut self, site: Site, hint: Option<FixedVertexHandle>) -> FixedVertexHandle {
+        let r = match hint {
+            Some(h) => self.dt.insert_with_hint(site, h),
+            None => self.dt.insert(site),
+        };
+        // Positions were validated (and found free) before.
+        r.unwrap_or_else(|e| panic!("Tessellation: spade insertion failed: {e:?}"))
+    }
+
+    /// A vertex near a located position, other than `avoid`, as an id.
+    fn near_id(&self, loc: PositionInTriangulation, avoid: FixedVertexHandle) -> Option<CellId> {
+        let pick = |hs: &[FixedVertexHandle]| hs.iter().copied().find(|&h| h != avoid);
+        let h = match loc {
+            PositionInTriangulation::OnFace(f) => {
+                let vs = self.dt.face(f).vertices().map(|v| v.fix());
+                pick(&vs)
+            }
+            PositionInTriangulation::OnEdge(e) | PositionInTriangulation::OutsideOfConvexHull(e) => {
+                let vs = self.dt.directed_edge(e).vertices().map(|v| v.fix());
+                pick(&vs)
+            }
+            PositionInTriangulation::OnVertex(v) => pick(&[v]),
+            PositionInTriangulation::NoTriangulation => None,
+        };
+        h.map(|h| self.dt.vertex(h).data().id)
+    }
+
+    /// Moves the generator of `id` (live, target validated) in the
+    /// triangulation. With `track`, affected ids are pushed onto `pending`.
+    fn raw_move(&mut self, id: CellId, to: Vec2, track: bool) -> Result<(), MoveError> {
+        let k = self.index_of[id as usize] as usize;
+        let h = self.cells[k].handle;
+        let p = spade_point(to);
+        let mark = self.pending.len();
+        if track {
+            self.pending.push(id);
+            self.push_neighbors(h);
+        }
+        if p == self.dt.vertex(h).data().spade {
+            // Same spade position: connectivity unchanged.
+            self.cells[k].pos = to;
+            *self.dt.vertex_data_mut(h) = Site::new(id, to);
+            return Ok(());
+        }
+        let loc = self.dt.locate_with_hint(p, h);
+        if let PositionInTriangulation::OnVertex(v) = loc {
+            let other = self.dt.vertex(v).data().id;
+            self.pending.truncate(mark);
+            return Err(MoveError::Coincident { id, other });
+        }
+        let hint_id = self
+            .near_id(loc, h)
+            .or_else(|| self.dt.vertex(h).out_edges().next().map(|e| e.to().data().id));
+        self.dt_remove(k);
+        let hint = hint_id.map(|hid| self.cells[self.index_of[hid as usize] as usize].handle);
+        let nh = self.dt_insert(Site::new(id, to), hint);
+        self.cells[k].handle = nh;
+        self.cells[k].pos = to;
+        if track {
+            self.push_neighbors(nh);
+        }
+        Ok(())
+    }
+
+    /// Inserts a new cell (id free, position validated); errs only on
+    /// coincidence, with nothing changed.
+    fn raw_insert(&mut self, id: CellId, pos: Vec2, track: bool) -> Result<(), MoveError> {
+        let p = spade_point(pos);
+        if spade::validate_vertex(&p).is_err() {
+            return Err(MoveError::NonFinite { id });
+        }
+        let loc = self.dt.locate(p);
+        if let PositionInTriangulation::OnVertex(v) = loc {
+            let other = self.dt.vertex(v).data().id;
+            return Err(MoveError::Coincident { id, other });
+        }
+        let hint_id = self.near_id(loc, FixedVertexHandle::from_index(usize::MAX));
+        let hint = hint_id.map(|hid| self.cells[self.index_of[hid as usize] as usize].handle);
+        let nh = self.dt_insert(Site::new(id, pos), hint);
+        if id as usize >= self.index_of.len() {
+            self.index_of.resize(id as usize + 1, NONE);
+        }
+        self.index_of[id as usize] = self.cells.len() as u32;
+        let geom = self.pool.pop().unwrap_or_default();
+        self.cells.push(CellData {
+            id,
+            pos,
+            handle: nh,
+            geom,
+            saved: false,
+        });
+        let at = self.ids.partition_point(|&x| x < id);
+        self.ids.insert(at, id);
+        if track {
+            self.pending.push(id);
+            self.push_neighbors(nh);
+        }
+        Ok(())
+    }
+
+    /// Removes a live cell; its geometry goes to `saved` (first time in this
+    /// transaction) or back to the pool.
+    fn raw_remove(&mut self, id: CellId, track: bool) {
+        let k = self.index_of[id as usize] as usize;
+        if track {
+            self.push_neighbors(self.cells[k].handle);
+        }
+        self.dt_remove(k);
+        let cd = self.cells.swap_remove(k);
+        if k < self.cells.len() {
+            let moved = self.cells[k].id;
+            self.index_of[moved as usize] = k as u32;
+        }
+        self.index_of[id as usize] = NONE;
+        if let Ok(at) = self.ids.binary_search(&id) {
+            self.ids.remove(at);
+        }
+        if cd.saved {
+            self.pool.push(cd.geom);
+        } else {
+            self.saved.push((id, cd.geom));
+        }
+    }
+
+    /// Undoes one journal entry in the triangulation (geometry untouched).
+    fn raw_undo(&mut self, u: Undo) {
+        match u {
+            Undo::Moved { id, old } => {
+                if let Err(e) = self.raw_move(id, old, false) {
+                    panic!("Tessellation: undo of a move failed: {e}");
+                }
+            }
+            Undo::Inserted { id } => self.raw_remove(id, false),
+            Undo::Removed { id, pos } => {
+                if let Err(e) = self.raw_insert(id, pos, false) {
+                    panic!("Tessellation: undo of a removal failed: {e}");
+                }
+            }
+            Undo::Domain(d) => self.domain = d,
+        }
+    }
+
+    /// Recomputes the geometry of slot `k` from its Delaunay neighbours.
+    fn compute(&mut self, k: usize) {
+        let Tessellation {
+            domain,
+            dt,
+            cells,
+            scratch,
+            ..
+        } = self;
+        let c = &mut cells[k];
+        let v = dt.vertex(c.handle);
+        let nbrs = v.out_edges().map(|e| {
+            let s = *e.to().data();
+            (s.id, s.pos)
+        });
+        clip_cell_with(scratch, domain, c.pos, nbrs, &mut c.geom);
+    }
+
+    /// Recomputes every live cell in `pending` once (saving the committed
+    /// geometry first) and merges them into `affected`.
+    fn recompute_pending(&mut self) {
+        let mut pending = std::mem::take(&mut self.pending);
+        pending.sort_unstable();
+        pending.dedup();
+        for &id in &pending {
+            let Some(k) = slot_of(&self.index_of, id) else {
+                continue;
+            };
+            if !self.cells[k].saved {
+                let mut g = self.pool.pop().unwrap_or_default();
+                g.clone_from(&self.cells[k].geom);
+                self.saved.push((id, g));
+                self.cells[k].saved = true;
+            }
+            self.compute(k);
+        }
+        let index_of = &self.index_of;
+        let live = |id: &CellId| slot_of(index_of, *id).is_some();
+        if self.affected.is_empty() {
+            self.affected.extend(pending.iter().copied().filter(live));
+        } else {
+            self.affected.retain(live);
+            self.affected.extend(pending.iter().copied().filter(live));
+            self.affected.sort_unstable();
+            self.affected.dedup();
+        }
+        pending.clear();
+        self.pending = pending;
+    }
+}
+
+#[inline]
+fn slot_of(index_of: &[u32], id: CellId) -> Option<usize> {
+    match index_of.get(id as usize) {
+        Some(&k) if k != NONE => Some(k as usize),
+        _ => None,
+    }
+}

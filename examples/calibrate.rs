@@ -1,0 +1,169 @@
+//! Calibration sweep for the default mechanics (see the book, "Calibration").
+//!
+//! Runs the paper's initial optimisation — 900 cells placed at random in a
+//! 300 × 300 µm box, collective 1 % moves, until the energy changes by less
+//! than 0.5 % over 10³ iterations or 10⁶ iterations — for every parameter set
+//! given on the command line, and prints the all-cell and interior-cell means
+//! and kurtoses of area, perimeter and shape index.
+//!
+//! ```text
+//! cargo run --release --example calibrate -- K:GAMMA:LAMBDA:KT [K:GAMMA:LAMBDA:KT ...] [--seeds N] [--max N] [--rel X]
+//! ```
+
+use std::time::Instant;
+use tessera_core::cell::{CellRecord, CellType, Mechanics};
+use tessera_core::energy::EnergyTerm;
+use tessera_core::engine::{Engine, EngineSetup, MonteCarloConfig, MoveScheme};
+use tessera_core::geometry::Polygon;
+use tessera_core::stats::Moments;
+use tessera_core::{placement, rng_from_seed};
+use tessera_plugins::boundary::box_walls::BoxWalls;
+use tessera_plugins::energy::{
+    adhesion::Adhesion, perimeter_elasticity::PerimeterElasticity, pressure::Pressure,
+};
+
+fn run(m: Mechanics, kt: f64, seed: u64, max: u64, rel: f64) -> String {
+    let mut rng = rng_from_seed(seed);
+    let domain = Polygon::rectangle(0.0, 0.0, 300.0, 300.0).unwrap();
+    let pts = placement::uniform_random(&domain, 900, &mut rng).unwrap();
+    let cells = pts
+        .into_iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let r = CellRecord {
+                id: i as u32,
+                cell_type: 0,
+                parent: None,
+                birth: 0,
+            };
+            (r, p)
+        })
+        .collect();
+    let terms: Vec<Box<dyn EnergyTerm>> = vec![
+        Box::new(PerimeterElasticity),
+        Box::new(Adhesion),
+        Box::new(Pressure),
+    ];
+    let mut e = Engine::new(EngineSetup {
+        boundary: Box::new(BoxWalls::new(300.0, 300.0).unwrap()),
+        energy_terms: terms,
+        cell_types: vec![CellType {
+            name: "c".into(),
+            mechanics: m,
+        }],
+        cells,
+        monte_carlo: MonteCarloConfig {
+            temperature: kt,
+            scheme: MoveScheme::Collective { fraction: 0.01 },
+            mean_step: 0.5,
+            minutes_per_acceptance: 1.5,
+        },
+        rng,
+    })
+    .unwrap();
+    let t = Instant::now();
+    let mut reference = e.total_energy();
+    let mut it = 0;
+    let mut converged = false;
+    while it < max {
+        e.step();
+        it += 1;
+        if it % 1000 == 0 {
+            let now = e.total_energy();
+            if (now - reference).abs() < rel * reference.abs() {
+                converged = true;
+                break;
+            }
+            reference = now;
+        }
+    }
+    let tess = e.tessellation();
+    let (mut all, mut inner) = (vec![[0.0; 3]; 0], vec![[0.0; 3]; 0]);
+    for &id in tess.ids() {
+        let g = tess.geometry(id);
+        let row = [g.area, g.perimeter, g.perimeter / g.area.sqrt()];
+        all.push(row);
+        if !g.touches_wall() {
+            inner.push(row);
+        }
+    }
+    let fmt = |xs: &[[f64; 3]]| {
+        (0..3)
+            .map(|q| {
+                let m = Moments::of(&xs.iter().map(|r| r[q]).collect::<Vec<_>>());
+                format!("{:.3} (κ {:.2})", m.mean, m.kurtosis)
+            })
+            .collect::<Vec<_>>()
+            .join(" | ")
+    };
+    format!(
+        "| {}:{}:{}:{} | {seed} | {it} | {} | {:.3} | {} | {} | {:.0}s |",
+        m.stiffness,
+        m.adhesion,
+        m.pressure,
+        kt,
+        if converged { "yes" } else { "no" },
+        e.stats().accepted as f64 / it as f64,
+        fmt(&inner),
+        fmt(&all),
+        t.elapsed().as_secs_f64()
+    )
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut sets = Vec::new();
+    let mut seeds = 1;
+    let mut max = 1_000_000;
+    let mut rel = 0.005;
+    let mut i = 0;
+    while i < args.len() {
+        match args[i].as_str() {
+            "--seeds" => {
+                i += 1;
+                seeds = args[i].parse().expect("--seeds N");
+            }
+            "--rel" => {
+                i += 1;
+                rel = args[i]
+                    .parse()
+                    .expect("--rel X (0 disables the convergence test)");
+            }
+            "--max" => {
+                i += 1;
+                max = args[i].parse().expect("--max N");
+            }
+            s => {
+                let v: Vec<f64> = s
+                    .split(':')
+                    .map(|x| x.parse().expect("K:GAMMA:LAMBDA:KT"))
+                    .collect();
+                assert_eq!(v.len(), 4, "K:GAMMA:LAMBDA:KT");
+                sets.push(v);
+            }
+        }
+        i += 1;
+    }
+    let jobs: Vec<(Vec<f64>, u64)> = sets
+        .iter()
+        .flat_map(|v| (1..=seeds).map(move |s| (v.clone(), s)))
+        .collect();
+    println!("| k:γ:λ:kT | seed | iterations | converged | acceptance | interior area (µm²) | interior perimeter (µm) | interior shape | all area | all perimeter | all shape | wall |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    std::thread::scope(|s| {
+        for _ in 0..threads {
+            s.spawn(|| loop {
+                let j = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                let Some((v, seed)) = jobs.get(j) else { break };
+                let m = Mechanics {
+                    stiffness: v[0],
+                    adhesion: v[1],
+                    pressure: v[2],
+                };
+                println!("{}", run(m, v[3], *seed, max, rel));
+            });
+        }
+    });
+}

@@ -1,0 +1,265 @@
+//! `tessera bench`: Monte Carlo throughput on one core.
+//!
+//! Measures proposals per second of the incremental engine at several N
+//! (cells at the paper's density, 100 µm² each, Eq. 1 with the default
+//! mechanics), the collective (1 %) move at N = 10³, and a full-rebuild
+//! baseline that re-triangulates and recomputes every cell on every proposal.
+
+use std::time::Instant;
+use tessera_core::cell::{CellRecord, CellType, Mechanics};
+use tessera_core::energy::{EnergyContext, EnergyTerm};
+use tessera_core::engine::{Engine, EngineSetup, MonteCarloConfig, MoveScheme};
+use tessera_core::geometry::{CellId, Polygon, Tessellation, Vec2};
+use tessera_core::{placement, rng_from_seed, SimRng};
+use tessera_plugins::boundary::box_walls::BoxWalls;
+use tessera_plugins::energy::{adhesion::Adhesion, perimeter_elasticity::PerimeterElasticity, pressure::Pressure};
+
+/// Options of `tessera bench`.
+#[derive(Clone, Debug, clap::Args)]
+pub struct BenchArgs {
+    /// Fewer proposals per measurement (a smoke test, not for quoting).
+    #[arg(long)]
+    pub quick: bool,
+    /// Mechanics used for the benchmark tissue: stiffness (ε/µm²).
+    #[arg(long, default_value_t = 1.0)]
+    pub stiffness: f64,
+    /// Adhesion (ε/µm).
+    #[arg(long, default_value_t = 15.0)]
+    pub adhesion: f64,
+    /// Pressure (ε).
+    #[arg(long, default_value_t = 10.0)]
+    pub pressure: f64,
+    /// Temperature kT (ε).
+    #[arg(long, default_value_t = 1.0)]
+    pub temperature: f64,
+}
+
+/// One row of the benchmark table.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct BenchRow {
+    /// What was measured.
+    pub case: String,
+    /// Number of cells.
+    pub n: usize,
+    /// Proposals timed.
+    pub proposals: u64,
+    /// Proposals per second.
+    pub proposals_per_s: f64,
+    /// Cell moves per second (proposals × cells moved per proposal).
+    pub moves_per_s: f64,
+    /// Microseconds per proposal.
+    pub us_per_proposal: f64,
+    /// Acceptance ratio during the timed window.
+    pub acceptance: f64,
+    /// Resident memory added by building the engine, per cell (bytes), where measured.
+    pub bytes_per_cell: Option<f64>,
+}
+
+fn terms() -> Vec<Box<dyn EnergyTerm>> {
+    vec![Box::new(PerimeterElasticity), Box::new(Adhesion), Box::new(Pressure)]
+}
+
+fn rss_bytes() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/statm").ok()?;
+    let pages: f64 = s.split_whitespace().nth(1)?.parse().ok()?;
+    Some(pages * 4096.0)
+}
+
+fn tissue(n: usize, seed: u64) -> (Polygon, Vec<Vec2>, SimRng) {
+    let side = (n as f64 * 100.0).sqrt();
+    let domain = Polygon::rectangle(0.0, 0.0, side, side).expect("valid box");
+    let mut rng = rng_from_seed(seed);
+    let pts = placement::uniform_random(&domain, n, &mut rng).expect("placement");
+    (domain, pts, rng)
+}
+
+fn build(n: usize, scheme: MoveScheme, a: &BenchArgs) -> Engine {
+    let (domain, pts, rng) = tissue(n, 42);
+    let (lo, hi) = domain.bounding_box();
+    let cells = pts
+        .into_iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let r = CellRecord {
+                id: i as CellId,
+                cell_type: 0,
+                parent: None,
+                birth: 0,
+            };
+            (r, p)
+        })
+        .collect();
+    Engine::new(EngineSetup {
+        boundary: Box::new(BoxWalls::new(hi.x - lo.x, hi.y - lo.y).expect("box")),
+        energy_terms: terms(),
+        cell_types: vec![CellType {
+            name: "bench".into(),
+            mechanics: mech(a),
+        }],
+        cells,
+        monte_carlo: MonteCarloConfig {
+            temperature: a.temperature,
+            scheme,
+            mean_step: 0.5,
+            minutes_per_acceptance: 1.5,
+        },
+        rng,
+    })
+    .expect("engine")
+}
+
+fn mech(a: &BenchArgs) -> Mechanics {
+    Mechanics {
+        stiffness: a.stiffness,
+        adhesion: a.adhesion,
+        pressure: a.pressure,
+    }
+}
+
+fn time_engine(case: &str, n: usize, scheme: MoveScheme, count: u64, a: &BenchArgs) -> BenchRow {
+    let before = rss_bytes();
+    let mut e = build(n, scheme, a);
+    let after = rss_bytes();
+    // Warm up: relax the random start a little so acceptance is typical.
+    for _ in 0..count / 5 {
+        e.step();
+    }
+    let acc0 = e.stats().accepted;
+    let t = Instant::now();
+    for _ in 0..count {
+        e.step();
+    }
+    let dt = t.elapsed().as_secs_f64();
+    let per = match scheme {
+        MoveScheme::Single => 1.0,
+        MoveScheme::Collective { fraction } => (fraction * n as f64).round().max(1.0),
+    };
+    BenchRow {
+        case: case.into(),
+        n,
+        proposals: count,
+        proposals_per_s: count as f64 / dt,
+        moves_per_s: count as f64 * per / dt,
+        us_per_proposal: dt / count as f64 * 1e6,
+        acceptance: (e.stats().accepted - acc0) as f64 / count as f64,
+        bytes_per_cell: before.zip(after).map(|(b, a)| (a - b) / n as f64),
+    }
+}
+
+/// The baseline: every proposal re-triangulates all N generators and
+/// recomputes every cell's geometry and energy.
+fn time_full_rebuild(n: usize, count: u64, a: &BenchArgs) -> BenchRow {
+    use rand::RngExt;
+    let (domain, mut pts, mut rng) = tissue(n, 42);
+    let m = [mech(a)];
+    let mechs = vec![m[0]; n];
+    let terms = terms();
+    let energy = |t: &Tessellation| -> f64 {
+        let a0 = t.domain().area() / t.len() as f64;
+        t.ids()
+            .iter()
+            .map(|&id| {
+                let ctx = EnergyContext::new(id, t.geometry(id), &mechs, a0);
+                terms.iter().map(|x| x.cell_energy(&ctx)).sum::<f64>()
+            })
+            .sum()
+    };
+    let gens = |p: &[Vec2]| -> Vec<(CellId, Vec2)> { p.iter().enumerate().map(|(i, &q)| (i as CellId, q)).collect() };
+    let mut current = energy(&Tessellation::new(domain.clone(), &gens(&pts)).expect("tessellation"));
+    let mut accepted = 0u64;
+    let t = Instant::now();
+    for _ in 0..count {
+        let i = rng.random_range(0..n);
+        let u: f64 = rng.random();
+        let th: f64 = rng.random::<f64>() * std::f64::consts::TAU;
+        let r = -0.5 * (1.0 - u).ln();
+        let old = pts[i];
+        let new = Vec2::new(old.x + r * th.cos(), old.y + r * th.sin());
+        if !domain.contains(new) {
+            continue;
+        }
+        pts[i] = new;
+        let Ok(tess) = Tessellation::new(domain.clone(), &gens(&pts)) else {
+            pts[i] = old;
+            continue;
+        };
+        let e = energy(&tess);
+        let d = e - current;
+        if d <= 0.0 || rng.random::<f64>() < (-d / a.temperature).exp() {
+            current = e;
+            accepted += 1;
+        } else {
+            pts[i] = old;
+        }
+    }
+    let dt = t.elapsed().as_secs_f64();
+    BenchRow {
+        case: "full rebuild, single-cell".into(),
+        n,
+        proposals: count,
+        proposals_per_s: count as f64 / dt,
+        moves_per_s: count as f64 / dt,
+        us_per_proposal: dt / count as f64 * 1e6,
+        acceptance: accepted as f64 / count as f64,
+        bytes_per_cell: None,
+    }
+}
+
+/// Run every measurement in one process.
+pub fn run(a: &BenchArgs) -> Vec<BenchRow> {
+    let k = if a.quick { 10 } else { 1 };
+    let mut rows = Vec::new();
+    for (n, count) in [(1_000, 2_000_000), (10_000, 2_000_000), (100_000, 2_000_000)] {
+        tracing::info!("single-cell moves at N = {n}");
+        rows.push(time_engine("incremental, single-cell", n, MoveScheme::Single, count / k, a));
+    }
+    tracing::info!("collective moves at N = 1000");
+    rows.push(time_engine(
+        "incremental, collective 1 %",
+        1_000,
+        MoveScheme::Collective { fraction: 0.01 },
+        400_000 / k,
+        a,
+    ));
+    tracing::info!("full rebuild at N = 1000");
+    rows.push(time_full_rebuild(1_000, 20_000 / k, a));
+    rows
+}
+
+/// Markdown table of the rows, with the ratio of per-proposal cost at the
+/// largest N to N = 10³ and the speed-up over the full rebuild.
+pub fn table(rows: &[BenchRow]) -> String {
+    let mut s = String::from(
+        "| case | N | proposals | proposals/s | cell moves/s | µs/proposal | acceptance | RSS/cell (B) |\n|---|---:|---:|---:|---:|---:|---:|---:|\n",
+    );
+    for r in rows {
+        s.push_str(&format!(
+            "| {} | {} | {} | {:.0} | {:.0} | {:.3} | {:.3} | {} |\n",
+            r.case,
+            r.n,
+            r.proposals,
+            r.proposals_per_s,
+            r.moves_per_s,
+            r.us_per_proposal,
+            r.acceptance,
+            r.bytes_per_cell.map(|b| format!("{b:.0}")).unwrap_or_else(|| "–".into())
+        ));
+    }
+    let single: Vec<&BenchRow> = rows.iter().filter(|r| r.case == "incremental, single-cell").collect();
+    if let (Some(first), Some(last)) = (single.first(), single.last()) {
+        s.push_str(&format!(
+            "\nper-proposal cost at N = {} / N = {}: {:.2}×\n",
+            last.n,
+            first.n,
+            last.us_per_proposal / first.us_per_proposal
+        ));
+    }
+    if let (Some(inc), Some(full)) = (single.first(), rows.iter().find(|r| r.case.starts_with("full"))) {
+        s.push_str(&format!(
+            "incremental vs full rebuild at N = {}: {:.0}× faster per proposal\n",
+            inc.n,
+            full.us_per_proposal / inc.us_per_proposal
+        ));
+    }
+    s
+}

@@ -1,0 +1,275 @@
+//! Engine-level tests: incremental energy bookkeeping and the stationary
+//! distribution of the Metropolis sampler.
+
+use tessera_core::cell::{CellRecord, CellType, Mechanics};
+use tessera_core::energy::{EnergyContext, EnergyTerm};
+use tessera_core::engine::{Engine, EngineSetup, MonteCarloConfig, MoveScheme, Outcome};
+use tessera_core::geometry::{clip_cell, CellGeometry, Polygon, Vec2};
+use tessera_core::{placement, rng_from_seed};
+use tessera_plugins::boundary::box_walls::BoxWalls;
+use tessera_plugins::energy::{
+    adhesion::Adhesion, perimeter_elasticity::PerimeterElasticity, pressure::Pressure,
+};
+
+fn eq1() -> Vec<Box<dyn EnergyTerm>> {
+    vec![
+        Box::new(PerimeterElasticity),
+        Box::new(Adhesion),
+        Box::new(Pressure),
+    ]
+}
+
+fn engine(n: usize, side: f64, mech: Mechanics, mc: MonteCarloConfig, seed: u64) -> Engine {
+    let mut rng = rng_from_seed(seed);
+    let domain = Polygon::rectangle(0.0, 0.0, side, side).unwrap();
+    let pts = placement::uniform_random(&domain, n, &mut rng).unwrap();
+    let cells = pts
+        .into_iter()
+        .enumerate()
+        .map(|(i, p)| {
+            (
+                CellRecord {
+                    id: i as u32,
+                    cell_type: 0,
+                    parent: None,
+                    birth: 0,
+                },
+                p,
+            )
+        })
+        .collect();
+    Engine::new(EngineSetup {
+        boundary: Box::new(BoxWalls::new(side, side).unwrap()),
+        energy_terms: eq1(),
+        cell_types: vec![CellType {
+            name: "a".into(),
+            mechanics: mech,
+        }],
+        cells,
+        monte_carlo: mc,
+        rng,
+    })
+    .unwrap()
+}
+
+fn mc(scheme: MoveScheme, temperature: f64, mean_step: f64) -> MonteCarloConfig {
+    MonteCarloConfig {
+        temperature,
+        scheme,
+        mean_step,
+        minutes_per_acceptance: 1.5,
+    }
+}
+
+const MECH: Mechanics = Mechanics {
+    stiffness: 1.0,
+    adhesion: 15.0,
+    pressure: 10.0,
+};
+
+/// After 10^5 proposals the running total (a sum of local ΔE) equals a full
+/// recomputation from a fresh tessellation to 1e-9 relative.
+#[test]
+fn running_energy_matches_full_recomputation_after_1e5_proposals() {
+    for (scheme, seed) in [
+        (MoveScheme::Collective { fraction: 0.01 }, 1),
+        (MoveScheme::Single, 2),
+    ] {
+        let mut e = engine(900, 300.0, MECH, mc(scheme, 1.0, 0.5), seed);
+        let start = e.total_energy();
+        for _ in 0..100_000 {
+            e.step();
+        }
+        let running = e.total_energy();
+        let fresh = e.recompute_total_energy_from_scratch().unwrap();
+        let rel = ((running - fresh) / fresh).abs();
+        assert!(
+            rel < 1e-9,
+            "{scheme:?}: running {running} vs fresh {fresh} (rel {rel:e})"
+        );
+        // The run must actually have changed the state, or the test proves nothing.
+        assert!(e.stats().accepted > 1000, "{:?}", e.stats());
+        assert!((running - start).abs() > 1e-3 * start.abs());
+    }
+}
+
+/// Same seed ⇒ the same trajectory, bit for bit; another seed ⇒ another one.
+#[test]
+fn engine_is_deterministic_per_seed() {
+    let run = |seed| {
+        let mut e = engine(
+            200,
+            140.0,
+            MECH,
+            mc(MoveScheme::Collective { fraction: 0.05 }, 1.0, 0.5),
+            seed,
+        );
+        for _ in 0..5000 {
+            e.step();
+        }
+        let t = e.tessellation();
+        let pos: Vec<(u64, u64)> = t
+            .ids()
+            .iter()
+            .map(|&id| {
+                let p = t.position(id).unwrap();
+                (p.x.to_bits(), p.y.to_bits())
+            })
+            .collect();
+        (e.total_energy().to_bits(), pos, *e.stats())
+    };
+    assert_eq!(run(7), run(7));
+    assert_ne!(run(7).0, run(8).0);
+}
+
+/// A move that leaves the box is rejected and counted.
+#[test]
+fn moves_out_of_the_domain_are_rejected_and_counted() {
+    // Huge steps in a small box: most proposals leave the domain.
+    let mut e = engine(20, 20.0, MECH, mc(MoveScheme::Single, 1.0, 50.0), 3);
+    let mut outside = 0;
+    for _ in 0..2000 {
+        if e.step() == Outcome::RejectedOutside {
+            outside += 1;
+        }
+    }
+    assert!(outside > 1000);
+    assert_eq!(e.stats().rejected_outside, outside);
+    let d = e.domain().clone();
+    for &id in e.tessellation().ids() {
+        assert!(d.contains(e.tessellation().position(id).unwrap()));
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Stationary distribution
+// ---------------------------------------------------------------------------
+
+const SIDE: f64 = 10.0;
+const KT: f64 = 2.0;
+const BINS: usize = 10;
+const MECH2: Mechanics = Mechanics {
+    stiffness: 0.3,
+    adhesion: 2.0,
+    pressure: 3.0,
+};
+
+/// Energy of a two-cell configuration, computed directly from the clipped
+/// cells and the Eq. 1 terms (no engine, no spade).
+fn two_cell_energy(p: [Vec2; 2], out: &mut [CellGeometry; 2]) -> f64 {
+    let domain = Polygon::rectangle(0.0, 0.0, SIDE, SIDE).unwrap();
+    clip_cell(&domain, p[0], &[(1, p[1])], &mut out[0]);
+    clip_cell(&domain, p[1], &[(0, p[0])], &mut out[1]);
+    let mech = [MECH2, MECH2];
+    let a0 = SIDE * SIDE / 2.0;
+    let terms = eq1();
+    (0..2)
+        .map(|i| {
+            let ctx = EnergyContext::new(i as u32, &out[i], &mech, a0);
+            terms.iter().map(|t| t.cell_energy(&ctx)).sum::<f64>()
+        })
+        .sum()
+}
+
+fn bin_of(area0: f64) -> usize {
+    ((area0 / (SIDE * SIDE) * BINS as f64) as usize).min(BINS - 1)
+}
+
+/// Boltzmann histogram of cell 0's area by midpoint quadrature over the
+/// 4-D configuration space (both generators on a `g × g` grid each).
+fn quadrature_histogram(g: usize, kt: f64) -> [f64; BINS] {
+    let h = SIDE / g as f64;
+    let pts: Vec<Vec2> = (0..g * g)
+        .map(|k| Vec2::new((k % g) as f64 * h + h / 2.0, (k / g) as f64 * h + h / 2.0))
+        .collect();
+    let mut out = [CellGeometry::default(), CellGeometry::default()];
+    let mut hist = [0.0; BINS];
+    let mut z = 0.0;
+    // Use the Boltzmann weight relative to a fixed offset to avoid overflow.
+    for (i, &a) in pts.iter().enumerate() {
+        for (j, &b) in pts.iter().enumerate() {
+            if i == j {
+                continue;
+            }
+            let e = two_cell_energy([a, b], &mut out);
+            let w = (-(e + 20.0) / kt).exp();
+            hist[bin_of(out[0].area)] += w;
+            z += w;
+        }
+    }
+    hist.map(|x| x / z)
+}
+
+/// The sampler's stationary distribution is Boltzmann: two cells in a
+/// 10 × 10 µm box with all three Eq. 1 terms; the histogram of cell 0's area
+/// over a long single-move chain matches numerical integration of
+/// exp(−E/kT) over the 4-D configuration space.
+#[test]
+fn stationary_distribution_is_boltzmann() {
+    let reference = quadrature_histogram(36, KT);
+    // Quadrature error: the 36-point grid differs from a 48-point grid by at
+    // most 1.6e-3 per bin (`quadrature_grid_convergence`, below); we allow 3e-3.
+    let quad_err = 3e-3;
+
+    let mut e = engine(2, SIDE, MECH2, mc(MoveScheme::Single, KT, 1.5), 11);
+    let burn = 20_000;
+    for _ in 0..burn {
+        e.step();
+    }
+    // Batch means: 40 batches of 50 000 iterations each.
+    let batches = 40;
+    let per = 50_000;
+    let mut batch_hists = vec![[0.0f64; BINS]; batches];
+    let id0 = e.tessellation().ids()[0];
+    for hist in batch_hists.iter_mut() {
+        for _ in 0..per {
+            e.step();
+            hist[bin_of(e.tessellation().geometry(id0).area)] += 1.0 / per as f64;
+        }
+    }
+    let mut worst = 0.0f64;
+    for b in 0..BINS {
+        let xs: Vec<f64> = batch_hists.iter().map(|h| h[b]).collect();
+        let mean = xs.iter().sum::<f64>() / batches as f64;
+        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (batches - 1) as f64;
+        let se = (var / batches as f64).sqrt();
+        // 4.5 standard errors of the batch mean (two-sided p ≈ 7e-6 per bin,
+        // < 1e-4 over ten bins) plus the quadrature error.
+        let tol = 4.5 * se + quad_err;
+        let dev = (mean - reference[b]).abs();
+        worst = worst.max(dev / tol);
+        assert!(
+            dev < tol,
+            "bin {b}: chain {mean:.4} vs Boltzmann {:.4} (se {se:.4})",
+            reference[b]
+        );
+        // The test is only meaningful if the chain resolves the bins well.
+        assert!(
+            se < 0.01,
+            "bin {b}: standard error {se} too large to test anything"
+        );
+    }
+    // Power check: the histogram at twice the temperature is clearly different,
+    // so a sampler at the wrong temperature would fail the comparison above.
+    let hot = quadrature_histogram(36, 2.0 * KT);
+    let diff = (0..BINS)
+        .map(|b| (hot[b] - reference[b]).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        diff > 0.02,
+        "reference distribution is too flat to test the sampler ({diff})"
+    );
+    eprintln!("worst deviation / tolerance = {worst:.2}");
+}
+
+/// Measures the quadrature error quoted in `stationary_distribution_is_boltzmann`
+/// (run with `cargo test --release --test engine -- --ignored --nocapture`).
+#[test]
+#[ignore]
+fn quadrature_grid_convergence() {
+    let a = quadrature_histogram(36, KT);
+    let b = quadrature_histogram(48, KT);
+    let d = (0..BINS).map(|k| (a[k] - b[k]).abs()).fold(0.0, f64::max);
+    eprintln!("36 vs 48 grid: max bin difference {d:.2e}; histogram {b:?}");
+    assert!(d < 3e-3);
+}
