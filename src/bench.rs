@@ -32,6 +32,9 @@ pub struct BenchArgs {
     /// Temperature kT (ε).
     #[arg(long, default_value_t = 1.0)]
     pub temperature: f64,
+    /// Also write the rows as JSON to this file.
+    #[arg(long)]
+    pub json: Option<std::path::PathBuf>,
 }
 
 /// One row of the benchmark table.

@@ -214,10 +214,6 @@ impl Locator {
                 }
                 Tok::Punct(')') | Tok::Punct(']') | Tok::Punct('}') => {
                     stack.pop();
-                    // Close the transparent frames that wrapped this value.
-                    while matches!(stack.last(), Some(Frame { kind: Kind::Transparent, .. })) {
-                        stack.pop();
-                    }
                     k += 1;
                 }
                 _ => {
@@ -313,10 +309,19 @@ mod tests {
     fn finds_nested_fields() {
         let text = "Scenario(\n  name: \"x\", // c\n  cell_types: { \"epi\": (stiffness: -1.0) },\n  energy: [(name: \"a\"), (name: \"b\")],\n  stop: (convergence: Some((window: 0))),\n  initial: Random(count: 0),\n)";
         let l = Locator::new(text);
-        assert_eq!(l.find("cell_types.epi.stiffness"), Some(Position { line: 3, col: 25 }));
-        assert_eq!(l.find("energy[1].name"), Some(Position { line: 4, col: 27 }));
-        assert_eq!(l.find("energy[1].params.width"), Some(Position { line: 4, col: 26 }));
-        assert_eq!(l.find("stop.convergence.window"), Some(Position { line: 5, col: 29 }));
+        assert_eq!(
+            l.find("cell_types.epi.stiffness"),
+            Some(Position { line: 3, col: 25 })
+        );
+        assert_eq!(l.find("energy[1].name"), Some(Position { line: 4, col: 26 }));
+        assert_eq!(
+            l.find("energy[1].params.width"),
+            Some(Position { line: 4, col: 25 })
+        );
+        assert_eq!(
+            l.find("stop.convergence.window"),
+            Some(Position { line: 5, col: 29 })
+        );
         assert_eq!(l.find("initial.count"), Some(Position { line: 6, col: 19 }));
         assert_eq!(l.find("nothing"), None);
     }

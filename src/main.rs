@@ -1,1 +1,215 @@
-fn main() {}
+//! The `tessera` command-line interface. The only place that prints.
+
+use clap::{Args, Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Duration;
+use tessera::scenario::{self, Overrides};
+
+/// Voronoi tissue simulations with mechanosensitive death and division (Reddy & Katira).
+#[derive(Parser, Debug)]
+#[command(name = "tessera", version, about, propagate_version = true)]
+struct Cli {
+    /// More log output (-v info, -vv debug, -vvv trace); RUST_LOG overrides.
+    #[arg(short, long, action = clap::ArgAction::Count, global = true)]
+    verbose: u8,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Run a scenario and write its run directory.
+    Run(RunArgs),
+    /// Check a scenario and report every problem.
+    Validate {
+        /// The scenario file (RON).
+        scenario: PathBuf,
+    },
+    /// List every plugin with its parameters, and the cell-type fields.
+    Plugins,
+    /// Measure Monte Carlo throughput on one core (proposals/s at N = 10³…10⁵, full-rebuild baseline).
+    Bench(tessera::bench::BenchArgs),
+}
+
+#[derive(Args, Debug)]
+struct RunArgs {
+    /// The scenario file (RON).
+    scenario: PathBuf,
+    /// Output directory [default: runs/<scenario name>].
+    #[arg(long, short)]
+    out: Option<PathBuf>,
+    /// Override the scenario's seed.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Override stop.max_iterations.
+    #[arg(long)]
+    iterations: Option<u64>,
+    /// Write into an existing non-empty output directory.
+    #[arg(long)]
+    force: bool,
+}
+
+/// Exit code for bad input (scenario, arguments, existing output directory).
+const BAD_INPUT: u8 = 2;
+
+fn init_tracing(verbose: u8) {
+    use tracing_subscriber::EnvFilter;
+    let default = match verbose {
+        0 => "warn",
+        1 => "info",
+        2 => "debug",
+        _ => "trace",
+    };
+    let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new(default));
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .with_target(false)
+        .try_init();
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() {
+                ExitCode::from(BAD_INPUT)
+            } else {
+                ExitCode::SUCCESS
+            };
+        }
+    };
+    init_tracing(cli.verbose);
+    match cli.command {
+        Command::Run(args) => cmd_run(args),
+        Command::Validate { scenario } => cmd_validate(&scenario),
+        Command::Bench(args) => cmd_bench(&args),
+        Command::Plugins => {
+            print!(
+                "{}",
+                tessera::catalog::plugin_catalog(&tessera_plugins::builtin_registry())
+            );
+            ExitCode::SUCCESS
+        }
+    }
+}
+
+fn cmd_bench(args: &tessera::bench::BenchArgs) -> ExitCode {
+    eprintln!("benchmarking on one core; this takes a minute or two (--quick for a smoke test)");
+    let rows = tessera::bench::run(args);
+    print!("{}", tessera::bench::table(&rows));
+    if let Some(path) = &args.json {
+        let text = serde_json::to_string_pretty(&rows).unwrap_or_default();
+        if let Err(e) = tessera::output::write_atomic(path, text.as_bytes()) {
+            eprintln!("error: cannot write {}: {e}", path.display());
+            return ExitCode::from(1);
+        }
+    }
+    ExitCode::SUCCESS
+}
+
+fn cmd_validate(path: &Path) -> ExitCode {
+    match scenario::load(path) {
+        Ok(l) => {
+            let r = &l.resolved;
+            let energy: Vec<&str> = r.energy.iter().map(|e| e.name.as_str()).collect();
+            let observers = if l.observer_names.is_empty() {
+                "none".to_string()
+            } else {
+                l.observer_names.join(", ")
+            };
+            println!(
+                "ok: {} — {} cells, {} cell type(s), boundary {}, energy [{}], fate {}, observers [{}], seed {}, max {} iterations",
+                r.name,
+                l.setup.cells.len(),
+                l.setup.cell_types.len(),
+                r.boundary.name,
+                energy.join(", "),
+                r.fate.name,
+                observers,
+                r.seed,
+                l.run_config.max_iterations
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(BAD_INPUT)
+        }
+    }
+}
+
+fn cmd_run(args: RunArgs) -> ExitCode {
+    let overrides = Overrides {
+        seed: args.seed,
+        max_iterations: args.iterations,
+    };
+    let loaded = match scenario::load_with(&args.scenario, &overrides, &tessera_plugins::builtin_registry()) {
+        Ok(l) => l,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(BAD_INPUT);
+        }
+    };
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("runs").join(&loaded.resolved.name));
+    // Refuse early, before any work.
+    if let Err(e) = tessera::output::check_out_dir(&out, args.force) {
+        eprintln!("error: {e}");
+        return ExitCode::from(if e.is_bad_input() { BAD_INPUT } else { 1 });
+    }
+
+    let max = loaded.run_config.max_iterations;
+    let bar = ProgressBar::with_draw_target(
+        Some(max),
+        if std::io::stderr().is_terminal() {
+            ProgressDrawTarget::stderr()
+        } else {
+            ProgressDrawTarget::hidden()
+        },
+    );
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {wide_bar} {human_pos}/{human_len} it (eta {eta}) {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar.enable_steady_tick(Duration::from_millis(200));
+    let result = tessera::output::run(loaded, &out, args.force, |s| {
+        bar.set_position(s.iteration);
+        bar.set_message(format!("acc {} · E {:.2} ε", s.acceptances, s.energy));
+        true
+    });
+    bar.finish_and_clear();
+    match result {
+        Ok(o) => {
+            let s = &o.summary;
+            println!("stop reason:    {}", s.stop_reason);
+            println!("iterations:     {}", s.iterations);
+            println!(
+                "acceptances:    {} ({:.1} %), {:.2} h",
+                s.acceptances,
+                100.0 * s.acceptances as f64 / (s.iterations.max(1)) as f64,
+                s.hours
+            );
+            println!("final energy:   {} ε", s.final_energy);
+            if let Some(d) = s.energy_relative_difference {
+                println!("energy drift:   {d:.3e} (relative, vs. fresh tessellation)");
+            }
+            println!("wall time:      {:.2} s", o.wall_time.as_secs_f64());
+            println!("proposals/s:    {:.0}", o.proposals_per_second());
+            println!("output:         {}", o.out_dir.display());
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(if e.is_bad_input() { BAD_INPUT } else { 1 })
+        }
+    }
+}

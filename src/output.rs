@@ -94,7 +94,10 @@ pub fn check_out_dir(dir: &Path, force: bool) -> Result<(), RunError> {
 }
 
 fn tmp_name(path: &Path) -> PathBuf {
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     path.with_file_name(format!(".{name}.tmp"))
 }
 
@@ -165,7 +168,10 @@ impl<W: Write, P: FnMut(&Sample) -> bool> CsvSink<W, P> {
 impl<W: Write, P: FnMut(&Sample) -> bool> RunSink for CsvSink<W, P> {
     type Error = std::io::Error;
     fn sample(&mut self, sample: &Sample, observed: &[f64]) -> Result<(), Self::Error> {
-        csv_row(&mut self.line, sample.values().into_iter().chain(observed.iter().copied()));
+        csv_row(
+            &mut self.line,
+            sample.values().into_iter().chain(observed.iter().copied()),
+        );
         self.writer.write_all(self.line.as_bytes())?;
         self.last = Some(*sample);
         self.keep_going = (self.progress)(sample);
@@ -352,7 +358,10 @@ pub fn run(
     write_atomic(&out_dir.join(files::SUMMARY), json.as_bytes())?;
     write_atomic(&out_dir.join(files::FINAL_STATE), state_json(&engine).as_bytes())?;
     if pictures {
-        write_atomic(&out_dir.join(files::FINAL_SVG), picture(&engine, "final").as_bytes())?;
+        write_atomic(
+            &out_dir.join(files::FINAL_SVG),
+            picture(&engine, "final").as_bytes(),
+        )?;
     }
     Ok(RunOutcome {
         summary,

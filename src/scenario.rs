@@ -183,7 +183,7 @@ impl Serialize for ParamMap {
         use serde::ser::SerializeStruct;
         let idents = self.0.keys().all(|k| crate::locate::is_identifier(k));
         if idents {
-            let mut st = s.serialize_struct("", self.0.len())?;
+            let mut st = s.serialize_struct("Params", self.0.len())?;
             for (k, v) in &self.0 {
                 st.serialize_field(static_name(k), v)?;
             }
@@ -466,19 +466,19 @@ pub fn load_str(
     let mut scenario = parse_str(text, path)?;
     scenario.apply(overrides);
     let locator = Locator::new(text);
-    scenario
-        .resolve(base_dir, registry)
-        .map_err(|mut problems| {
-            for p in &mut problems {
-                if p.position.is_none() {
-                    p.position = locator.find(&p.field);
-                }
+    scenario.resolve(base_dir, registry).map_err(|mut problems| {
+        for p in &mut problems {
+            if p.position.is_none() {
+                p.position = locator.find(&p.field);
             }
-            ScenarioError::Invalid {
-                path: path.to_path_buf(),
-                problems,
-            }
-        })
+        }
+        // In file order; unlocated problems last (the sort is stable).
+        problems.sort_by_key(|p| p.position.map_or((usize::MAX, usize::MAX), |q| (q.line, q.col)));
+        ScenarioError::Invalid {
+            path: path.to_path_buf(),
+            problems,
+        }
+    })
 }
 
 // ---------------------------------------------------------------------------
@@ -527,10 +527,17 @@ impl Scenario {
     /// Serialise to pretty RON with a `Scenario` struct name.
     pub fn to_ron(&self) -> String {
         let cfg = ron::ser::PrettyConfig::new()
+            .depth_limit(2)
             .indentor("    ".to_string())
             .new_line("\n".to_string());
         // Serialising plain data to a String cannot fail.
-        let body = ron::ser::to_string_pretty(self, cfg).unwrap_or_default();
+        let body = match ron::ser::to_string_pretty(self, cfg) {
+            Ok(b) => b,
+            Err(e) => {
+                tracing::error!("cannot serialise the resolved scenario: {e}");
+                String::new()
+            }
+        };
         format!(
             "// Resolved by tessera {}: every default and plugin parameter filled in.\nScenario{body}\n",
             env!("CARGO_PKG_VERSION")
@@ -571,7 +578,9 @@ impl Scenario {
         let boundary = resolve_plugin(
             &self.boundary,
             "boundary",
-            registry.boundary(&self.boundary.name).map(|e| (e.info, e.factory)),
+            registry
+                .boundary(&self.boundary.name)
+                .map(|e| (e.info, e.factory)),
             &mut resolved.boundary,
             &mut push,
         );
@@ -590,7 +599,10 @@ impl Scenario {
         let mut seen = BTreeSet::new();
         for r in &self.energy {
             if !seen.insert(&r.name) {
-                tracing::warn!("energy term `{}` is listed more than once; it counts each time", r.name);
+                tracing::warn!(
+                    "energy term `{}` is listed more than once; it counts each time",
+                    r.name
+                );
             }
         }
         if self.energy.is_empty() {
@@ -618,7 +630,10 @@ impl Scenario {
 
         // Cell types.
         if self.cell_types.is_empty() {
-            push("cell_types".into(), "at least one cell type must be defined".into());
+            push(
+                "cell_types".into(),
+                "at least one cell type must be defined".into(),
+            );
         }
         if self.cell_types.len() > CellTypeId::MAX as usize {
             push(
@@ -633,10 +648,16 @@ impl Scenario {
                 push("cell_types".into(), "a cell type name must not be empty".into());
             }
             if !(m.stiffness >= 0.0 && m.stiffness.is_finite()) {
-                push(f("stiffness"), format!("must be ≥ 0 and finite (ε/µm²), got {}", m.stiffness));
+                push(
+                    f("stiffness"),
+                    format!("must be ≥ 0 and finite (ε/µm²), got {}", m.stiffness),
+                );
             }
             if !(m.adhesion >= 0.0 && m.adhesion.is_finite()) {
-                push(f("adhesion"), format!("must be ≥ 0 and finite (ε/µm), got {}", m.adhesion));
+                push(
+                    f("adhesion"),
+                    format!("must be ≥ 0 and finite (ε/µm), got {}", m.adhesion),
+                );
             }
             if !m.pressure.is_finite() {
                 push(f("pressure"), format!("must be finite (ε), got {}", m.pressure));
@@ -710,14 +731,20 @@ impl Scenario {
                     push("initial.count".into(), "must be ≥ 1 cell".into());
                     ok = false;
                 } else if *count > MAX_CELLS {
-                    push("initial.count".into(), format!("must be at most {MAX_CELLS}, got {count}"));
+                    push(
+                        "initial.count".into(),
+                        format!("must be at most {MAX_CELLS}, got {count}"),
+                    );
                     ok = false;
                 }
                 let type_index = cell_types.iter().position(|t| &t.name == cell_type);
                 if type_index.is_none() {
                     push(
                         "initial.cell_type".into(),
-                        format!("cell type `{cell_type}` is not defined; defined types: {}", defined()),
+                        format!(
+                            "cell type `{cell_type}` is not defined; defined types: {}",
+                            defined()
+                        ),
                     );
                     ok = false;
                 }
@@ -850,12 +877,16 @@ where
         Ok(p) => p,
         Err(errs) => {
             for e in errs {
-                let key = info
+                let declared = info
                     .params
                     .iter()
                     .find(|p| e.contains(&format!("`{}.{}`", info.name, p.name)))
-                    .map(|p| format!("{field}.params.{}", p.name))
-                    .unwrap_or_else(|| format!("{field}.params"));
+                    .map(|p| p.name.to_string());
+                let unknown = r.params.0.keys().find(|k| e.contains(&format!("`{k}`"))).cloned();
+                let key = match declared.or(unknown) {
+                    Some(name) => format!("{field}.params.{name}"),
+                    None => format!("{field}.params"),
+                };
                 push(key, e);
             }
             return None;
@@ -875,7 +906,8 @@ where
 
 /// Read and parse a state file; the error names the file.
 pub fn read_state(path: &Path) -> Result<TissueState, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: cannot read state file: {e}", path.display()))?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("{}: cannot read state file: {e}", path.display()))?;
     let state: TissueState = serde_json::from_str(&text).map_err(|e| {
         format!(
             "{}:{}:{}: invalid state file: {e}",
@@ -900,7 +932,10 @@ fn check_state_domain(
     match Polygon::new(vertices) {
         Err(e) => push(
             "initial.path".into(),
-            format!("{}: the state's domain is not a valid polygon: {e}", path.display()),
+            format!(
+                "{}: the state's domain is not a valid polygon: {e}",
+                path.display()
+            ),
         ),
         Ok(p) => {
             if let Some(d) = domain {
@@ -942,7 +977,14 @@ mod tests {
     #[test]
     fn resolved_round_trips() {
         let reg = tessera_plugins::builtin_registry();
-        let l = load_str(MIN, Path::new("t.ron"), Path::new("."), &Overrides::default(), &reg).unwrap();
+        let l = load_str(
+            MIN,
+            Path::new("t.ron"),
+            Path::new("."),
+            &Overrides::default(),
+            &reg,
+        )
+        .unwrap();
         let text = l.resolved_ron();
         assert!(text.contains("height: 40.0"), "{text}");
         let back = parse_str(&text, Path::new("r.ron")).unwrap();

@@ -95,7 +95,7 @@ pub fn render(engine: &Engine, scenario: &str, label: &str) -> String {
     let plot = 720.0;
     let s = plot / w.max(h);
     let (pw, ph) = (w * s, h * s);
-    let (ml, mt, mb, legend) = (24.0, 58.0, 56.0, 150.0);
+    let (ml, mt, mb, legend) = (24.0, 58.0, 56.0, 170.0);
     let width = ml + pw + 24.0 + legend;
     let height = mt + ph + mb;
     let tx = |p: Vec2| (ml + (p.x - lo.x) * s, mt + (hi.y - p.y) * s);
@@ -126,7 +126,10 @@ pub fn render(engine: &Engine, scenario: &str, label: &str) -> String {
 
     // Cells.
     let types = engine.cell_types();
-    let _ = writeln!(o, r##"<g stroke="#2b2b2b" stroke-width="0.6" stroke-linejoin="round">"##);
+    let _ = writeln!(
+        o,
+        r##"<g stroke="#2b2b2b" stroke-width="0.6" stroke-linejoin="round">"##
+    );
     for &id in tess.ids() {
         let g = tess.geometry(id);
         if g.edges.is_empty() {

@@ -22,6 +22,7 @@ pub enum PlacementError {
 pub fn uniform_random(domain: &Polygon, n: usize, rng: &mut SimRng) -> Result<Vec<Vec2>, PlacementError> {
     let (lo, hi) = domain.bounding_box();
     let mut out = Vec::with_capacity(n);
+    let mut seen = std::collections::BTreeSet::new();
     let mut tries = 0usize;
     let max_tries = 1000 * n + 1000;
     while out.len() < n {
@@ -36,7 +37,7 @@ pub fn uniform_random(domain: &Polygon, n: usize, rng: &mut SimRng) -> Result<Ve
             lo.x + (hi.x - lo.x) * rng.random::<f64>(),
             lo.y + (hi.y - lo.y) * rng.random::<f64>(),
         );
-        if domain.contains(p) && !out.contains(&p) {
+        if domain.contains(p) && seen.insert((p.x.to_bits(), p.y.to_bits())) {
             out.push(p);
         }
     }

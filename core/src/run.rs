@@ -174,7 +174,7 @@ pub fn run<S: RunSink>(
                 o.on_accept(&ctx);
             }
         }
-        if done % every == 0 {
+        if done.is_multiple_of(every) {
             emit(engine, observers, &mut last, &mut buf, sink)?;
             if !sink.progress(start + done) {
                 reason = StopReason::Cancelled;
@@ -182,7 +182,7 @@ pub fn run<S: RunSink>(
             }
         }
         if let Some(c) = config.convergence {
-            if c.window > 0 && done % c.window == 0 {
+            if c.window > 0 && done.is_multiple_of(c.window) {
                 let e = engine.total_energy();
                 if (e - reference).abs() < c.rel_change * reference.abs() {
                     reason = StopReason::Converged;
@@ -192,7 +192,7 @@ pub fn run<S: RunSink>(
             }
         }
     }
-    if done % every != 0 {
+    if !done.is_multiple_of(every) {
         emit(engine, observers, &mut last, &mut buf, sink)?;
     }
     Ok(RunReport {

@@ -141,21 +141,39 @@ fn circumcentre(p0: Vec2, p1: Vec2, p2: Vec2) -> Option<Vec2> {
     r.is_finite().then_some(r)
 }
 
-/// Crossing of the bisector `(pi, pj)` with the ring edge `a → b`.
-#[inline]
-fn crossing(
-    a: &RingVertex,
-    b: &RingVertex,
-    sa: f64,
-    sb: f64,
-    walls: &[Vec2],
-    side: impl Fn(Vec2) -> f64,
+/// The bisector of the generator pair `(pi, pj)`.
+#[derive(Clone, Copy)]
+struct Bisector {
     pi: Vec2,
     pj: Vec2,
-) -> Vec2 {
+    m: Vec2,
+    d: Vec2,
+}
+
+impl Bisector {
+    #[inline]
+    fn new(pi: Vec2, pj: Vec2) -> Bisector {
+        Bisector {
+            pi,
+            pj,
+            m: (pi + pj) * 0.5,
+            d: pj - pi,
+        }
+    }
+
+    /// Side value `(x − m)·d` (µm²): ≤ 0 on the kept side.
+    #[inline]
+    fn side(&self, x: Vec2) -> f64 {
+        (x - self.m).dot(self.d)
+    }
+}
+
+/// Crossing of the bisector with the ring edge `a → b`.
+#[inline]
+fn crossing(a: &RingVertex, b: &RingVertex, sa: f64, sb: f64, walls: &[Vec2], bis: &Bisector) -> Vec2 {
     match a.label {
         Neighbor::Cell(_) => {
-            if let Some(c) = circumcentre(pi, pj, a.gen) {
+            if let Some(c) = circumcentre(bis.pi, bis.pj, a.gen) {
                 return c;
             }
         }
@@ -163,8 +181,8 @@ fn crossing(
             let k = k as usize;
             let w0 = walls[k];
             let w1 = walls[if k + 1 == walls.len() { 0 } else { k + 1 }];
-            let s0 = side(w0);
-            let s1 = side(w1);
+            let s0 = bis.side(w0);
+            let s1 = bis.side(w1);
             if (s0 <= 0.0 && s1 > 0.0) || (s0 > 0.0 && s1 <= 0.0) {
                 // Canonical orientation: interpolate from the lexicographically
                 // smaller end (both cells of the pair get the same point).
@@ -198,9 +216,8 @@ fn clip_half_plane(
     if n == 0 {
         return;
     }
-    let d = pj - pi;
-    let m = (pi + pj) * 0.5;
-    let side = |x: Vec2| (x - m).dot(d);
+    let bis = Bisector::new(pi, pj);
+    let side = |x: Vec2| bis.side(x);
     let mut prev = src[n - 1];
     let mut sp = side(prev.p);
     for &cur in src {
@@ -211,7 +228,7 @@ fn clip_half_plane(
             } else if sp < 0.0 {
                 // Leaving: keep prev, then the exit point starts a bisector edge.
                 dst.push(prev);
-                let x = crossing(&prev, &cur, sp, sc, walls, side, pi, pj);
+                let x = crossing(&prev, &cur, sp, sc, walls, &bis);
                 dst.push(RingVertex { p: x, label, gen: pj });
             } else {
                 // prev exactly on the line, leaving: its edge runs along the line.
@@ -223,7 +240,7 @@ fn clip_half_plane(
             }
         } else if sc < 0.0 {
             // Entering strictly: the entry point continues prev's edge.
-            let x = crossing(&prev, &cur, sp, sc, walls, side, pi, pj);
+            let x = crossing(&prev, &cur, sp, sc, walls, &bis);
             dst.push(RingVertex { p: x, ..prev });
         }
         prev = cur;
@@ -231,9 +248,83 @@ fn clip_half_plane(
     }
 }
 
+/// Fast path for a generator whose Delaunay neighbours surround it
+/// (`neighbors` in counter-clockwise order, every triangle `(site, n_k,
+/// n_{k+1})` a Delaunay face): the unclipped Voronoi cell is the polygon of
+/// circumcentres. If that polygon lies inside the domain it is the clipped
+/// cell; it is written into `out` and `true` returned. Otherwise `out` is
+/// left in an unspecified state and `false` returned (use clipping). The
+/// circumcentres are computed by the same canonical routine as in clipping,
+/// so the result agrees with [`clip_cell`] to rounding and shares vertices
+/// bit-identically with neighbouring cells.
+pub(crate) fn voronoi_direct(
+    scratch: &mut ClipScratch,
+    domain: &Polygon,
+    site: Vec2,
+    neighbors: &[(CellId, Vec2)],
+    out: &mut CellGeometry,
+) -> bool {
+    let d = neighbors.len();
+    if d < 3 {
+        return false;
+    }
+    let ring = &mut scratch.a;
+    ring.clear();
+    let walls = domain.vertices();
+    let nw = walls.len();
+    let convex = domain.is_convex();
+    let rect = domain.is_rectangle();
+    let (lo, hi) = domain.bounding_box();
+    for k in 0..d {
+        let (id, g) = neighbors[if k + 1 == d { 0 } else { k + 1 }];
+        let Some(c) = circumcentre(site, neighbors[k].1, g) else {
+            return false;
+        };
+        if rect {
+            if !(c.x > lo.x && c.x < hi.x && c.y > lo.y && c.y < hi.y) {
+                return false;
+            }
+        } else if convex {
+            for w in 0..nw {
+                let a = walls[w];
+                let b = walls[if w + 1 == nw { 0 } else { w + 1 }];
+                if (b - a).cross(c - a) <= 0.0 {
+                    return false;
+                }
+            }
+        } else if !domain.contains(c) {
+            return false;
+        }
+        // Vertex between the edges shared with n_k and n_{k+1}; the edge
+        // starting here is shared with n_{k+1}.
+        ring.push(RingVertex {
+            p: c,
+            label: Neighbor::Cell(id),
+            gen: g,
+        });
+    }
+    if !convex {
+        // A domain vertex inside the (convex) cell means the boundary cuts it.
+        for &q in walls {
+            if (0..d).all(|k| {
+                let a = ring[k].p;
+                let b = ring[if k + 1 == d { 0 } else { k + 1 }].p;
+                (b - a).cross(q - a) >= 0.0
+            }) {
+                return false;
+            }
+        }
+    }
+    let ring = std::mem::take(&mut scratch.a);
+    finish(domain, &ring, out);
+    scratch.a = ring;
+    out.area > 0.0
+}
+
 /// Area, edges (bridges cancelled, tiny edges dropped) and perimeter.
 fn finish(domain: &Polygon, ring: &[RingVertex], out: &mut CellGeometry) {
     out.edges.clear();
+    out.edges.reserve(ring.len());
     out.area = 0.0;
     out.perimeter = 0.0;
     let n = ring.len();
@@ -248,7 +339,7 @@ fn finish(domain: &Polygon, ring: &[RingVertex], out: &mut CellGeometry) {
         let RingVertex { p: a, label, .. } = ring[k];
         let b = ring[if k + 1 == n { 0 } else { k + 1 }].p;
         area2 += (a - o).cross(b - o);
-        let length = a.dist(b);
+        let length = (b - a).norm2().sqrt();
         if length > tol {
             out.edges.push(Edge {
                 neighbor: label,
@@ -296,7 +387,7 @@ fn cancel_bridges(edges: &mut Vec<Edge>, tol: f64, tol_line: f64) {
 type Pieces = [Option<Edge>; 2];
 
 fn piece(a: Vec2, b: Vec2, neighbor: Neighbor, tol: f64) -> Option<Edge> {
-    let length = a.dist(b);
+    let length = (b - a).norm2().sqrt();
     (length > tol).then_some(Edge {
         neighbor,
         a,

@@ -8,8 +8,8 @@ mod polygon;
 mod tessellation;
 mod vec2;
 
-pub use clip::clip_cell;
-pub use polygon::{Polygon, PolygonError};
+pub use clip::{clip_cell, BRIDGE_TOL, EDGE_TOL};
+pub use polygon::{Polygon, PolygonError, BOUNDARY_TOL};
 pub use tessellation::{MoveError, Tessellation};
 pub use vec2::Vec2;
 

@@ -58,6 +58,7 @@ pub struct Polygon {
     lo: Vec2,
     hi: Vec2,
     convex: bool,
+    rect: bool,
 }
 
 fn orient(a: Vec2, b: Vec2, c: Vec2) -> f64 {
@@ -154,6 +155,10 @@ impl Polygon {
         }
         let perimeter = (0..n).map(|i| vertices[i].dist(vertices[(i + 1) % n])).sum();
         let convex = (0..n).all(|i| orient(vertices[i], vertices[(i + 1) % n], vertices[(i + 2) % n]) >= 0.0);
+        let rect = n == 4
+            && vertices
+                .iter()
+                .all(|v| (v.x == lo.x || v.x == hi.x) && (v.y == lo.y || v.y == hi.y));
         Ok(Polygon {
             vertices,
             area: signed.abs(),
@@ -161,6 +166,7 @@ impl Polygon {
             lo,
             hi,
             convex,
+            rect,
         })
     }
 
@@ -222,6 +228,11 @@ impl Polygon {
     /// Whether the polygon is convex (collinear consecutive vertices allowed).
     pub fn is_convex(&self) -> bool {
         self.convex
+    }
+
+    /// Whether the polygon is an axis-aligned rectangle.
+    pub fn is_rectangle(&self) -> bool {
+        self.rect
     }
 
     /// Length of the bounding-box diagonal (µm): the length scale used for

@@ -1,6 +1,6 @@
 //! The incrementally updated, domain-clipped Voronoi tessellation.
 
-use super::clip::{clip_cell_with, ClipScratch};
+use super::clip::{clip_cell_with, voronoi_direct, ClipScratch};
 use super::polygon::Polygon;
 use super::vec2::Vec2;
 use super::{CellGeometry, CellId};
@@ -132,6 +132,7 @@ pub struct Tessellation {
     affected: Vec<CellId>,
     pending: Vec<CellId>,
     scratch: ClipScratch,
+    nbuf: Vec<(CellId, Vec2)>,
 }
 
 impl Tessellation {
@@ -178,6 +179,7 @@ impl Tessellation {
             affected: Vec::new(),
             pending: Vec::new(),
             scratch: ClipScratch::default(),
+            nbuf: Vec::new(),
         };
         let max_id = t.ids.last().copied();
         if let Some(m) = max_id {
@@ -457,8 +459,8 @@ impl Tessellation {
     }
 
     /// A vertex near a located position, other than `avoid`, as an id.
-    fn near_id(&self, loc: PositionInTriangulation, avoid: FixedVertexHandle) -> Option<CellId> {
-        let pick = |hs: &[FixedVertexHandle]| hs.iter().copied().find(|&h| h != avoid);
+    fn near_id(&self, loc: PositionInTriangulation, avoid: Option<FixedVertexHandle>) -> Option<CellId> {
+        let pick = |hs: &[FixedVertexHandle]| hs.iter().copied().find(|&h| Some(h) != avoid);
         let h = match loc {
             PositionInTriangulation::OnFace(f) => {
                 let vs = self.dt.face(f).vertices().map(|v| v.fix());
@@ -485,20 +487,26 @@ impl Tessellation {
             self.pending.push(id);
             self.push_neighbors(h);
         }
-        if p == self.dt.vertex(h).data().spade {
-            // Same spade position: connectivity unchanged.
+        if p == self.dt.vertex(h).data().spade || self.star_stays_delaunay(h, p) {
+            // Connectivity unchanged: just move the vertex.
             self.cells[k].pos = to;
             *self.dt.vertex_data_mut(h) = Site::new(id, to);
             return Ok(());
         }
-        let loc = self.dt.locate_with_hint(p, h);
-        if let PositionInTriangulation::OnVertex(v) = loc {
-            let other = self.dt.vertex(v).data().id;
-            self.pending.truncate(mark);
-            return Err(MoveError::Coincident { id, other });
-        }
+        // Undo (`!track`) returns to a position known to be free: no check.
+        let loc = if track {
+            let loc = self.dt.locate_with_hint(p, h);
+            if let PositionInTriangulation::OnVertex(v) = loc {
+                let other = self.dt.vertex(v).data().id;
+                self.pending.truncate(mark);
+                return Err(MoveError::Coincident { id, other });
+            }
+            loc
+        } else {
+            PositionInTriangulation::NoTriangulation
+        };
         let hint_id = self
-            .near_id(loc, h)
+            .near_id(loc, Some(h))
             .or_else(|| self.dt.vertex(h).out_edges().next().map(|e| e.to().data().id));
         self.dt_remove(k);
         let hint = hint_id.map(|hid| self.cells[self.index_of[hid as usize] as usize].handle);
@@ -509,6 +517,60 @@ impl Tessellation {
             self.push_neighbors(nh);
         }
         Ok(())
+    }
+
+    /// Whether moving the interior vertex `h` to `q` keeps the triangulation
+    /// valid and Delaunay without any flip: every triangle of its star stays
+    /// counter-clockwise and every star/link edge stays locally Delaunay.
+    /// Uses floating-point predicates with Shewchuk's static error bounds, so
+    /// `true` is certain; uncertain (e.g. cocircular) cases return `false` and
+    /// the caller re-triangulates.
+    fn star_stays_delaunay(&self, h: FixedVertexHandle, q: Point2<f64>) -> bool {
+        let v = self.dt.vertex(h);
+        let mut prev_apex: Option<Point2<f64>> = None;
+        let mut count = 0usize;
+        for e in v.out_edges() {
+            if e.face().is_outer() {
+                return false; // hull vertex
+            }
+            let link = e.next();
+            let a = link.from().position();
+            let b = link.to().position();
+            if !orient_ccw_certain(q, a, b) {
+                return false;
+            }
+            // Link edge: apex of the triangle across must stay outside.
+            let twin = link.rev();
+            if twin.face().as_inner().is_some() {
+                let apex = twin.next().to().position();
+                if !outside_certain(q, a, b, apex) {
+                    return false;
+                }
+            }
+            // Spoke edge (q, a): the previous triangle's far vertex must lie
+            // outside the circle of (q, a, b).
+            if let Some(pa) = prev_apex {
+                if !outside_certain(q, a, b, pa) {
+                    return false;
+                }
+            }
+            // For the next spoke: the vertex before `a` seen from the next
+            // triangle is `a`.
+            prev_apex = Some(a);
+            count += 1;
+        }
+        // Close the cycle: spoke of the first triangle against the last one.
+        if count < 3 {
+            return false;
+        }
+        let Some(pa) = prev_apex else {
+            return false;
+        };
+        let e0 = v.out_edges().next().map(|e| e.next());
+        match e0 {
+            Some(link) => outside_certain(q, link.from().position(), link.to().position(), pa),
+            None => false,
+        }
     }
 
     /// Inserts a new cell (id free, position validated); errs only on
@@ -523,7 +585,7 @@ impl Tessellation {
             let other = self.dt.vertex(v).data().id;
             return Err(MoveError::Coincident { id, other });
         }
-        let hint_id = self.near_id(loc, FixedVertexHandle::from_index(usize::MAX));
+        let hint_id = self.near_id(loc, None);
         let hint = hint_id.map(|hid| self.cells[self.index_of[hid as usize] as usize].handle);
         let nh = self.dt_insert(Site::new(id, pos), hint);
         if id as usize >= self.index_of.len() {
@@ -589,22 +651,31 @@ impl Tessellation {
         }
     }
 
-    /// Recomputes the geometry of slot `k` from its Delaunay neighbours.
+    /// Recomputes the geometry of slot `k` from its Delaunay neighbours:
+    /// directly from circumcentres when the cell is surrounded and inside the
+    /// domain, by clipping otherwise.
     fn compute(&mut self, k: usize) {
         let Tessellation {
             domain,
             dt,
             cells,
             scratch,
+            nbuf,
             ..
         } = self;
         let c = &mut cells[k];
         let v = dt.vertex(c.handle);
-        let nbrs = v.out_edges().map(|e| {
+        nbuf.clear();
+        let mut surrounded = true;
+        for e in v.out_edges() {
             let s = *e.to().data();
-            (s.id, s.pos)
-        });
-        clip_cell_with(scratch, domain, c.pos, nbrs, &mut c.geom);
+            nbuf.push((s.id, s.pos));
+            surrounded &= !e.is_outer_edge();
+        }
+        if surrounded && voronoi_direct(scratch, domain, c.pos, nbuf, &mut c.geom) {
+            return;
+        }
+        clip_cell_with(scratch, domain, c.pos, nbuf.iter().copied(), &mut c.geom);
     }
 
     /// Recomputes every live cell in `pending` once (saving the committed
@@ -618,8 +689,10 @@ impl Tessellation {
                 continue;
             };
             if !self.cells[k].saved {
+                // Keep the committed geometry by swapping in a pooled buffer
+                // (no copy); `compute` overwrites the buffer.
                 let mut g = self.pool.pop().unwrap_or_default();
-                g.clone_from(&self.cells[k].geom);
+                std::mem::swap(&mut g, &mut self.cells[k].geom);
                 self.saved.push((id, g));
                 self.cells[k].saved = true;
             }
@@ -638,6 +711,36 @@ impl Tessellation {
         pending.clear();
         self.pending = pending;
     }
+}
+
+/// `true` only if `(a, b, c)` is certainly counter-clockwise
+/// (Shewchuk's `ccwerrboundA` filter).
+#[inline]
+fn orient_ccw_certain(a: Point2<f64>, b: Point2<f64>, c: Point2<f64>) -> bool {
+    let detl = (a.x - c.x) * (b.y - c.y);
+    let detr = (a.y - c.y) * (b.x - c.x);
+    let det = detl - detr;
+    det > 3.330_669_073_875_471_6e-16 * (detl.abs() + detr.abs())
+}
+
+/// `true` only if `d` lies certainly strictly outside the circumcircle of
+/// the counter-clockwise triangle `(a, b, c)` (Shewchuk's `iccerrboundA`).
+#[inline]
+fn outside_certain(a: Point2<f64>, b: Point2<f64>, c: Point2<f64>, d: Point2<f64>) -> bool {
+    let (adx, ady) = (a.x - d.x, a.y - d.y);
+    let (bdx, bdy) = (b.x - d.x, b.y - d.y);
+    let (cdx, cdy) = (c.x - d.x, c.y - d.y);
+    let (bdxcdy, cdxbdy) = (bdx * cdy, cdx * bdy);
+    let (cdxady, adxcdy) = (cdx * ady, adx * cdy);
+    let (adxbdy, bdxady) = (adx * bdy, bdx * ady);
+    let alift = adx * adx + ady * ady;
+    let blift = bdx * bdx + bdy * bdy;
+    let clift = cdx * cdx + cdy * cdy;
+    let det = alift * (bdxcdy - cdxbdy) + blift * (cdxady - adxcdy) + clift * (adxbdy - bdxady);
+    let permanent = (bdxcdy.abs() + cdxbdy.abs()) * alift
+        + (cdxady.abs() + adxcdy.abs()) * blift
+        + (adxbdy.abs() + bdxady.abs()) * clift;
+    det < -1.110_223_024_625_156_6e-15 * permanent
 }
 
 #[inline]

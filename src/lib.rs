@@ -1,0 +1,25 @@
+//! # tessera
+//!
+//! The user-facing layer of Tessera: scenario files ([`scenario`]), run
+//! directories ([`output`]), pictures ([`svg`]) and the plugin catalogue
+//! ([`catalog`]). The `tessera` binary (src/main.rs) is a thin CLI over this
+//! library; the library never prints, it returns `thiserror` errors and logs
+//! through `tracing`.
+//!
+//! ```no_run
+//! use std::path::Path;
+//! let loaded = tessera::scenario::load(Path::new("scenarios/initial_optimization.ron"))?;
+//! let outcome = tessera::output::run(loaded, Path::new("runs/x"), false, |_sample| true)?;
+//! println!("{}", outcome.summary.stop_reason);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+pub mod bench;
+pub mod catalog;
+pub mod locate;
+pub mod output;
+pub mod scenario;
+pub mod svg;
+
+pub use output::{run, RunError, RunOutcome};
+pub use scenario::{load, load_with, parse_str, Loaded, Overrides, Problem, Scenario, ScenarioError};

@@ -1,0 +1,289 @@
+//! End-to-end tests of the `tessera` binary.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use tessera_core::state::TissueState;
+
+const FILES: &[&str] = &[
+    "scenario.resolved.ron",
+    "timeseries.csv",
+    "summary.json",
+    "initial.svg",
+    "final.svg",
+    "final.state.json",
+];
+
+fn tessera(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_tessera"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("tessera runs")
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "status {:?}\n--- stdout\n{}\n--- stderr\n{}",
+        o.status.code(),
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+fn tiny() -> String {
+    data("tiny.ron")
+}
+
+fn data(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(name)
+        .display()
+        .to_string()
+}
+
+fn run_into(dir: &Path, extra: &[&str]) -> Output {
+    let d = dir.display().to_string();
+    let t = tiny();
+    let mut args = vec!["run", t.as_str(), "--out", d.as_str()];
+    args.extend_from_slice(extra);
+    tessera(&args)
+}
+
+fn read(dir: &Path, f: &str) -> Vec<u8> {
+    std::fs::read(dir.join(f)).unwrap_or_else(|e| panic!("{}: {e}", dir.join(f).display()))
+}
+
+fn summary(dir: &Path) -> serde_json::Value {
+    serde_json::from_slice(&read(dir, "summary.json")).expect("summary.json is JSON")
+}
+
+#[test]
+fn same_seed_gives_identical_files_and_other_seed_differs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b, c) = (tmp.path().join("a"), tmp.path().join("b"), tmp.path().join("c"));
+    for d in [&a, &b] {
+        let o = run_into(d, &[]);
+        assert!(o.status.success(), "{}", text(&o));
+        let out = String::from_utf8_lossy(&o.stdout);
+        for key in [
+            "stop reason",
+            "iterations",
+            "acceptances",
+            "wall time",
+            "proposals/s",
+        ] {
+            assert!(out.contains(key), "missing `{key}` in\n{out}");
+        }
+    }
+    for f in FILES {
+        assert_eq!(read(&a, f), read(&b, f), "{f} differs between identical runs");
+    }
+    // Nothing but the listed files (no temporaries left behind).
+    let mut names: Vec<String> = std::fs::read_dir(&a)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    let mut want: Vec<String> = FILES.iter().map(|s| s.to_string()).collect();
+    want.sort();
+    assert_eq!(names, want);
+
+    let o = run_into(&c, &["--seed", "8"]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert_ne!(read(&a, "final.state.json"), read(&c, "final.state.json"));
+    assert_eq!(summary(&c)["seed"], 8);
+
+    // The time series: header then one row per sample (0, 250, ..., 2000).
+    let csv = String::from_utf8(read(&a, "timeseries.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header = lines.next().unwrap();
+    assert!(
+        header.starts_with("iteration,acceptances,hours,energy,n_cells"),
+        "{header}"
+    );
+    assert!(header.contains("interior_mean_shape"), "{header}");
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), 9, "{csv}");
+    assert!(rows.last().unwrap().starts_with("2000,"));
+
+    let s = summary(&a);
+    assert_eq!(s["scenario"], "tiny");
+    assert_eq!(s["iterations"], 2000);
+    assert_eq!(s["n_cells"], 60);
+    assert_eq!(s["stop_reason"], "max_iterations");
+    assert!(s["energy_relative_difference"].as_f64().unwrap() < 1e-9, "{s}");
+    assert!(
+        s["observers"]["shape_statistics"]["all.count"].as_f64() == Some(60.0),
+        "{s}"
+    );
+    let svg = String::from_utf8(read(&a, "final.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    assert!(svg.contains("µm") && svg.contains("tiny"));
+}
+
+#[test]
+fn refuses_non_empty_out_dir_without_force() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path().join("out");
+    std::fs::create_dir(&d).unwrap();
+    std::fs::write(d.join("keep.txt"), "x").unwrap();
+    let o = run_into(&d, &["--iterations", "10"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("not empty") && err.contains("--force"), "{err}");
+    assert!(!d.join("summary.json").exists());
+
+    let o = run_into(&d, &["--iterations", "10", "--force"]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(d.join("summary.json").exists());
+    assert!(d.join("keep.txt").exists());
+}
+
+#[test]
+fn iterations_override() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path().join("out");
+    let o = run_into(&d, &["--iterations", "300"]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(summary(&d)["iterations"], 300);
+    let resolved = String::from_utf8(read(&d, "scenario.resolved.ron")).unwrap();
+    assert!(resolved.contains("max_iterations: 300"), "{resolved}");
+    // The resolved scenario is itself a valid scenario.
+    let p = d.join("scenario.resolved.ron").display().to_string();
+    let o = tessera(&["validate", &p]);
+    assert!(o.status.success(), "{}", text(&o));
+}
+
+#[test]
+fn validate_accepts_every_shipped_scenario() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let mut n = 0;
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let p: PathBuf = e.unwrap().path();
+        if p.extension().and_then(|x| x.to_str()) != Some("ron") {
+            continue;
+        }
+        n += 1;
+        let o = tessera(&["validate", &p.display().to_string()]);
+        assert!(o.status.success(), "{}: {}", p.display(), text(&o));
+        assert!(
+            String::from_utf8_lossy(&o.stdout).starts_with("ok"),
+            "{}",
+            text(&o)
+        );
+    }
+    assert!(n >= 1, "no scenarios found in {}", dir.display());
+}
+
+#[test]
+fn validate_reports_problems_with_exit_code_2() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path().join("bad.ron");
+    let t = std::fs::read_to_string(tiny()).unwrap();
+    std::fs::write(
+        &p,
+        t.replace("temperature: 1.0", "temperature: -1.0")
+            .replace("count: 60", "count: 0"),
+    )
+    .unwrap();
+    let o = tessera(&["validate", &p.display().to_string()]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("2 problems") && err.contains("temperature") && err.contains("initial.count"),
+        "{err}"
+    );
+
+    let o = tessera(&["validate", "does/not/exist.ron"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let o = tessera(&["run", &p.display().to_string()]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let o = tessera(&["frobnicate"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+}
+
+#[test]
+fn plugins_lists_builtins_with_descriptions() {
+    let o = tessera(&["plugins"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    let reg = tessera_plugins::builtin_registry();
+    for name in [
+        "perimeter_elasticity",
+        "adhesion",
+        "pressure",
+        "box_walls",
+        "none",
+        "shape_statistics",
+    ] {
+        assert!(out.contains(name), "{name} missing:\n{out}");
+    }
+    for (_, info) in reg.all() {
+        assert!(
+            out.contains(info.description),
+            "description of {} missing:\n{out}",
+            info.name
+        );
+        for p in info.params {
+            assert!(
+                out.contains(p.description) && out.contains(p.unit),
+                "{}:\n{out}",
+                p.name
+            );
+        }
+    }
+    for field in ["stiffness", "ε/µm²", "ε/µm", "pressure"] {
+        assert!(out.contains(field), "{field}:\n{out}");
+    }
+}
+
+#[test]
+fn final_state_round_trips_and_restarts() {
+    let tmp = tempfile::tempdir().unwrap();
+    let first = tmp.path().join("first");
+    let o = run_into(&first, &["--iterations", "500"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let state: TissueState = serde_json::from_slice(&read(&first, "final.state.json")).expect("state parses");
+    state.check_header().unwrap();
+    assert_eq!(state.cells.len(), 60);
+    assert_eq!(state.iterations, 500);
+
+    // A FromState scenario next to the first run's directory.
+    let t = std::fs::read_to_string(tiny()).unwrap();
+    let restart = t.replace("name: \"tiny\"", "name: \"tiny_restart\"").replace(
+        "Random(count: 60, cell_type: \"epithelial\")",
+        "FromState(path: \"first/final.state.json\")",
+    );
+    assert!(restart.contains("FromState"));
+    let sp = tmp.path().join("restart.ron");
+    std::fs::write(&sp, restart).unwrap();
+    let second = tmp.path().join("second");
+    let o = tessera(&[
+        "run",
+        &sp.display().to_string(),
+        "--out",
+        &second.display().to_string(),
+        "--iterations",
+        "200",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let s = summary(&second);
+    assert_eq!(s["n_cells"], 60);
+    // The restart begins where the first run ended.
+    let csv = String::from_utf8(read(&second, "timeseries.csv")).unwrap();
+    let e0: f64 = csv
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .nth(3)
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(
+        (e0 - state.total_energy).abs() <= 1e-9 * state.total_energy.abs(),
+        "{e0} vs {}",
+        state.total_energy
+    );
+}
