@@ -12,7 +12,9 @@ use tessera_core::engine::{Engine, EngineSetup, MonteCarloConfig, MoveScheme};
 use tessera_core::geometry::{CellId, Polygon, Tessellation, Vec2};
 use tessera_core::{placement, rng_from_seed, SimRng};
 use tessera_plugins::boundary::box_walls::BoxWalls;
-use tessera_plugins::energy::{adhesion::Adhesion, perimeter_elasticity::PerimeterElasticity, pressure::Pressure};
+use tessera_plugins::energy::{
+    adhesion::Adhesion, perimeter_elasticity::PerimeterElasticity, pressure::Pressure,
+};
 
 /// Options of `tessera bench`.
 #[derive(Clone, Debug, clap::Args)]
@@ -24,10 +26,10 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 1.0)]
     pub stiffness: f64,
     /// Adhesion (ε/µm).
-    #[arg(long, default_value_t = 15.0)]
+    #[arg(long, default_value_t = 22.0)]
     pub adhesion: f64,
     /// Pressure (ε).
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = 1.0)]
     pub pressure: f64,
     /// Temperature kT (ε).
     #[arg(long, default_value_t = 1.0)]
@@ -59,7 +61,11 @@ pub struct BenchRow {
 }
 
 fn terms() -> Vec<Box<dyn EnergyTerm>> {
-    vec![Box::new(PerimeterElasticity), Box::new(Adhesion), Box::new(Pressure)]
+    vec![
+        Box::new(PerimeterElasticity),
+        Box::new(Adhesion),
+        Box::new(Pressure),
+    ]
 }
 
 fn rss_bytes() -> Option<f64> {
@@ -167,7 +173,9 @@ fn time_full_rebuild(n: usize, count: u64, a: &BenchArgs) -> BenchRow {
             })
             .sum()
     };
-    let gens = |p: &[Vec2]| -> Vec<(CellId, Vec2)> { p.iter().enumerate().map(|(i, &q)| (i as CellId, q)).collect() };
+    let gens = |p: &[Vec2]| -> Vec<(CellId, Vec2)> {
+        p.iter().enumerate().map(|(i, &q)| (i as CellId, q)).collect()
+    };
     let mut current = energy(&Tessellation::new(domain.clone(), &gens(&pts)).expect("tessellation"));
     let mut accepted = 0u64;
     let t = Instant::now();
@@ -214,7 +222,13 @@ pub fn run(a: &BenchArgs) -> Vec<BenchRow> {
     let mut rows = Vec::new();
     for (n, count) in [(1_000, 2_000_000), (10_000, 2_000_000), (100_000, 2_000_000)] {
         tracing::info!("single-cell moves at N = {n}");
-        rows.push(time_engine("incremental, single-cell", n, MoveScheme::Single, count / k, a));
+        rows.push(time_engine(
+            "incremental, single-cell",
+            n,
+            MoveScheme::Single,
+            count / k,
+            a,
+        ));
     }
     tracing::info!("collective moves at N = 1000");
     rows.push(time_engine(
@@ -245,10 +259,15 @@ pub fn table(rows: &[BenchRow]) -> String {
             r.moves_per_s,
             r.us_per_proposal,
             r.acceptance,
-            r.bytes_per_cell.map(|b| format!("{b:.0}")).unwrap_or_else(|| "–".into())
+            r.bytes_per_cell
+                .map(|b| format!("{b:.0}"))
+                .unwrap_or_else(|| "–".into())
         ));
     }
-    let single: Vec<&BenchRow> = rows.iter().filter(|r| r.case == "incremental, single-cell").collect();
+    let single: Vec<&BenchRow> = rows
+        .iter()
+        .filter(|r| r.case == "incremental, single-cell")
+        .collect();
     if let (Some(first), Some(last)) = (single.first(), single.last()) {
         s.push_str(&format!(
             "\nper-proposal cost at N = {} / N = {}: {:.2}×\n",

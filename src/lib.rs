@@ -1,7 +1,7 @@
 //! # tessera
 //!
 //! The user-facing layer of Tessera: scenario files ([`scenario`]), run
-//! directories ([`output`]), pictures ([`svg`]) and the plugin catalogue
+//! directories ([`output`]), pictures ([`svg`]), measurement plots ([`plots`]) and the plugin catalogue
 //! ([`catalog`]). The `tessera` binary (src/main.rs) is a thin CLI over this
 //! library; the library never prints, it returns `thiserror` errors and logs
 //! through `tracing`.
@@ -18,6 +18,7 @@ pub mod bench;
 pub mod catalog;
 pub mod locate;
 pub mod output;
+pub mod plots;
 pub mod scenario;
 pub mod svg;
 

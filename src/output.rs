@@ -6,6 +6,9 @@
 //! <out>/summary.json            counters, energies, observer summaries
 //! <out>/initial.svg, final.svg  pictures (if output.pictures)
 //! <out>/final.state.json        the final tissue (TissueState)
+//! <out>/msd.csv                 MSD curve points (if the msd observer runs)
+//! <out>/population.svg, turnover.svg, speed.svg, msd.svg
+//!                               plots of the measurement observers present (crate::plots)
 //! ```
 //!
 //! Every file is written to a temporary name in the directory and renamed, so
@@ -305,10 +308,14 @@ pub fn run(
         setup,
         mut observers,
         observer_names,
-        fate: _,
+        fate,
+        fate_is_none,
+        fate_cycle,
+        reference_means,
         run_config,
     } = loaded;
     let mut engine = Engine::new(setup)?;
+    crate::scenario::attach_fate(&mut engine, fate, fate_is_none, fate_cycle, reference_means)?;
     std::fs::create_dir_all(out_dir).map_err(io_err(out_dir))?;
     tracing::info!(dir = %out_dir.display(), "writing run directory");
 
@@ -345,7 +352,7 @@ pub fn run(
         "run finished"
     );
 
-    let summary = summarize(
+    let mut summary = summarize(
         &engine,
         &observers,
         &observer_names,
@@ -353,6 +360,9 @@ pub fn run(
         resolved.seed,
         report.reason,
     );
+    if let Some(csv) = crate::plots::take_msd_curves(&mut summary.observers) {
+        write_atomic(&out_dir.join(crate::plots::files::MSD_CSV), csv.as_bytes())?;
+    }
     let mut json = serde_json::to_string_pretty(&summary).unwrap_or_default();
     json.push('\n');
     write_atomic(&out_dir.join(files::SUMMARY), json.as_bytes())?;
@@ -362,6 +372,9 @@ pub fn run(
             &out_dir.join(files::FINAL_SVG),
             picture(&engine, "final").as_bytes(),
         )?;
+    }
+    for (name, svg) in crate::plots::from_run_dir(out_dir) {
+        write_atomic(&out_dir.join(name), svg.as_bytes())?;
     }
     Ok(RunOutcome {
         summary,

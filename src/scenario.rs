@@ -20,8 +20,8 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::fmt;
 use std::path::{Path, PathBuf};
 use tessera_core::cell::{CellRecord, CellType, CellTypeId, Mechanics};
-use tessera_core::engine::{EngineSetup, MonteCarloConfig, MoveScheme};
-use tessera_core::fate::FateRule;
+use tessera_core::engine::{Engine, EngineError, EngineSetup, MonteCarloConfig, MoveScheme};
+use tessera_core::fate::{FateConfig, FateRule, FateSetup, ReferenceMeans};
 use tessera_core::geometry::{Polygon, Vec2};
 use tessera_core::observer::Observer;
 use tessera_core::registry::{Params, PluginInfo, Registry};
@@ -58,6 +58,14 @@ pub struct Scenario {
     /// Death and division rule (default `none`).
     #[serde(default = "PluginRef::none")]
     pub fate: PluginRef,
+    /// Death-and-division cycle: period, transition, mechanics of marked cells,
+    /// daughter protection and the population band (defaults: `FateConfig::default()`).
+    #[serde(default)]
+    pub fate_cycle: FateConfig,
+    /// `X_m` for the fate rules: `FromInitial` (the all-cell means of the initial
+    /// state, the default) or `Values(area: µm², perimeter: µm, shape: 1)`.
+    #[serde(default)]
+    pub reference_means: MeansSpec,
     /// Measurements (default none).
     #[serde(default)]
     pub observers: Vec<PluginRef>,
@@ -192,6 +200,24 @@ impl Serialize for ParamMap {
             s.collect_map(self.0.iter())
         }
     }
+}
+
+/// Where the fate rules' `X_m` come from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum MeansSpec {
+    /// All-cell means of the initial state (for a run that starts from a relaxed state).
+    #[default]
+    FromInitial,
+    /// Given values.
+    Values {
+        /// `A_m` (µm²).
+        area: f64,
+        /// `P_m` (µm).
+        perimeter: f64,
+        /// `S_m` (1).
+        shape: f64,
+    },
 }
 
 /// Where the initial cells come from.
@@ -495,8 +521,14 @@ pub struct Loaded {
     pub observers: Vec<Box<dyn Observer>>,
     /// Registered names of the observers (same order as `observers`).
     pub observer_names: Vec<String>,
-    /// The fate rule (the engine does not run fate cycles yet).
+    /// The fate rule.
     pub fate: Box<dyn FateRule>,
+    /// Whether the rule is `none` (then no fate cycle runs at all).
+    pub fate_is_none: bool,
+    /// Fate cycle parameters.
+    pub fate_cycle: FateConfig,
+    /// Where `X_m` comes from.
+    pub reference_means: MeansSpec,
     /// Stopping and sampling.
     pub run_config: RunConfig,
 }
@@ -615,6 +647,24 @@ impl Scenario {
             &mut resolved.fate,
             &mut push,
         );
+        for msg in self.fate_cycle.problems() {
+            push("fate_cycle".into(), msg);
+        }
+        if let MeansSpec::Values {
+            area,
+            perimeter,
+            shape,
+        } = self.reference_means
+        {
+            for (name, v) in [("area", area), ("perimeter", perimeter), ("shape", shape)] {
+                if !(v > 0.0 && v.is_finite()) {
+                    push(
+                        format!("reference_means.{name}"),
+                        format!("must be > 0 and finite, got {v}"),
+                    );
+                }
+            }
+        }
         let mut observers = Vec::new();
         for (i, r) in self.observers.iter().enumerate() {
             let field = format!("observers[{i}]");
@@ -834,6 +884,9 @@ impl Scenario {
             observers,
             observer_names: self.observers.iter().map(|o| o.name.clone()).collect(),
             fate,
+            fate_is_none: self.fate.name == "none",
+            fate_cycle: self.fate_cycle,
+            reference_means: self.reference_means,
             run_config: RunConfig {
                 max_iterations: self.stop.max_iterations,
                 convergence: self.stop.convergence.map(|c| Convergence {
@@ -844,6 +897,33 @@ impl Scenario {
             },
         })
     }
+}
+
+/// Attach the scenario's fate rule to a freshly built engine (no-op for `none`).
+pub fn attach_fate(
+    engine: &mut Engine,
+    rule: Box<dyn FateRule>,
+    is_none: bool,
+    config: FateConfig,
+    means: MeansSpec,
+) -> Result<(), EngineError> {
+    if is_none {
+        return Ok(());
+    }
+    let means = match means {
+        MeansSpec::FromInitial => ReferenceMeans::of(engine.tessellation()),
+        MeansSpec::Values {
+            area,
+            perimeter,
+            shape,
+        } => ReferenceMeans {
+            area,
+            perimeter,
+            shape,
+        },
+    };
+    tracing::info!(?means, "fate rule attached");
+    engine.set_fate(FateSetup { rule, config, means })
 }
 
 fn record(id: u32, cell_type: CellTypeId) -> CellRecord {

@@ -156,8 +156,8 @@ fn each_bad_scenario_reports_what_is_wrong() {
         ),
         (
             "unknown observer",
-            edit(&[("\"shape_statistics\"", "\"msd\"")]),
-            vec!["observers[0].name", "msd", "shape_statistics"],
+            edit(&[("\"shape_statistics\"", "\"tracking\"")]),
+            vec!["observers[0].name", "tracking", "shape_statistics"],
         ),
         (
             "unknown fate",

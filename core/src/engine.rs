@@ -24,6 +24,9 @@ use crate::SimRng;
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
+mod fate_cycle;
+pub use fate_cycle::{FateCounts, FateStatus};
+
 /// How cells are picked for one proposal.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum MoveScheme {
@@ -178,6 +181,7 @@ pub struct Engine {
     cfg: MonteCarloConfig,
     rng: SimRng,
     stats: Stats,
+    fate: Option<fate_cycle::FateState>,
     // Scratch buffers, reused on every proposal.
     stamp: Vec<u64>,
     picked: Vec<usize>,
@@ -231,6 +235,7 @@ impl Engine {
             cfg: setup.monte_carlo,
             rng: setup.rng,
             stats: Stats::default(),
+            fate: None,
             stamp: Vec::new(),
             picked: Vec::new(),
             moves: Vec::new(),
@@ -373,7 +378,12 @@ impl Engine {
         self.stats.proposals += 1;
         let outcome = self.propose();
         match outcome {
-            Outcome::Accepted => self.stats.accepted += 1,
+            Outcome::Accepted => {
+                self.stats.accepted += 1;
+                if self.fate.is_some() {
+                    self.after_accept_fate();
+                }
+            }
             Outcome::RejectedMetropolis => self.stats.rejected_metropolis += 1,
             Outcome::RejectedOutside => self.stats.rejected_outside += 1,
             Outcome::RejectedCoincident => self.stats.rejected_coincident += 1,

@@ -17,7 +17,8 @@ pub enum FateEvent {
 }
 
 /// Mean properties of the relaxed tissue, `X_m` in Table 1 of the paper.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ReferenceMeans {
     /// Mean area `A_m` (µm²).
     pub area: f64,
@@ -44,6 +45,27 @@ pub struct FateContext<'a> {
     pub reference_area: f64,
 }
 
+impl<'a> FateContext<'a> {
+    /// Build a context (the engine does this; tests and user code may too).
+    pub fn new(
+        cell: &'a CellRecord,
+        geometry: &'a CellGeometry,
+        mechanics: &'a Mechanics,
+        now: u64,
+        means: &'a ReferenceMeans,
+        reference_area: f64,
+    ) -> Self {
+        FateContext {
+            cell,
+            geometry,
+            mechanics,
+            now,
+            means,
+            reference_area,
+        }
+    }
+}
+
 /// Death and division probabilities for one cycle; each must lie in `[0, 1]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FateProbabilities {
@@ -68,6 +90,120 @@ pub trait FateRule: Send + Sync {
             Some(FateEvent::Division)
         } else {
             None
+        }
+    }
+}
+
+/// Parameters of the fate cycle (the engine's side of death and division).
+///
+/// Every `cycle` acceptances each eligible cell is tested by the rule. A
+/// marked cell goes through a transition of `transition` acceptances with
+/// modified mechanics — a dying cell gets pressure `dying_pressure` (ε, < 0)
+/// so that it shrinks; a dividing cell's stiffness and adhesion are
+/// multiplied by `dividing_stiffness_factor` (> 1) and
+/// `dividing_adhesion_factor` (< 1) so that it rounds up — and then dies
+/// (its generator is deleted) or divides (two daughters on the longest
+/// diagonal of its polygon, at fractions `daughter_position` and
+/// `1 − daughter_position` of it).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FateConfig {
+    /// Acceptances between fate tests (`N_cycle`), ≥ 1.
+    pub cycle: u64,
+    /// Acceptances from marking to death or division, ≥ 0.
+    pub transition: u64,
+    /// Pressure coefficient λ of a dying cell (ε), ≤ 0.
+    pub dying_pressure: f64,
+    /// Stiffness multiplier of a dividing cell, ≥ 1.
+    pub dividing_stiffness_factor: f64,
+    /// Adhesion multiplier of a dividing cell, in [0, 1].
+    pub dividing_adhesion_factor: f64,
+    /// Newborn cells cannot be marked for death for this many cycles.
+    pub protect_cycles: u64,
+    /// Daughters sit at this fraction and its complement along the mother's longest diagonal, in (0, 0.5).
+    pub daughter_position: f64,
+    /// The run stops when N / N_start leaves `[population_min, population_max]`.
+    pub population_min: f64,
+    /// See `population_min`.
+    pub population_max: f64,
+}
+
+impl Default for FateConfig {
+    fn default() -> Self {
+        FateConfig {
+            cycle: 100,
+            transition: 20,
+            dying_pressure: -1.0,
+            dividing_stiffness_factor: 2.0,
+            dividing_adhesion_factor: 0.5,
+            protect_cycles: 2,
+            daughter_position: 0.25,
+            population_min: 0.5,
+            population_max: 2.0,
+        }
+    }
+}
+
+impl FateConfig {
+    /// Every problem with these values.
+    pub fn problems(&self) -> Vec<String> {
+        let mut p = Vec::new();
+        if self.cycle == 0 {
+            p.push("fate cycle must be ≥ 1 acceptance".to_string());
+        }
+        if !(self.dying_pressure <= 0.0 && self.dying_pressure.is_finite()) {
+            p.push(format!("dying_pressure must be ≤ 0 and finite, got {}", self.dying_pressure));
+        }
+        if !(self.dividing_stiffness_factor >= 1.0 && self.dividing_stiffness_factor.is_finite()) {
+            p.push(format!(
+                "dividing_stiffness_factor must be ≥ 1 and finite, got {}",
+                self.dividing_stiffness_factor
+            ));
+        }
+        if !(0.0..=1.0).contains(&self.dividing_adhesion_factor) {
+            p.push(format!(
+                "dividing_adhesion_factor must be in [0, 1], got {}",
+                self.dividing_adhesion_factor
+            ));
+        }
+        if !(self.daughter_position > 0.0 && self.daughter_position < 0.5) {
+            p.push(format!("daughter_position must be in (0, 0.5), got {}", self.daughter_position));
+        }
+        if !(self.population_min >= 0.0 && self.population_min < 1.0) {
+            p.push(format!("population_min must be in [0, 1), got {}", self.population_min));
+        }
+        if !(self.population_max > 1.0) {
+            p.push(format!("population_max must be > 1, got {}", self.population_max));
+        }
+        p
+    }
+}
+
+/// A rule with its cycle parameters and the relaxed means it compares against.
+pub struct FateSetup {
+    /// The rule.
+    pub rule: Box<dyn FateRule>,
+    /// Cycle parameters.
+    pub config: FateConfig,
+    /// `X_m` of the relaxed state.
+    pub means: ReferenceMeans,
+}
+
+impl ReferenceMeans {
+    /// All-cell means of area, perimeter and shape index `P/√A` of a tessellation.
+    pub fn of(tess: &crate::geometry::Tessellation) -> ReferenceMeans {
+        let n = tess.len().max(1) as f64;
+        let (mut a, mut p, mut s) = (0.0, 0.0, 0.0);
+        for &id in tess.ids() {
+            let g = tess.geometry(id);
+            a += g.area;
+            p += g.perimeter;
+            s += g.perimeter / g.area.sqrt();
+        }
+        ReferenceMeans {
+            area: a / n,
+            perimeter: p / n,
+            shape: s / n,
         }
     }
 }

@@ -36,6 +36,8 @@ pub enum StopReason {
     Converged,
     /// The sink asked to stop.
     Cancelled,
+    /// The population left the fate cycle's band (it exploded or died out).
+    PopulationOutOfBand,
 }
 
 impl StopReason {
@@ -45,6 +47,7 @@ impl StopReason {
             StopReason::MaxIterations => "max_iterations",
             StopReason::Converged => "converged",
             StopReason::Cancelled => "cancelled",
+            StopReason::PopulationOutOfBand => "population_out_of_band",
         }
     }
 }
@@ -165,17 +168,30 @@ pub fn run<S: RunSink>(
     let mut reason = StopReason::MaxIterations;
     let has_hooks = !observers.is_empty();
     let mut done = 0u64;
+    let mut emitted_at = 0u64;
     while done < config.max_iterations {
         let outcome = engine.step();
         done += 1;
-        if has_hooks && outcome == crate::engine::Outcome::Accepted {
-            let ctx = ObserverContext::new(engine);
-            for o in observers.iter_mut() {
-                o.on_accept(&ctx);
+        if outcome == crate::engine::Outcome::Accepted {
+            if has_hooks {
+                let ctx = ObserverContext::new(engine);
+                for o in observers.iter_mut() {
+                    o.on_accept(&ctx);
+                }
+            }
+            if !engine.population_in_band() {
+                tracing::warn!(
+                    n = engine.tessellation().len(),
+                    start = engine.initial_population(),
+                    "population left its band; stopping"
+                );
+                reason = StopReason::PopulationOutOfBand;
+                break;
             }
         }
         if done.is_multiple_of(every) {
             emit(engine, observers, &mut last, &mut buf, sink)?;
+            emitted_at = done;
             if !sink.progress(start + done) {
                 reason = StopReason::Cancelled;
                 break;
@@ -192,7 +208,7 @@ pub fn run<S: RunSink>(
             }
         }
     }
-    if !done.is_multiple_of(every) {
+    if emitted_at != done {
         emit(engine, observers, &mut last, &mut buf, sink)?;
     }
     Ok(RunReport {

@@ -59,6 +59,8 @@ pub struct Polygon {
     hi: Vec2,
     convex: bool,
     rect: bool,
+    /// Cached bounding-box diagonal (µm), see [`Polygon::scale`].
+    scale: f64,
 }
 
 fn orient(a: Vec2, b: Vec2, c: Vec2) -> f64 {
@@ -167,6 +169,7 @@ impl Polygon {
             hi,
             convex,
             rect,
+            scale: (hi - lo).norm(),
         })
     }
 
@@ -237,8 +240,9 @@ impl Polygon {
 
     /// Length of the bounding-box diagonal (µm): the length scale used for
     /// relative tolerances.
+    #[inline]
     pub fn scale(&self) -> f64 {
-        (self.hi - self.lo).norm()
+        self.scale
     }
 
     /// Closed point-in-polygon test. Points on the boundary (within
@@ -248,6 +252,11 @@ impl Polygon {
     pub fn contains(&self, p: Vec2) -> bool {
         if !p.is_finite() {
             return false;
+        }
+        if self.rect && p.x > self.lo.x && p.x < self.hi.x && p.y > self.lo.y && p.y < self.hi.y {
+            // Strictly inside an axis-aligned rectangle: the general test
+            // below would say so too.
+            return true;
         }
         let tol = BOUNDARY_TOL * self.scale();
         if p.x < self.lo.x - tol || p.x > self.hi.x + tol || p.y < self.lo.y - tol || p.y > self.hi.y + tol {

@@ -103,6 +103,11 @@ enum Undo {
 
 const NONE: u32 = u32::MAX;
 
+/// Below this many cells the data fit the caches and a periodic re-layout of
+/// the triangulation ([`Tessellation::commit`]) costs more than it saves
+/// (measured: neutral to −4 % at 10⁴ cells, +10 % at 10⁵).
+const RELAYOUT_MIN_CELLS: usize = 32_768;
+
 /// Domain-clipped Voronoi tessellation of a set of generators (µm), kept up
 /// to date under moves, insertions and removals, with transactional
 /// [`commit`](Tessellation::commit) / [`revert`](Tessellation::revert).
@@ -133,6 +138,9 @@ pub struct Tessellation {
     pending: Vec<CellId>,
     scratch: ClipScratch,
     nbuf: Vec<(CellId, Vec2)>,
+    /// spade removals/insertions since the triangulation was last laid out
+    /// in id order (see [`Tessellation::commit`]).
+    churn: usize,
 }
 
 impl Tessellation {
@@ -180,6 +188,7 @@ impl Tessellation {
             pending: Vec::new(),
             scratch: ClipScratch::default(),
             nbuf: Vec::new(),
+            churn: 0,
         };
         let max_id = t.ids.last().copied();
         if let Some(m) = max_id {
@@ -218,7 +227,18 @@ impl Tessellation {
                 Site::new(id, c.pos)
             })
             .collect();
-        self.dt = Dt::bulk_load_stable(sites)?;
+        // Incremental insertion in id order, each hinted by its predecessor:
+        // linear time for spatially sorted ids, and spade's edge and face
+        // arrays then follow the same order (cache-friendly).
+        let mut dt = Dt::with_capacity(sites.len(), 3 * sites.len(), 2 * sites.len());
+        let mut last: Option<FixedVertexHandle> = None;
+        for site in sites {
+            last = Some(match last {
+                Some(h) => dt.insert_with_hint(site, h)?,
+                None => dt.insert(site)?,
+            });
+        }
+        self.dt = dt;
         for v in self.dt.fixed_vertices() {
             let id = self.dt.vertex(v).data().id;
             let k = self.index_of[id as usize] as usize;
@@ -369,6 +389,7 @@ impl Tessellation {
     /// [`affected`](Self::affected).
     pub fn commit(&mut self) {
         self.journal.clear();
+        self.maybe_relayout();
         for (id, g) in self.saved.drain(..) {
             if let Some(k) = slot_of(&self.index_of, id) {
                 self.cells[k].saved = false;
@@ -430,6 +451,27 @@ impl Tessellation {
 
     // ----- internals -------------------------------------------------------
 
+    /// spade stores vertices, edges and faces in arrays that removal fills by
+    /// swapping in the last element and insertion appends to, so after many
+    /// re-insertions neighbouring generators lie far apart in memory and
+    /// every proposal misses the cache. For tessellations too large for the
+    /// caches anyway, once the churn exceeds twice the number of cells,
+    /// re-triangulate in id order (ids are assigned
+    /// along a space-filling curve by [`crate::placement::uniform_random`]).
+    /// Between transactions only, so nothing needs undoing; cached geometry is
+    /// kept (it depends on the positions only). The schedule depends only on
+    /// the sequence of operations, so runs stay reproducible.
+    fn maybe_relayout(&mut self) {
+        if self.cells.len() < RELAYOUT_MIN_CELLS || self.churn <= 2 * self.cells.len() {
+            return;
+        }
+        self.churn = 0;
+        if self.triangulate().is_err() {
+            // Unreachable: every stored position was accepted by spade before.
+            tracing::error!("Tessellation: re-triangulation failed");
+        }
+    }
+
     /// Pushes the Delaunay neighbours of the vertex `h` onto `pending`.
     fn push_neighbors(&mut self, h: FixedVertexHandle) {
         let v = self.dt.vertex(h);
@@ -439,6 +481,7 @@ impl Tessellation {
     /// Removes the spade vertex of slot `k`, fixing the handle of the vertex
     /// spade swaps into the freed slot.
     fn dt_remove(&mut self, k: usize) {
+        self.churn += 1;
         let h = self.cells[k].handle;
         self.dt.remove(h);
         if h.index() < self.dt.num_vertices() {
@@ -450,6 +493,7 @@ impl Tessellation {
 
     /// Inserts a site; `hint` must be a valid handle or `None`.
     fn dt_insert(&mut self, site: Site, hint: Option<FixedVertexHandle>) -> FixedVertexHandle {
+        self.churn += 1;
         let r = match hint {
             Some(h) => self.dt.insert_with_hint(site, h),
             None => self.dt.insert(site),
@@ -748,5 +792,61 @@ fn slot_of(index_of: &[u32], id: CellId) -> Option<usize> {
     match index_of.get(id as usize) {
         Some(&k) if k != NONE => Some(k as usize),
         _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+
+    /// A large tessellation re-lays out its triangulation on commit after
+    /// enough churn; geometry is untouched and later moves stay correct.
+    #[test]
+    fn relayout_keeps_geometry_and_later_moves_exact() {
+        let n = RELAYOUT_MIN_CELLS + 100;
+        let l = (n as f64 * 100.0).sqrt();
+        let domain = Polygon::rectangle(0.0, 0.0, l, l).unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let mut pts = Vec::with_capacity(n);
+        while pts.len() < n {
+            pts.push(Vec2::new(rng.random_range(0.0..l), rng.random_range(0.0..l)));
+        }
+        crate::placement::sort_hilbert(&mut pts, Vec2::ZERO, Vec2::new(l, l));
+        let gens: Vec<(CellId, Vec2)> = pts.iter().enumerate().map(|(i, &p)| (i as CellId, p)).collect();
+        let mut t = Tessellation::new(domain.clone(), &gens).unwrap();
+        let mut relayouts = 0;
+        // Each far move is one removal and one insertion.
+        for _ in 0..(n + 200) {
+            let id = rng.random_range(0..n) as CellId;
+            let to = Vec2::new(rng.random_range(0.0..l), rng.random_range(0.0..l));
+            if t.move_cells(&[(id, to)]).is_ok() {
+                let churn = t.churn;
+                t.commit();
+                if t.churn < churn {
+                    relayouts += 1;
+                }
+            }
+        }
+        assert!(relayouts >= 1);
+        let geoms: Vec<CellGeometry> = t.ids().iter().map(|&id| t.geometry(id).clone()).collect();
+        let now: Vec<(CellId, Vec2)> = t.ids().iter().map(|&id| (id, t.position(id).unwrap())).collect();
+        let fresh = Tessellation::new(domain, &now).unwrap();
+        for (k, &id) in t.ids().iter().enumerate() {
+            let (g, f) = (&geoms[k], fresh.geometry(id));
+            assert!((g.area - f.area).abs() <= 1e-9 * f.area.max(1.0), "cell {id}");
+            assert!(
+                (g.perimeter - f.perimeter).abs() <= 1e-9 * f.perimeter.max(1.0),
+                "cell {id}"
+            );
+        }
+        // Moves after the re-layout: revert is bit-identical.
+        let id = 17;
+        let p = t.position(id).unwrap();
+        t.move_cells(&[(id, p + Vec2::new(0.3, -0.2))]).unwrap();
+        t.revert();
+        for (k, &id) in t.ids().iter().enumerate() {
+            assert_eq!(t.geometry(id), &geoms[k]);
+        }
     }
 }

@@ -1,0 +1,305 @@
+//! The fate cycle: testing cells against the rule, the death and division
+//! transitions, and the edits of the tessellation that end them.
+//!
+//! **Architecture invariant:** the rule only returns probabilities and a
+//! decision; everything here — marking, changing mechanics, deleting and
+//! inserting generators — is the engine's.
+
+use super::{Engine, EngineError};
+use crate::cell::CellRecord;
+use crate::fate::{FateConfig, FateContext, FateEvent, FateRule, FateSetup, ReferenceMeans};
+use crate::geometry::{CellId, Vec2};
+use rand::RngExt;
+use serde::{Deserialize, Serialize};
+
+/// Where a cell is in its fate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum FateStatus {
+    /// Not marked.
+    Normal,
+    /// Marked for death; deleted at `ends` (acceptances).
+    Dying {
+        /// Acceptance count at which the cell is deleted.
+        ends: u64,
+    },
+    /// Marked for division; divides at `ends` (acceptances).
+    Dividing {
+        /// Acceptance count at which the cell divides.
+        ends: u64,
+    },
+}
+
+/// Event counters of the fate cycle.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct FateCounts {
+    /// Fate cycles run.
+    pub cycles: u64,
+    /// Cells deleted.
+    pub deaths: u64,
+    /// Cells replaced by two daughters.
+    pub divisions: u64,
+    /// Divisions abandoned because a daughter could not be placed (the mother stays).
+    pub failed_divisions: u64,
+}
+
+pub(crate) struct FateState {
+    rule: Box<dyn FateRule>,
+    config: FateConfig,
+    means: ReferenceMeans,
+    status: Vec<FateStatus>,
+    protected_until: Vec<u64>,
+    /// (ends, id), ascending.
+    pending: Vec<(u64, CellId)>,
+    next_id: CellId,
+    initial_n: usize,
+    counts: FateCounts,
+}
+
+impl Engine {
+    /// Attach a death-and-division rule. Call before the first step.
+    pub fn set_fate(&mut self, setup: FateSetup) -> Result<(), EngineError> {
+        let problems = setup.config.problems();
+        if !problems.is_empty() {
+            return Err(EngineError::Config(problems));
+        }
+        let slots = self.records.len();
+        let next_id = slots as CellId;
+        self.fate = Some(FateState {
+            rule: setup.rule,
+            config: setup.config,
+            means: setup.means,
+            status: vec![FateStatus::Normal; slots],
+            protected_until: vec![0; slots],
+            pending: Vec::new(),
+            next_id,
+            initial_n: self.tess.len(),
+            counts: FateCounts::default(),
+        });
+        Ok(())
+    }
+
+    /// Event counters, if a rule is attached.
+    pub fn fate_counts(&self) -> Option<FateCounts> {
+        self.fate.as_ref().map(|f| f.counts)
+    }
+
+    /// Fate status of a live cell (`Normal` without a rule).
+    pub fn fate_status(&self, id: CellId) -> FateStatus {
+        self.fate
+            .as_ref()
+            .and_then(|f| f.status.get(id as usize).copied())
+            .unwrap_or(FateStatus::Normal)
+    }
+
+    /// The cell count when the rule was attached.
+    pub fn initial_population(&self) -> usize {
+        self.fate.as_ref().map(|f| f.initial_n).unwrap_or_else(|| self.tess.len())
+    }
+
+    /// Whether N / N_start is inside the configured band (always true without a rule).
+    pub fn population_in_band(&self) -> bool {
+        match &self.fate {
+            None => true,
+            Some(f) => {
+                let r = self.tess.len() as f64 / f.initial_n.max(1) as f64;
+                r >= f.config.population_min && r <= f.config.population_max
+            }
+        }
+    }
+
+    /// Recompute the energies of `id` and its neighbours after a change of its mechanics.
+    fn refresh_around(&mut self, id: CellId) {
+        let mut cells = Vec::new();
+        self.tess.neighbors(id, &mut cells);
+        cells.push(id);
+        cells.sort_unstable();
+        for c in cells {
+            let e = self.cell_energy_now(c);
+            self.total += e - self.energies[c as usize];
+            self.energies[c as usize] = e;
+        }
+    }
+
+    /// Grow the per-id tables to hold `id`.
+    fn ensure_slot(&mut self, id: CellId) {
+        let need = id as usize + 1;
+        if self.records.len() < need {
+            self.records.resize(need, None);
+            self.mechanics.resize(need, self.mechanics[0]);
+            self.energies.resize(need, 0.0);
+        }
+        if let Some(f) = self.fate.as_mut() {
+            if f.status.len() < need {
+                f.status.resize(need, FateStatus::Normal);
+                f.protected_until.resize(need, 0);
+            }
+        }
+    }
+
+    /// Called by `step` after every accepted configuration.
+    pub(super) fn after_accept_fate(&mut self) {
+        let Some(f) = self.fate.as_ref() else { return };
+        let now = self.stats.accepted;
+        if now.is_multiple_of(f.config.cycle) {
+            self.run_cycle(now);
+        }
+        self.finish_transitions(now);
+    }
+
+    fn run_cycle(&mut self, now: u64) {
+        let Some(mut f) = self.fate.take() else { return };
+        f.counts.cycles += 1;
+        let mut marked: Vec<(CellId, FateEvent)> = Vec::new();
+        for &id in self.tess.ids() {
+            if f.status[id as usize] != FateStatus::Normal {
+                continue;
+            }
+            let u_death: f64 = self.rng.random();
+            let u_division: f64 = self.rng.random();
+            let record = self.records[id as usize].as_ref().expect("live cell has a record");
+            let ctx = FateContext::new(
+                record,
+                self.tess.geometry(id),
+                &self.mechanics[id as usize],
+                now,
+                &f.means,
+                self.reference_area,
+            );
+            let decision = match f.rule.decide(&ctx, u_death, u_division) {
+                Some(FateEvent::Death) if now < f.protected_until[id as usize] => None,
+                d => d,
+            };
+            if let Some(event) = decision {
+                marked.push((id, event));
+            }
+        }
+        let ends = now + f.config.transition;
+        for &(id, event) in &marked {
+            let m = &mut self.mechanics[id as usize];
+            f.status[id as usize] = match event {
+                FateEvent::Death => {
+                    m.pressure = f.config.dying_pressure;
+                    FateStatus::Dying { ends }
+                }
+                FateEvent::Division => {
+                    m.stiffness *= f.config.dividing_stiffness_factor;
+                    m.adhesion *= f.config.dividing_adhesion_factor;
+                    FateStatus::Dividing { ends }
+                }
+            };
+            f.pending.push((ends, id));
+        }
+        f.pending.sort_unstable();
+        self.fate = Some(f);
+        for (id, _) in marked {
+            self.refresh_around(id);
+        }
+        tracing::debug!(now, "fate cycle");
+    }
+
+    fn finish_transitions(&mut self, now: u64) {
+        let Some(mut f) = self.fate.take() else { return };
+        let due = f.pending.partition_point(|&(ends, _)| ends <= now);
+        let finished: Vec<(u64, CellId)> = f.pending.drain(..due).collect();
+        let mut changed = false;
+        for (_, id) in finished {
+            let status = f.status[id as usize];
+            f.status[id as usize] = FateStatus::Normal;
+            match status {
+                FateStatus::Dying { .. } => {
+                    if self.tess.len() > 1 && self.tess.remove_cell(id).is_ok() {
+                        self.tess.commit();
+                        self.records[id as usize] = None;
+                        f.counts.deaths += 1;
+                        changed = true;
+                    } else {
+                        self.tess.revert();
+                        self.restore_mechanics(id);
+                    }
+                }
+                FateStatus::Dividing { .. } => {
+                    if self.divide(&mut f, id, now) {
+                        f.counts.divisions += 1;
+                        changed = true;
+                    } else {
+                        f.counts.failed_divisions += 1;
+                        self.restore_mechanics(id);
+                    }
+                }
+                FateStatus::Normal => {}
+            }
+        }
+        self.fate = Some(f);
+        if changed {
+            // N changed, so A_0 and with it every pressure term changed.
+            self.refresh_all_energies();
+        }
+    }
+
+    fn restore_mechanics(&mut self, id: CellId) {
+        if let Some(r) = self.records[id as usize] {
+            self.mechanics[id as usize] = self.types[r.cell_type as usize].mechanics;
+            self.refresh_around(id);
+        }
+    }
+
+    /// Replace `id` by two daughters on the longest diagonal of its polygon.
+    fn divide(&mut self, f: &mut FateState, id: CellId, now: u64) -> bool {
+        let Some(mother) = self.records[id as usize] else { return false };
+        let verts: Vec<Vec2> = self.tess.geometry(id).edges.iter().map(|e| e.a).collect();
+        let (mut a, mut b, mut best) = (Vec2::default(), Vec2::default(), -1.0);
+        for (i, &p) in verts.iter().enumerate() {
+            for &q in &verts[i + 1..] {
+                let d = p.dist(q);
+                if d > best {
+                    (a, b, best) = (p, q, d);
+                }
+            }
+        }
+        if best <= 0.0 {
+            return false;
+        }
+        let t = f.config.daughter_position;
+        let d1 = a + (b - a) * t;
+        let d2 = a + (b - a) * (1.0 - t);
+        let domain = self.tess.domain();
+        if !self.boundary.admits(domain, d1) || !self.boundary.admits(domain, d2) {
+            return false;
+        }
+        let (i1, i2) = (f.next_id, f.next_id + 1);
+        let ok = self.tess.remove_cell(id).is_ok()
+            && self.tess.insert_cell(i1, d1).is_ok()
+            && self.tess.insert_cell(i2, d2).is_ok();
+        if !ok {
+            self.tess.revert();
+            return false;
+        }
+        self.tess.commit();
+        f.next_id += 2;
+        self.records[id as usize] = None;
+        let base = self.types[mother.cell_type as usize].mechanics;
+        for d in [i1, i2] {
+            self.ensure_slot_with(f, d);
+            self.records[d as usize] = Some(CellRecord {
+                id: d,
+                cell_type: mother.cell_type,
+                parent: Some(id),
+                birth: now,
+            });
+            self.mechanics[d as usize] = base;
+            f.status[d as usize] = FateStatus::Normal;
+            f.protected_until[d as usize] = now + f.config.protect_cycles * f.config.cycle;
+        }
+        true
+    }
+
+    /// `ensure_slot` while the fate state is taken out of `self`.
+    fn ensure_slot_with(&mut self, f: &mut FateState, id: CellId) {
+        self.ensure_slot(id);
+        let need = id as usize + 1;
+        if f.status.len() < need {
+            f.status.resize(need, FateStatus::Normal);
+            f.protected_until.resize(need, 0);
+        }
+    }
+}

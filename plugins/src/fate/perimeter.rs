@@ -1,0 +1,217 @@
+//! `perimeter`: perimeter-sensitive death and division (Table 1, "Perimeter"; `X = P`).
+//!
+//! ```math
+//! p_{death} = \min\!\left(1,\; p^{\frac{P_i - P_0}{P_m - P_0}}\right)
+//! \qquad
+//! p_{division} = \frac{1}{1 + \left(\frac1p - 1\right)\left(\frac1p\right)^{-\frac{P_i - P_m}{P_0}}}
+//! \qquad
+//! P_0 = 2\sqrt{\pi A_0}
+//! ```
+//!
+//! Cells with a short perimeter die more, cells with a long one divide more; a
+//! cell of the mean perimeter `P_m` gets `p` for both. `P_0` is the perimeter
+//! of a circle of the reference area `A_0` = domain area / N. Perimeters in µm,
+//! areas in µm²; `p` is dimensionless, per fate cycle.
+//!
+//! Death uses the steep form 1 by default, as in the paper; `death_form = 2`
+//! selects the logistic `1/(1 + (1/p − 1)(1/p)^((P_i − P_m)/P_0))`. Edge cases
+//! (`NaN`, `p` at 0 or 1, `P_m ≤ P_0`) follow the conventions of
+//! [`common`](super::common).
+
+use super::common::{circle_perimeter, death_form_param, division, DeathForm, RuleInputs, P_PARAM};
+use tessera_core::fate::{FateContext, FateProbabilities, FateRule};
+use tessera_core::registry::{Params, PluginInfo};
+
+/// Registry entry.
+pub const INFO: PluginInfo = PluginInfo {
+    name: "perimeter",
+    description: "Table 1 perimeter rule: short-perimeter cells die more, long-perimeter cells divide more",
+    params: &[P_PARAM, death_form_param(DeathForm::Steep)],
+};
+
+/// The rule.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PerimeterFate {
+    /// Baseline probability per fate cycle, in `[0, 1]`.
+    pub p: f64,
+    /// Death form (default [`DeathForm::Steep`]).
+    pub death_form: DeathForm,
+}
+
+impl PerimeterFate {
+    /// Probabilities for a cell with these inputs.
+    pub fn probabilities_of(&self, x: &RuleInputs) -> FateProbabilities {
+        let (p0, pm) = (circle_perimeter(x.reference_area), x.means.perimeter);
+        FateProbabilities {
+            death: self.death_form.death(self.p, x.perimeter, p0, pm),
+            division: division(self.p, x.perimeter, p0, pm),
+        }
+    }
+}
+
+/// Factory: reads `p` and `death_form` (which must be exactly 1 or 2).
+pub fn build(params: &Params) -> Result<Box<dyn FateRule>, Vec<String>> {
+    let death_form = DeathForm::from_param(INFO.name, params.get("death_form")).map_err(|e| vec![e])?;
+    Ok(Box::new(PerimeterFate {
+        p: params.get("p"),
+        death_form,
+    }))
+}
+
+impl FateRule for PerimeterFate {
+    fn probabilities(&self, ctx: &FateContext<'_>) -> FateProbabilities {
+        self.probabilities_of(&RuleInputs::from_context(ctx))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fate::common::testutil::{any_p, cell, close, config, geq, is_prob, wide};
+    use proptest::prelude::*;
+    use std::collections::BTreeMap;
+    use std::f64::consts::PI;
+    use tessera_core::fate::ReferenceMeans;
+
+    const FORMS: [DeathForm; 2] = [DeathForm::Steep, DeathForm::Logistic];
+
+    fn rule(p: f64, death_form: DeathForm) -> PerimeterFate {
+        PerimeterFate { p, death_form }
+    }
+
+    /// A_0 = 100/π so P_0 = 20 µm exactly; P_m = 30 µm.
+    fn round(perimeter: f64) -> RuleInputs {
+        RuleInputs {
+            area: 50.0,
+            perimeter,
+            means: ReferenceMeans {
+                area: 100.0 / PI,
+                perimeter: 30.0,
+                shape: 4.0,
+            },
+            reference_area: 100.0 / PI,
+        }
+    }
+
+    #[test]
+    fn mean_cell_gets_p() {
+        for f in FORMS {
+            for p in [0.0, 1e-8, 0.01, 0.5, 1.0] {
+                let pr = rule(p, f).probabilities_of(&cell(80.0, 44.11));
+                assert_eq!((pr.death, pr.division), (p, p), "{f:?} p={p}");
+            }
+        }
+    }
+
+    #[test]
+    fn closed_form_points() {
+        assert!(close(circle_perimeter(100.0 / PI), 20.0, 1e-15));
+        let r = rule(0.1, DeathForm::Steep);
+        // e = (P − 20)/10.
+        assert!(close(r.probabilities_of(&round(40.0)).death, 0.01, 1e-13)); // e = 2
+        assert!(close(
+            r.probabilities_of(&round(25.0)).death,
+            0.1f64.sqrt(),
+            1e-13
+        )); // e = 1/2
+        assert_eq!(r.probabilities_of(&round(20.0)).death, 1.0); // e = 0
+        assert_eq!(r.probabilities_of(&round(10.0)).death, 1.0); // e = −1, capped
+                                                                 // Division, e = −(P − 30)/20: P = 50 → e = −1 → 1/(1 + 0.9) = 10/19; P = 10 → 1/91.
+        assert!(close(
+            r.probabilities_of(&round(50.0)).division,
+            10.0 / 19.0,
+            1e-13
+        ));
+        assert!(close(
+            r.probabilities_of(&round(10.0)).division,
+            1.0 / 91.0,
+            1e-13
+        ));
+        // Form 2 at P = 50: e = +1 → 1/91.
+        let r2 = rule(0.1, DeathForm::Logistic);
+        assert!(close(r2.probabilities_of(&round(50.0)).death, 1.0 / 91.0, 1e-13));
+    }
+
+    #[test]
+    fn longer_perimeters_die_less_and_divide_more() {
+        for f in FORMS {
+            let r = rule(0.01, f);
+            let pr: Vec<_> = [30.0, 35.45, 40.0, 44.11, 50.0, 80.0]
+                .iter()
+                .map(|&per| r.probabilities_of(&cell(100.0, per)))
+                .collect();
+            for w in pr.windows(2) {
+                assert!(
+                    w[0].death >= w[1].death && w[0].division < w[1].division,
+                    "{f:?} {w:?}"
+                );
+            }
+            assert!(pr[2].death > pr[4].death);
+        }
+    }
+
+    #[test]
+    fn division_at_mean_plus_d_is_logistic_death_at_mean_minus_d() {
+        let r = rule(0.02, DeathForm::Logistic);
+        for d in [1.0, 4.0, 10.0, 29.0] {
+            assert_eq!(
+                r.probabilities_of(&round(30.0 + d)).division,
+                r.probabilities_of(&round(30.0 - d)).death
+            );
+        }
+    }
+
+    #[test]
+    fn factory_defaults_and_validation() {
+        let params = Params::resolve(&INFO, &BTreeMap::new()).unwrap();
+        assert_eq!((params.get("p"), params.get("death_form")), (0.01, 1.0));
+        assert!(build(&params).is_ok());
+        let given = BTreeMap::from([("death_form".to_string(), 3.0)]);
+        match build(&Params::resolve(&INFO, &given).unwrap()) {
+            Ok(_) => panic!("death_form = 3 accepted"),
+            Err(errs) => assert!(errs[0].contains("`perimeter.death_form` must be 1"), "{errs:?}"),
+        }
+        let given = BTreeMap::from([("p".to_string(), 1.5)]);
+        let errs = Params::resolve(&INFO, &given).unwrap_err();
+        assert!(
+            errs.iter()
+                .any(|e| e.contains("`perimeter.p` = 1.5 is above its maximum 1")),
+            "{errs:?}"
+        );
+    }
+
+    fn inputs(per: f64, pm: f64, a0: f64) -> RuleInputs {
+        RuleInputs {
+            area: 1.0,
+            perimeter: per,
+            means: ReferenceMeans {
+                area: 1.0,
+                perimeter: pm,
+                shape: 1.0,
+            },
+            reference_area: a0,
+        }
+    }
+
+    proptest! {
+        #![proptest_config(config())]
+
+        #[test]
+        fn probabilities_in_unit_interval(p in any_p(), per in wide(1e4), pm in wide(1e4), a0 in wide(1e6)) {
+            for f in FORMS {
+                let pr = rule(p, f).probabilities_of(&inputs(per, pm, a0));
+                prop_assert!(is_prob(pr.death) && is_prob(pr.division), "{f:?} {pr:?}");
+            }
+        }
+
+        #[test]
+        fn monotonic_in_perimeter(p in any_p(), a in wide(1e4), b in wide(1e4), pm in wide(1e4), a0 in wide(1e6)) {
+            let (lo, hi) = if a <= b { (a, b) } else { (b, a) };
+            for f in FORMS {
+                let r = rule(p, f);
+                let (l, h) = (r.probabilities_of(&inputs(lo, pm, a0)), r.probabilities_of(&inputs(hi, pm, a0)));
+                prop_assert!(geq(l.death, h.death) && geq(h.division, l.division), "{f:?} {l:?} {h:?}");
+            }
+        }
+    }
+}

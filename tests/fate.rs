@@ -1,0 +1,168 @@
+//! The fate cycle: marking, transitions, death and division keep the
+//! tessellation and the energy bookkeeping exact.
+
+use tessera_core::cell::{CellRecord, CellType, Mechanics};
+use tessera_core::energy::EnergyTerm;
+use tessera_core::engine::{Engine, EngineSetup, FateStatus, MonteCarloConfig, MoveScheme};
+use tessera_core::fate::{FateConfig, FateSetup, ReferenceMeans};
+use tessera_core::geometry::Polygon;
+use tessera_core::run::{run, RunConfig, RunSink, Sample, StopReason};
+use tessera_core::{placement, rng_from_seed};
+use tessera_plugins::boundary::box_walls::BoxWalls;
+use tessera_plugins::energy::{adhesion::Adhesion, perimeter_elasticity::PerimeterElasticity, pressure::Pressure};
+use tessera_plugins::fate::random::RandomFate;
+
+const MECH: Mechanics = Mechanics {
+    stiffness: 1.0,
+    adhesion: 22.0,
+    pressure: 1.0,
+};
+
+fn engine(n: usize, side: f64, seed: u64) -> Engine {
+    let mut rng = rng_from_seed(seed);
+    let domain = Polygon::rectangle(0.0, 0.0, side, side).unwrap();
+    let pts = placement::uniform_random(&domain, n, &mut rng).unwrap();
+    let cells = pts
+        .into_iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let r = CellRecord {
+                id: i as u32,
+                cell_type: 0,
+                parent: None,
+                birth: 0,
+            };
+            (r, p)
+        })
+        .collect();
+    let terms: Vec<Box<dyn EnergyTerm>> = vec![Box::new(PerimeterElasticity), Box::new(Adhesion), Box::new(Pressure)];
+    Engine::new(EngineSetup {
+        boundary: Box::new(BoxWalls::new(side, side).unwrap()),
+        energy_terms: terms,
+        cell_types: vec![CellType {
+            name: "a".into(),
+            mechanics: MECH,
+        }],
+        cells,
+        monte_carlo: MonteCarloConfig {
+            temperature: 1.0,
+            scheme: MoveScheme::Collective { fraction: 0.05 },
+            mean_step: 0.5,
+            minutes_per_acceptance: 1.5,
+        },
+        rng,
+    })
+    .unwrap()
+}
+
+fn attach(e: &mut Engine, p: f64, config: FateConfig) {
+    let means = ReferenceMeans::of(e.tessellation());
+    e.set_fate(FateSetup {
+        rule: Box::new(RandomFate::new(p)),
+        config,
+        means,
+    })
+    .unwrap();
+}
+
+fn check_consistent(e: &Engine) {
+    let t = e.tessellation();
+    let total: f64 = t.ids().iter().map(|&id| t.geometry(id).area).sum();
+    let domain = t.domain().area();
+    assert!(((total - domain) / domain).abs() < 1e-9, "areas {total} vs domain {domain}");
+    let fresh = e.recompute_total_energy_from_scratch().unwrap();
+    let rel = ((e.total_energy() - fresh) / fresh).abs();
+    assert!(rel < 1e-9, "running {} vs fresh {fresh}", e.total_energy());
+}
+
+/// Many deaths and divisions, with cells in transition next to each other and
+/// next to the wall, keep the tessellation and the running energy exact.
+#[test]
+fn turnover_keeps_tessellation_and_energy_exact() {
+    let mut e = engine(150, 120.0, 5);
+    let config = FateConfig {
+        cycle: 20,
+        transition: 10,
+        population_min: 0.0,
+        population_max: 10.0,
+        ..FateConfig::default()
+    };
+    attach(&mut e, 0.05, config);
+    let mut saw_transition = false;
+    for k in 0..60_000 {
+        e.step();
+        if k % 5000 == 0 {
+            check_consistent(&e);
+        }
+        saw_transition |= e
+            .tessellation()
+            .ids()
+            .iter()
+            .any(|&id| matches!(e.fate_status(id), FateStatus::Dying { .. }));
+    }
+    check_consistent(&e);
+    let c = e.fate_counts().unwrap();
+    assert!(saw_transition);
+    assert!(c.deaths > 50 && c.divisions > 50, "{c:?}");
+    // Lineage: every daughter names a mother and a birth time.
+    let born: Vec<_> = e
+        .tessellation()
+        .ids()
+        .iter()
+        .map(|&id| *e.cell(id))
+        .filter(|r| r.parent.is_some())
+        .collect();
+    assert!(!born.is_empty());
+    assert!(born.iter().all(|r| r.birth > 0 && r.parent.unwrap() < r.id));
+}
+
+/// A dying cell under strongly negative pressure shrinks towards nothing
+/// without breaking the bookkeeping; it is then deleted.
+#[test]
+fn strongly_shrinking_cells_are_safe() {
+    let mut e = engine(60, 80.0, 9);
+    let config = FateConfig {
+        cycle: 50,
+        transition: 400,
+        dying_pressure: -500.0,
+        population_min: 0.0,
+        population_max: 10.0,
+        ..FateConfig::default()
+    };
+    attach(&mut e, 0.02, config);
+    for _ in 0..30_000 {
+        e.step();
+    }
+    check_consistent(&e);
+    assert!(e.fate_counts().unwrap().deaths > 0);
+}
+
+struct Quiet;
+impl RunSink for Quiet {
+    type Error = ();
+    fn sample(&mut self, _: &Sample, _: &[f64]) -> Result<(), ()> {
+        Ok(())
+    }
+}
+
+/// With p = 1 every cell is marked for death at once: the population
+/// collapses, and the run stops on the band with a clear reason.
+#[test]
+fn a_population_that_dies_out_stops_the_run() {
+    let mut e = engine(80, 90.0, 3);
+    let config = FateConfig {
+        cycle: 10,
+        transition: 5,
+        ..FateConfig::default()
+    };
+    attach(&mut e, 1.0, config);
+    let cfg = RunConfig {
+        max_iterations: 100_000,
+        convergence: None,
+        sample_every: 100,
+    };
+    let report = run(&mut e, &mut [], &cfg, &mut Quiet).unwrap();
+    assert_eq!(report.reason, StopReason::PopulationOutOfBand);
+    assert!(report.iterations < 100_000);
+    check_consistent(&e);
+}
