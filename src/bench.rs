@@ -26,13 +26,13 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 1.0)]
     pub stiffness: f64,
     /// Adhesion (ε/µm).
-    #[arg(long, default_value_t = 22.0)]
+    #[arg(long, default_value_t = 24.0)]
     pub adhesion: f64,
     /// Pressure (ε).
     #[arg(long, default_value_t = 1.0)]
     pub pressure: f64,
     /// Temperature kT (ε).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 10.0)]
     pub temperature: f64,
     /// Also write the rows as JSON to this file.
     #[arg(long)]

@@ -286,6 +286,9 @@ fn default_minutes() -> f64 {
 pub struct Stop {
     /// Hard cap on iterations (proposals), ≥ 1.
     pub max_iterations: u64,
+    /// Stop after this many accepted configurations (optional; the paper's time axis).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_acceptances: Option<u64>,
     /// Stop early when the energy changes by less than `rel_change` over `window` iterations.
     #[serde(default)]
     pub convergence: Option<ConvergenceSpec>,
@@ -889,6 +892,7 @@ impl Scenario {
             reference_means: self.reference_means,
             run_config: RunConfig {
                 max_iterations: self.stop.max_iterations,
+                max_acceptances: self.stop.max_acceptances,
                 convergence: self.stop.convergence.map(|c| Convergence {
                     window: c.window,
                     rel_change: c.rel_change,

@@ -9,7 +9,9 @@ use tessera_core::geometry::Polygon;
 use tessera_core::run::{run, RunConfig, RunSink, Sample, StopReason};
 use tessera_core::{placement, rng_from_seed};
 use tessera_plugins::boundary::box_walls::BoxWalls;
-use tessera_plugins::energy::{adhesion::Adhesion, perimeter_elasticity::PerimeterElasticity, pressure::Pressure};
+use tessera_plugins::energy::{
+    adhesion::Adhesion, perimeter_elasticity::PerimeterElasticity, pressure::Pressure,
+};
 use tessera_plugins::fate::random::RandomFate;
 
 const MECH: Mechanics = Mechanics {
@@ -35,7 +37,11 @@ fn engine(n: usize, side: f64, seed: u64) -> Engine {
             (r, p)
         })
         .collect();
-    let terms: Vec<Box<dyn EnergyTerm>> = vec![Box::new(PerimeterElasticity), Box::new(Adhesion), Box::new(Pressure)];
+    let terms: Vec<Box<dyn EnergyTerm>> = vec![
+        Box::new(PerimeterElasticity),
+        Box::new(Adhesion),
+        Box::new(Pressure),
+    ];
     Engine::new(EngineSetup {
         boundary: Box::new(BoxWalls::new(side, side).unwrap()),
         energy_terms: terms,
@@ -69,7 +75,10 @@ fn check_consistent(e: &Engine) {
     let t = e.tessellation();
     let total: f64 = t.ids().iter().map(|&id| t.geometry(id).area).sum();
     let domain = t.domain().area();
-    assert!(((total - domain) / domain).abs() < 1e-9, "areas {total} vs domain {domain}");
+    assert!(
+        ((total - domain) / domain).abs() < 1e-9,
+        "areas {total} vs domain {domain}"
+    );
     let fresh = e.recompute_total_energy_from_scratch().unwrap();
     let rel = ((e.total_energy() - fresh) / fresh).abs();
     assert!(rel < 1e-9, "running {} vs fresh {fresh}", e.total_energy());
@@ -158,6 +167,7 @@ fn a_population_that_dies_out_stops_the_run() {
     attach(&mut e, 1.0, config);
     let cfg = RunConfig {
         max_iterations: 100_000,
+        max_acceptances: None,
         convergence: None,
         sample_every: 100,
     };

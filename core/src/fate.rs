@@ -152,7 +152,10 @@ impl FateConfig {
             p.push("fate cycle must be ≥ 1 acceptance".to_string());
         }
         if !(self.dying_pressure <= 0.0 && self.dying_pressure.is_finite()) {
-            p.push(format!("dying_pressure must be ≤ 0 and finite, got {}", self.dying_pressure));
+            p.push(format!(
+                "dying_pressure must be ≤ 0 and finite, got {}",
+                self.dying_pressure
+            ));
         }
         if !(self.dividing_stiffness_factor >= 1.0 && self.dividing_stiffness_factor.is_finite()) {
             p.push(format!(
@@ -167,12 +170,18 @@ impl FateConfig {
             ));
         }
         if !(self.daughter_position > 0.0 && self.daughter_position < 0.5) {
-            p.push(format!("daughter_position must be in (0, 0.5), got {}", self.daughter_position));
+            p.push(format!(
+                "daughter_position must be in (0, 0.5), got {}",
+                self.daughter_position
+            ));
         }
         if !(self.population_min >= 0.0 && self.population_min < 1.0) {
-            p.push(format!("population_min must be in [0, 1), got {}", self.population_min));
+            p.push(format!(
+                "population_min must be in [0, 1), got {}",
+                self.population_min
+            ));
         }
-        if !(self.population_max > 1.0) {
+        if self.population_max.is_nan() || self.population_max <= 1.0 {
             p.push(format!("population_max must be > 1, got {}", self.population_max));
         }
         p

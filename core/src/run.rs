@@ -21,6 +21,8 @@ pub struct Convergence {
 pub struct RunConfig {
     /// Hard cap on iterations (proposals) in this call.
     pub max_iterations: u64,
+    /// Stop once this many configurations have been accepted in total (the paper's time axis).
+    pub max_acceptances: Option<u64>,
     /// Optional convergence test.
     pub convergence: Option<Convergence>,
     /// Iterations between time-series samples (≥ 1).
@@ -32,6 +34,8 @@ pub struct RunConfig {
 pub enum StopReason {
     /// `max_iterations` reached.
     MaxIterations,
+    /// `max_acceptances` reached.
+    MaxAcceptances,
     /// The convergence test passed.
     Converged,
     /// The sink asked to stop.
@@ -45,6 +49,7 @@ impl StopReason {
     pub fn as_str(self) -> &'static str {
         match self {
             StopReason::MaxIterations => "max_iterations",
+            StopReason::MaxAcceptances => "max_acceptances",
             StopReason::Converged => "converged",
             StopReason::Cancelled => "cancelled",
             StopReason::PopulationOutOfBand => "population_out_of_band",
@@ -178,6 +183,13 @@ pub fn run<S: RunSink>(
                 for o in observers.iter_mut() {
                     o.on_accept(&ctx);
                 }
+            }
+            if config
+                .max_acceptances
+                .is_some_and(|m| engine.stats().accepted >= m)
+            {
+                reason = StopReason::MaxAcceptances;
+                break;
             }
             if !engine.population_in_band() {
                 tracing::warn!(

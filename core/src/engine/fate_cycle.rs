@@ -93,7 +93,10 @@ impl Engine {
 
     /// The cell count when the rule was attached.
     pub fn initial_population(&self) -> usize {
-        self.fate.as_ref().map(|f| f.initial_n).unwrap_or_else(|| self.tess.len())
+        self.fate
+            .as_ref()
+            .map(|f| f.initial_n)
+            .unwrap_or_else(|| self.tess.len())
     }
 
     /// Whether N / N_start is inside the configured band (always true without a rule).
@@ -156,7 +159,9 @@ impl Engine {
             }
             let u_death: f64 = self.rng.random();
             let u_division: f64 = self.rng.random();
-            let record = self.records[id as usize].as_ref().expect("live cell has a record");
+            let record = self.records[id as usize]
+                .as_ref()
+                .expect("live cell has a record");
             let ctx = FateContext::new(
                 record,
                 self.tess.geometry(id),
@@ -245,7 +250,9 @@ impl Engine {
 
     /// Replace `id` by two daughters on the longest diagonal of its polygon.
     fn divide(&mut self, f: &mut FateState, id: CellId, now: u64) -> bool {
-        let Some(mother) = self.records[id as usize] else { return false };
+        let Some(mother) = self.records[id as usize] else {
+            return false;
+        };
         let verts: Vec<Vec2> = self.tess.geometry(id).edges.iter().map(|e| e.a).collect();
         let (mut a, mut b, mut best) = (Vec2::default(), Vec2::default(), -1.0);
         for (i, &p) in verts.iter().enumerate() {

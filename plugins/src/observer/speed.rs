@@ -404,6 +404,7 @@ pub(crate) mod tests {
     pub(crate) fn run(engine: &mut Engine, obs: &mut [Box<dyn Observer>], iterations: u64) -> Vec<Vec<f64>> {
         let cfg = RunConfig {
             max_iterations: iterations,
+            max_acceptances: None,
             convergence: None,
             sample_every: 1000,
         };
