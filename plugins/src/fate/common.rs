@@ -23,8 +23,9 @@
 //!
 //! * area: `A_0` = [`FateContext::reference_area`] = domain area / N, the `A_0`
 //!   of Eq. 1;
-//! * perimeter: `P_0 = 2√(π A_0)`, the perimeter of a circle of area `A_0`
-//!   ([`circle_perimeter`]);
+//! * perimeter: the circle of the cell's own area, `2√(π A_i)`, in the death
+//!   exponent's numerator and the circle of the mean cell, `2√(π A_m)`, in its
+//!   denominator and the division scale (see [`perimeter`](super::perimeter));
 //! * shape: `S_0 = 2√π ≈ 3.545`, the shape index of any circle ([`S_0`]).
 //!
 //! # Numerics: every result is finite and in `[0, 1]`, for every input
@@ -114,7 +115,7 @@ pub fn shape_index(area: f64, perimeter: f64) -> f64 {
     perimeter / area.sqrt()
 }
 
-/// `P_0 = 2√(π A_0)`, the perimeter of a circle of area `a0` (µm for µm²).
+/// `2√(π a)`, the perimeter of a circle of area `a` (µm for µm²).
 pub fn circle_perimeter(a0: f64) -> f64 {
     2.0 * (PI * a0).sqrt()
 }

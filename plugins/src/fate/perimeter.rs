@@ -1,17 +1,26 @@
 //! `perimeter`: perimeter-sensitive death and division (Table 1, "Perimeter"; `X = P`).
 //!
 //! ```math
-//! p_{death} = \min\!\left(1,\; p^{\frac{P_i - P_0}{P_m - P_0}}\right)
+//! p_{death} = \min\!\left(1,\; p^{\frac{P_i - P_{0,i}}{P_m - P_{0,m}}}\right)
 //! \qquad
-//! p_{division} = \frac{1}{1 + \left(\frac1p - 1\right)\left(\frac1p\right)^{-\frac{P_i - P_m}{P_0}}}
+//! p_{division} = \frac{1}{1 + \left(\frac1p - 1\right)\left(\frac1p\right)^{-\frac{P_i - P_m}{P_{0,m}}}}
 //! \qquad
-//! P_0 = 2\sqrt{\pi A_0}
+//! P_{0,i} = 2\sqrt{\pi A_i},\; P_{0,m} = 2\sqrt{\pi A_m}
 //! ```
 //!
 //! Cells with a short perimeter die more, cells with a long one divide more; a
-//! cell of the mean perimeter `P_m` gets `p` for both. `P_0` is the perimeter
-//! of a circle of the reference area `A_0` = domain area / N. Perimeters in µm,
-//! areas in µm²; `p` is dimensionless, per fate cycle.
+//! cell of the mean area and perimeter `(A_m, P_m)` gets `p` for both.
+//!
+//! **`P_0`.** Eq. 1 of the paper defines `P_0` as "the perimeter of a circle
+//! with the same area as the cell", and we use exactly that in the death
+//! exponent's numerator: `P_i − 2√(πA_i)` is the cell's excess perimeter,
+//! never negative (isoperimetric inequality), so only a perfectly round cell
+//! dies with certainty. The denominator and the division scale use the circle
+//! of the mean cell, `2√(πA_m)`, so that the mean cell gets exactly `p`. A
+//! fixed `P_0 = 2√(πA_0)` instead makes homeostasis impossible in our relaxed
+//! tissue: 17 % of its cells have `P < 2√(πA_0)` and would die with certainty
+//! at every cycle, whatever `p`. Perimeters in µm, areas in µm²; `p` is
+//! dimensionless, per fate cycle.
 //!
 //! Death uses the steep form 1 by default, as in the paper; `death_form = 2`
 //! selects the logistic `1/(1 + (1/p − 1)(1/p)^((P_i − P_m)/P_0))`. Edge cases
@@ -41,10 +50,13 @@ pub struct PerimeterFate {
 impl PerimeterFate {
     /// Probabilities for a cell with these inputs.
     pub fn probabilities_of(&self, x: &RuleInputs) -> FateProbabilities {
-        let (p0, pm) = (circle_perimeter(x.reference_area), x.means.perimeter);
+        let p0_mean = circle_perimeter(x.means.area);
+        let pm = x.means.perimeter;
+        // Shift the cell's perimeter so that `x − x0` is its excess over its own circle.
+        let shifted = x.perimeter - circle_perimeter(x.area) + p0_mean;
         FateProbabilities {
-            death: self.death_form.death(self.p, x.perimeter, p0, pm),
-            division: division(self.p, x.perimeter, p0, pm),
+            death: self.death_form.death(self.p, shifted, p0_mean, pm),
+            division: division(self.p, x.perimeter, p0_mean, pm),
         }
     }
 }
@@ -79,10 +91,10 @@ mod tests {
         PerimeterFate { p, death_form }
     }
 
-    /// A_0 = 100/π so P_0 = 20 µm exactly; P_m = 30 µm.
+    /// A_i = A_m = 100/π so both circle perimeters are 20 µm exactly; P_m = 30 µm.
     fn round(perimeter: f64) -> RuleInputs {
         RuleInputs {
-            area: 50.0,
+            area: 100.0 / PI,
             perimeter,
             means: ReferenceMeans {
                 area: 100.0 / PI,
@@ -97,7 +109,7 @@ mod tests {
     fn mean_cell_gets_p() {
         for f in FORMS {
             for p in [0.0, 1e-8, 0.01, 0.5, 1.0] {
-                let pr = rule(p, f).probabilities_of(&cell(80.0, 44.11));
+                let pr = rule(p, f).probabilities_of(&cell(105.7, 44.11));
                 assert_eq!((pr.death, pr.division), (p, p), "{f:?} p={p}");
             }
         }
