@@ -106,7 +106,7 @@ pub(crate) fn clip_cell_with<I>(
 /// ```
 /// with `b`, `c'` the other two points relative to the origin vertex `o`.
 #[inline]
-fn circumcentre(p0: Vec2, p1: Vec2, p2: Vec2) -> Option<Vec2> {
+pub(crate) fn circumcentre(p0: Vec2, p1: Vec2, p2: Vec2) -> Option<Vec2> {
     let lt = |a: Vec2, b: Vec2| a.x < b.x || (a.x == b.x && a.y < b.y);
     let (mut q0, mut q1, mut q2) = (p0, p1, p2);
     if lt(q1, q0) {
@@ -271,7 +271,6 @@ pub(crate) fn voronoi_direct(
     let ring = &mut scratch.a;
     ring.clear();
     let walls = domain.vertices();
-    let nw = walls.len();
     let convex = domain.is_convex();
     let rect = domain.is_rectangle();
     let (lo, hi) = domain.bounding_box();
@@ -280,19 +279,7 @@ pub(crate) fn voronoi_direct(
         let Some(c) = circumcentre(site, neighbors[k].1, g) else {
             return false;
         };
-        if rect {
-            if !(c.x > lo.x && c.x < hi.x && c.y > lo.y && c.y < hi.y) {
-                return false;
-            }
-        } else if convex {
-            for w in 0..nw {
-                let a = walls[w];
-                let b = walls[if w + 1 == nw { 0 } else { w + 1 }];
-                if (b - a).cross(c - a) <= 0.0 {
-                    return false;
-                }
-            }
-        } else if !domain.contains(c) {
+        if !vertex_inside(domain, rect, convex, lo, hi, c) {
             return false;
         }
         // Vertex between the edges shared with n_k and n_{k+1}; the edge
@@ -316,6 +303,57 @@ pub(crate) fn voronoi_direct(
         }
     }
     let ring = std::mem::take(&mut scratch.a);
+    finish(domain, &ring, out);
+    scratch.a = ring;
+    out.area > 0.0
+}
+
+/// Whether a Voronoi vertex `c` lies strictly inside the domain, as tested by
+/// [`voronoi_direct`] (`rect`, `convex`, `lo`, `hi` are the domain's cached
+/// properties, passed in so callers can hoist them out of loops).
+#[inline]
+pub(crate) fn vertex_inside(domain: &Polygon, rect: bool, convex: bool, lo: Vec2, hi: Vec2, c: Vec2) -> bool {
+    if rect {
+        c.x > lo.x && c.x < hi.x && c.y > lo.y && c.y < hi.y
+    } else if convex {
+        let walls = domain.vertices();
+        let nw = walls.len();
+        for w in 0..nw {
+            let a = walls[w];
+            let b = walls[if w + 1 == nw { 0 } else { w + 1 }];
+            if (b - a).cross(c - a) <= 0.0 {
+                return false;
+            }
+        }
+        true
+    } else {
+        domain.contains(c)
+    }
+}
+
+/// [`voronoi_direct`] for a convex domain with the circumcentres already
+/// computed: `verts[k]` is the circumcentre of `(site, n_k, n_{k+1})` (by
+/// [`circumcentre`]) and lies inside the domain ([`vertex_inside`]). Writes
+/// the same polygon `voronoi_direct` would and returns `out.area > 0`.
+pub(crate) fn direct_from_vertices(
+    scratch: &mut ClipScratch,
+    domain: &Polygon,
+    verts: &[Vec2],
+    neighbors: &[(CellId, Vec2)],
+    out: &mut CellGeometry,
+) -> bool {
+    let d = neighbors.len();
+    debug_assert!(domain.is_convex() && verts.len() == d && d >= 3);
+    let mut ring = std::mem::take(&mut scratch.a);
+    ring.clear();
+    for k in 0..d {
+        let (id, g) = neighbors[if k + 1 == d { 0 } else { k + 1 }];
+        ring.push(RingVertex {
+            p: verts[k],
+            label: Neighbor::Cell(id),
+            gen: g,
+        });
+    }
     finish(domain, &ring, out);
     scratch.a = ring;
     out.area > 0.0

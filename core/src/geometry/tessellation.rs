@@ -1,9 +1,11 @@
 //! The incrementally updated, domain-clipped Voronoi tessellation.
 
-use super::clip::{clip_cell_with, voronoi_direct, ClipScratch};
+use super::clip::{
+    circumcentre, clip_cell_with, direct_from_vertices, vertex_inside, voronoi_direct, ClipScratch, EDGE_TOL,
+};
 use super::polygon::Polygon;
 use super::vec2::Vec2;
-use super::{CellGeometry, CellId};
+use super::{CellGeometry, CellId, Neighbor};
 use spade::handles::FixedVertexHandle;
 use spade::{DelaunayTriangulation, HasPosition, Point2, PositionInTriangulation, Triangulation};
 
@@ -138,6 +140,10 @@ pub struct Tessellation {
     pending: Vec<CellId>,
     scratch: ClipScratch,
     nbuf: Vec<(CellId, Vec2)>,
+    /// Neighbours and circumcentres of the star of an in-place move (see
+    /// `recompute_in_place`; `compute` uses `nbuf`).
+    star: Vec<(CellId, Vec2)>,
+    cbuf: Vec<Vec2>,
     /// spade removals/insertions since the triangulation was last laid out
     /// in id order (see [`Tessellation::commit`]).
     churn: usize,
@@ -188,6 +194,8 @@ impl Tessellation {
             pending: Vec::new(),
             scratch: ClipScratch::default(),
             nbuf: Vec::new(),
+            star: Vec::new(),
+            cbuf: Vec::new(),
             churn: 0,
         };
         let max_id = t.ids.last().copied();
@@ -334,18 +342,25 @@ impl Tessellation {
             }
         }
         let mark = self.journal.len();
+        let mut in_place = false;
         for &(id, p) in moves {
             let old = self.cells[self.index_of[id as usize] as usize].pos;
-            if let Err(e) = self.raw_move(id, p, true) {
-                while self.journal.len() > mark {
-                    if let Some(u) = self.journal.pop() {
-                        self.raw_undo(u);
+            match self.raw_move(id, p, true) {
+                Ok(same) => in_place = same,
+                Err(e) => {
+                    while self.journal.len() > mark {
+                        if let Some(u) = self.journal.pop() {
+                            self.raw_undo(u);
+                        }
                     }
+                    self.pending.clear();
+                    return Err(e);
                 }
-                self.pending.clear();
-                return Err(e);
             }
             self.journal.push(Undo::Moved { id, old });
+        }
+        if moves.len() == 1 && in_place && self.recompute_in_place(moves[0].0) {
+            return Ok(());
         }
         self.recompute_pending();
         Ok(())
@@ -522,7 +537,9 @@ impl Tessellation {
 
     /// Moves the generator of `id` (live, target validated) in the
     /// triangulation. With `track`, affected ids are pushed onto `pending`.
-    fn raw_move(&mut self, id: CellId, to: Vec2, track: bool) -> Result<(), MoveError> {
+    /// Returns whether the vertex was moved in place (connectivity unchanged;
+    /// `pending` then holds `id` followed by its neighbours, counter-clockwise).
+    fn raw_move(&mut self, id: CellId, to: Vec2, track: bool) -> Result<bool, MoveError> {
         let k = self.index_of[id as usize] as usize;
         let h = self.cells[k].handle;
         let p = spade_point(to);
@@ -535,7 +552,7 @@ impl Tessellation {
             // Connectivity unchanged: just move the vertex.
             self.cells[k].pos = to;
             *self.dt.vertex_data_mut(h) = Site::new(id, to);
-            return Ok(());
+            return Ok(true);
         }
         // Undo (`!track`) returns to a position known to be free: no check.
         let loc = if track {
@@ -560,7 +577,7 @@ impl Tessellation {
         if track {
             self.push_neighbors(nh);
         }
-        Ok(())
+        Ok(false)
     }
 
     /// Whether moving the interior vertex `h` to `q` keeps the triangulation
@@ -722,6 +739,137 @@ impl Tessellation {
         clip_cell_with(scratch, domain, c.pos, nbuf.iter().copied(), &mut c.geom);
     }
 
+    /// Keeps the geometry of slot `k` as of the last commit (once per
+    /// transaction) by swapping a pooled buffer in (no copy); the slot's
+    /// geometry is then unspecified and must be overwritten.
+    #[inline]
+    fn save_for_overwrite(&mut self, k: usize) {
+        if !self.cells[k].saved {
+            let mut g = self.pool.pop().unwrap_or_default();
+            std::mem::swap(&mut g, &mut self.cells[k].geom);
+            self.saved.push((self.cells[k].id, g));
+            self.cells[k].saved = true;
+        }
+    }
+
+    /// Keeps a copy of the geometry of slot `k` as of the last commit (once
+    /// per transaction); the slot keeps its geometry, to be patched.
+    #[inline]
+    fn save_for_patch(&mut self, k: usize) {
+        if !self.cells[k].saved {
+            let mut g = self.pool.pop().unwrap_or_default();
+            // Field by field: the derived `clone_from` would reallocate.
+            let cur = &self.cells[k].geom;
+            g.area = cur.area;
+            g.perimeter = cur.perimeter;
+            g.edges.clear();
+            g.edges.extend_from_slice(&cur.edges);
+            self.saved.push((self.cells[k].id, g));
+            self.cells[k].saved = true;
+        }
+    }
+
+    /// Geometry update after the single in-place move of `id` (connectivity
+    /// unchanged; `pending` holds `id` and its neighbours). Only the
+    /// circumcentres of the triangles around `id` change: they are computed
+    /// once (canonically, so bit-identical to a full recomputation), the
+    /// cell of `id` is built from them, and each neighbour's polygon is
+    /// patched in its three edges touching them (the other vertices and
+    /// edge lengths stay bit-identical), with area and perimeter re-summed
+    /// over all edges exactly as [`compute`](Self::compute) does. Cells for
+    /// which the patch is not certain (walls, dropped short edges) are
+    /// recomputed in full. Returns `false`, having changed nothing, when the
+    /// shortcut does not apply (non-convex domain, hull vertex, a vertex
+    /// outside the domain); the caller then uses `recompute_pending`.
+    fn recompute_in_place(&mut self, id: CellId) -> bool {
+        if !self.domain.is_convex() {
+            return false;
+        }
+        let k = self.index_of[id as usize] as usize;
+        let rect = self.domain.is_rectangle();
+        let (lo, hi) = self.domain.bounding_box();
+        let site = self.cells[k].pos;
+        // Bit m: circumcentre m lies outside the domain.
+        let mut outside: u64 = 0;
+        {
+            let Tessellation {
+                domain,
+                dt,
+                star,
+                cbuf,
+                ..
+            } = self;
+            star.clear();
+            for e in dt.vertex(self.cells[k].handle).out_edges() {
+                if e.is_outer_edge() {
+                    return false;
+                }
+                let s = *e.to().data();
+                star.push((s.id, s.pos));
+            }
+            let d = star.len();
+            if !(3..=64).contains(&d) {
+                return false;
+            }
+            cbuf.clear();
+            for m in 0..d {
+                let Some(c) = circumcentre(site, star[m].1, star[if m + 1 == d { 0 } else { m + 1 }].1)
+                else {
+                    return false;
+                };
+                if !vertex_inside(domain, rect, true, lo, hi, c) {
+                    outside |= 1 << m;
+                }
+                cbuf.push(c);
+            }
+        }
+        // The moved cell (clipped in full when the domain boundary cuts it).
+        self.save_for_overwrite(k);
+        let Tessellation {
+            domain,
+            cells,
+            scratch,
+            star,
+            cbuf,
+            ..
+        } = self;
+        if outside != 0 || !direct_from_vertices(scratch, domain, cbuf, star, &mut cells[k].geom) {
+            self.compute(k);
+        }
+        // Its neighbours.
+        let tol = EDGE_TOL * self.domain.scale();
+        let d = self.star.len();
+        for m in 0..d {
+            let j = self.star[m].0;
+            let kj = self.index_of[j as usize] as usize;
+            let mb = if m == 0 { d - 1 } else { m - 1 };
+            let new_a = self.cbuf[m];
+            let new_b = self.cbuf[mb];
+            let patch = if outside & (1 << m | 1 << mb) == 0 {
+                patch_slot(&self.cells[kj].geom, id, new_a, new_b, tol)
+            } else {
+                None
+            };
+            match patch {
+                Some(p) => {
+                    self.save_for_patch(kj);
+                    let g = &mut self.cells[kj].geom;
+                    p.apply(g, new_a, new_b);
+                    if g.area <= 0.0 {
+                        self.compute(kj);
+                    }
+                }
+                None => {
+                    self.save_for_overwrite(kj);
+                    self.compute(kj);
+                }
+            }
+        }
+        self.pending.sort_unstable();
+        self.merge_pending();
+        true
+    }
+
     /// Recomputes every live cell in `pending` once (saving the committed
     /// geometry first) and merges them into `affected`.
     fn recompute_pending(&mut self) {
@@ -732,16 +880,17 @@ impl Tessellation {
             let Some(k) = slot_of(&self.index_of, id) else {
                 continue;
             };
-            if !self.cells[k].saved {
-                // Keep the committed geometry by swapping in a pooled buffer
-                // (no copy); `compute` overwrites the buffer.
-                let mut g = self.pool.pop().unwrap_or_default();
-                std::mem::swap(&mut g, &mut self.cells[k].geom);
-                self.saved.push((id, g));
-                self.cells[k].saved = true;
-            }
+            self.save_for_overwrite(k);
             self.compute(k);
         }
+        self.pending = pending;
+        self.merge_pending();
+    }
+
+    /// Merges the live ids of `pending` (ascending, without duplicates) into
+    /// `affected` and clears `pending`.
+    fn merge_pending(&mut self) {
+        let mut pending = std::mem::take(&mut self.pending);
         let index_of = &self.index_of;
         let live = |id: &CellId| slot_of(index_of, *id).is_some();
         if self.affected.is_empty() {
@@ -785,6 +934,87 @@ fn outside_certain(a: Point2<f64>, b: Point2<f64>, c: Point2<f64>, d: Point2<f64
         + (cdxady.abs() + adxcdy.abs()) * blift
         + (adxbdy.abs() + bdxady.abs()) * clift;
     det < -1.110_223_024_625_156_6e-15 * permanent
+}
+
+/// Where and how to patch a neighbour's polygon after an in-place move
+/// (see [`Tessellation::recompute_in_place`]).
+struct Patch {
+    prev: usize,
+    edge: usize,
+    next: usize,
+    len_prev: f64,
+    len_edge: f64,
+    len_next: f64,
+}
+
+/// Checks that in the polygon `g` of a neighbour of the moved cell `moved`
+/// the edge with `moved` and the two edges around it are cell edges, present
+/// and contiguous, and that the patched edges (the
+/// edge with `moved` becoming `new_a → new_b`) stay longer than `tol`.
+#[inline]
+fn patch_slot(g: &CellGeometry, moved: CellId, new_a: Vec2, new_b: Vec2, tol: f64) -> Option<Patch> {
+    let n = g.edges.len();
+    if n < 3 {
+        return None;
+    }
+    let edge = g.edges.iter().position(|e| e.neighbor == Neighbor::Cell(moved))?;
+    let prev = if edge == 0 { n - 1 } else { edge - 1 };
+    let next = if edge + 1 == n { 0 } else { edge + 1 };
+    let (ep, ee, en) = (&g.edges[prev], &g.edges[edge], &g.edges[next]);
+    // Both patched vertices must be circumcentres: between two cell edges
+    // (not where a bisector meets a wall), with no dropped edge in between.
+    // Wall edges elsewhere are unchanged (the new vertices lie inside the
+    // convex domain, so the boundary still cuts the cell in the same place).
+    if !matches!(ep.neighbor, Neighbor::Cell(_)) || !matches!(en.neighbor, Neighbor::Cell(_)) {
+        return None;
+    }
+    if ep.b != ee.a || en.a != ee.b {
+        return None;
+    }
+    let len_prev = (new_a - ep.a).norm2().sqrt();
+    let len_edge = (new_b - new_a).norm2().sqrt();
+    let len_next = (en.b - new_b).norm2().sqrt();
+    if !(len_prev > tol && len_edge > tol && len_next > tol) {
+        return None;
+    }
+    Some(Patch {
+        prev,
+        edge,
+        next,
+        len_prev,
+        len_edge,
+        len_next,
+    })
+}
+
+impl Patch {
+    /// Writes the patched edges, then area and perimeter as `finish` sums them.
+    #[inline]
+    fn apply(&self, g: &mut CellGeometry, new_a: Vec2, new_b: Vec2) {
+        {
+            let e = &mut g.edges[self.prev];
+            e.b = new_a;
+            e.length = self.len_prev;
+        }
+        {
+            let e = &mut g.edges[self.edge];
+            e.a = new_a;
+            e.b = new_b;
+            e.length = self.len_edge;
+        }
+        {
+            let e = &mut g.edges[self.next];
+            e.a = new_b;
+            e.length = self.len_next;
+        }
+        let o = g.edges[0].a;
+        let mut area2 = 0.0;
+        for e in &g.edges {
+            area2 += (e.a - o).cross(e.b - o);
+        }
+        g.area = (0.5 * area2).max(0.0);
+        g.perimeter = g.edges.iter().map(|e| e.length).sum();
+    }
 }
 
 #[inline]
