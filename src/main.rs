@@ -191,6 +191,14 @@ fn cmd_run(args: RunArgs) -> ExitCode {
         Ok(o) => {
             let s = &o.summary;
             println!("stop reason:    {}", s.stop_reason);
+            if s.stop_reason == "population_out_of_band" {
+                eprintln!(
+                    "warning: the population left the fate cycle's band (fate_cycle.population_min/max); \
+                     the run stopped early with {} cells; everything up to this point is in {}",
+                    s.n_cells,
+                    o.out_dir.display()
+                );
+            }
             println!("iterations:     {}", s.iterations);
             println!(
                 "acceptances:    {} ({:.1} %), {:.2} h",

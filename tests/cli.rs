@@ -287,3 +287,26 @@ fn final_state_round_trips_and_restarts() {
         state.total_energy
     );
 }
+
+/// A population that dies out stops the run with a clear message; every
+/// output file is still written and valid.
+#[test]
+fn a_collapsing_population_stops_with_a_report_and_keeps_its_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let (s, o) = (data("dies_out.ron"), out.display().to_string());
+    let r = tessera(&["run", s.as_str(), "--out", o.as_str()]);
+    assert!(r.status.success(), "{}", text(&r));
+    let t = text(&r);
+    assert!(
+        t.contains("population_out_of_band") && t.contains("left the fate cycle's band"),
+        "{t}"
+    );
+    let sum = summary(&out);
+    assert_eq!(sum["stop_reason"], "population_out_of_band");
+    assert!(sum["iterations"].as_u64().unwrap() < 100_000);
+    let state: TissueState = serde_json::from_slice(&read(&out, "final.state.json")).unwrap();
+    assert!(state.cells.len() < 30, "{} cells left", state.cells.len());
+    let rows = String::from_utf8(read(&out, "timeseries.csv")).unwrap();
+    assert!(rows.lines().count() > 2);
+}

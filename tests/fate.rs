@@ -85,7 +85,8 @@ fn check_consistent(e: &Engine) {
 }
 
 /// Many deaths and divisions, with cells in transition next to each other and
-/// next to the wall, keep the tessellation and the running energy exact.
+/// next to the wall (both asserted to occur), keep the tessellation and the
+/// running energy exact.
 #[test]
 fn turnover_keeps_tessellation_and_energy_exact() {
     let mut e = engine(150, 120.0, 5);
@@ -97,21 +98,31 @@ fn turnover_keeps_tessellation_and_energy_exact() {
         ..FateConfig::default()
     };
     attach(&mut e, 0.05, config);
-    let mut saw_transition = false;
+    let (mut saw_wall, mut saw_adjacent) = (false, false);
+    let mut nbrs = Vec::new();
     for k in 0..60_000 {
         e.step();
         if k % 5000 == 0 {
             check_consistent(&e);
         }
-        saw_transition |= e
-            .tessellation()
-            .ids()
-            .iter()
-            .any(|&id| matches!(e.fate_status(id), FateStatus::Dying { .. }));
+        if k % 50 == 0 {
+            // Transitions next to the wall and next to each other must occur, or
+            // the test would not exercise them.
+            let t = e.tessellation();
+            let marked = |id| e.fate_status(id) != FateStatus::Normal;
+            for &id in t.ids().iter().filter(|&&id| marked(id)) {
+                saw_wall |= t.geometry(id).touches_wall();
+                t.neighbors(id, &mut nbrs);
+                saw_adjacent |= nbrs.iter().any(|&j| marked(j));
+            }
+        }
     }
     check_consistent(&e);
     let c = e.fate_counts().unwrap();
-    assert!(saw_transition);
+    assert!(
+        saw_wall && saw_adjacent,
+        "wall {saw_wall}, adjacent {saw_adjacent}"
+    );
     assert!(c.deaths > 50 && c.divisions > 50, "{c:?}");
     // Lineage: every daughter names a mother and a birth time.
     let born: Vec<_> = e
