@@ -11,56 +11,18 @@
 //! ```
 
 use std::time::Instant;
-use tessera_core::cell::{CellRecord, CellType, Mechanics};
-use tessera_core::energy::EnergyTerm;
-use tessera_core::engine::{Engine, EngineSetup, MonteCarloConfig, MoveScheme};
-use tessera_core::geometry::Polygon;
+use tessera_core::cell::Mechanics;
+use tessera_core::engine::{MonteCarloConfig, MoveScheme};
 use tessera_core::stats::Moments;
-use tessera_core::{placement, rng_from_seed};
-use tessera_plugins::boundary::box_walls::BoxWalls;
-use tessera_plugins::energy::{
-    adhesion::Adhesion, perimeter_elasticity::PerimeterElasticity, pressure::Pressure,
-};
 
 fn run(m: Mechanics, kt: f64, seed: u64, max: u64, rel: f64) -> String {
-    let mut rng = rng_from_seed(seed);
-    let domain = Polygon::rectangle(0.0, 0.0, 300.0, 300.0).unwrap();
-    let pts = placement::uniform_random(&domain, 900, &mut rng).unwrap();
-    let cells = pts
-        .into_iter()
-        .enumerate()
-        .map(|(i, p)| {
-            let r = CellRecord {
-                id: i as u32,
-                cell_type: 0,
-                parent: None,
-                birth: 0,
-            };
-            (r, p)
-        })
-        .collect();
-    let terms: Vec<Box<dyn EnergyTerm>> = vec![
-        Box::new(PerimeterElasticity),
-        Box::new(Adhesion),
-        Box::new(Pressure),
-    ];
-    let mut e = Engine::new(EngineSetup {
-        boundary: Box::new(BoxWalls::new(300.0, 300.0).unwrap()),
-        energy_terms: terms,
-        cell_types: vec![CellType {
-            name: "c".into(),
-            mechanics: m,
-        }],
-        cells,
-        monte_carlo: MonteCarloConfig {
-            temperature: kt,
-            scheme: MoveScheme::Collective { fraction: 0.01 },
-            mean_step: 0.5,
-            minutes_per_acceptance: 1.5,
-        },
-        rng,
-    })
-    .unwrap();
+    let mc = MonteCarloConfig {
+        temperature: kt,
+        scheme: MoveScheme::Collective { fraction: 0.01 },
+        mean_step: 0.5,
+        minutes_per_acceptance: 1.5,
+    };
+    let mut e = tessera_plugins::random_box_engine(900, 300.0, m, mc, seed).unwrap();
     let t = Instant::now();
     let mut reference = e.total_energy();
     let mut it = 0;

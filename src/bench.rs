@@ -6,15 +6,11 @@
 //! baseline that re-triangulates and recomputes every cell on every proposal.
 
 use std::time::Instant;
-use tessera_core::cell::{CellRecord, CellType, Mechanics};
-use tessera_core::energy::{EnergyContext, EnergyTerm};
-use tessera_core::engine::{Engine, EngineSetup, MonteCarloConfig, MoveScheme};
+use tessera_core::cell::Mechanics;
+use tessera_core::energy::EnergyContext;
+use tessera_core::engine::{Engine, MonteCarloConfig, MoveScheme};
 use tessera_core::geometry::{CellId, Polygon, Tessellation, Vec2};
 use tessera_core::{placement, rng_from_seed, SimRng};
-use tessera_plugins::boundary::box_walls::BoxWalls;
-use tessera_plugins::energy::{
-    adhesion::Adhesion, perimeter_elasticity::PerimeterElasticity, pressure::Pressure,
-};
 
 /// Options of `tessera bench`.
 #[derive(Clone, Debug, clap::Args)]
@@ -60,14 +56,6 @@ pub struct BenchRow {
     pub bytes_per_cell: Option<f64>,
 }
 
-fn terms() -> Vec<Box<dyn EnergyTerm>> {
-    vec![
-        Box::new(PerimeterElasticity),
-        Box::new(Adhesion),
-        Box::new(Pressure),
-    ]
-}
-
 fn rss_bytes() -> Option<f64> {
     let s = std::fs::read_to_string("/proc/self/statm").ok()?;
     let pages: f64 = s.split_whitespace().nth(1)?.parse().ok()?;
@@ -83,38 +71,14 @@ fn tissue(n: usize, seed: u64) -> (Polygon, Vec<Vec2>, SimRng) {
 }
 
 fn build(n: usize, scheme: MoveScheme, a: &BenchArgs) -> Engine {
-    let (domain, pts, rng) = tissue(n, 42);
-    let (lo, hi) = domain.bounding_box();
-    let cells = pts
-        .into_iter()
-        .enumerate()
-        .map(|(i, p)| {
-            let r = CellRecord {
-                id: i as CellId,
-                cell_type: 0,
-                parent: None,
-                birth: 0,
-            };
-            (r, p)
-        })
-        .collect();
-    Engine::new(EngineSetup {
-        boundary: Box::new(BoxWalls::new(hi.x - lo.x, hi.y - lo.y).expect("box")),
-        energy_terms: terms(),
-        cell_types: vec![CellType {
-            name: "bench".into(),
-            mechanics: mech(a),
-        }],
-        cells,
-        monte_carlo: MonteCarloConfig {
-            temperature: a.temperature,
-            scheme,
-            mean_step: 0.5,
-            minutes_per_acceptance: 1.5,
-        },
-        rng,
-    })
-    .expect("engine")
+    let side = (n as f64 * 100.0).sqrt();
+    let mc = MonteCarloConfig {
+        temperature: a.temperature,
+        scheme,
+        mean_step: 0.5,
+        minutes_per_acceptance: 1.5,
+    };
+    tessera_plugins::random_box_engine(n, side, mech(a), mc, 42).expect("benchmark tissue")
 }
 
 fn mech(a: &BenchArgs) -> Mechanics {
@@ -162,7 +126,7 @@ fn time_full_rebuild(n: usize, count: u64, a: &BenchArgs) -> BenchRow {
     let (domain, mut pts, mut rng) = tissue(n, 42);
     let m = [mech(a)];
     let mechs = vec![m[0]; n];
-    let terms = terms();
+    let terms = tessera_plugins::energy::eq1();
     let energy = |t: &Tessellation| -> f64 {
         let a0 = t.domain().area() / t.len() as f64;
         t.ids()

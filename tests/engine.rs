@@ -1,55 +1,17 @@
 //! Engine-level tests: incremental energy bookkeeping and the stationary
 //! distribution of the Metropolis sampler.
 
-use tessera_core::cell::{CellRecord, CellType, Mechanics};
+use tessera_core::cell::Mechanics;
 use tessera_core::energy::{EnergyContext, EnergyTerm};
-use tessera_core::engine::{Engine, EngineSetup, MonteCarloConfig, MoveScheme, Outcome};
+use tessera_core::engine::{Engine, MonteCarloConfig, MoveScheme, Outcome};
 use tessera_core::geometry::{clip_cell, CellGeometry, Polygon, Vec2};
-use tessera_core::{placement, rng_from_seed};
-use tessera_plugins::boundary::box_walls::BoxWalls;
-use tessera_plugins::energy::{
-    adhesion::Adhesion, perimeter_elasticity::PerimeterElasticity, pressure::Pressure,
-};
 
 fn eq1() -> Vec<Box<dyn EnergyTerm>> {
-    vec![
-        Box::new(PerimeterElasticity),
-        Box::new(Adhesion),
-        Box::new(Pressure),
-    ]
+    tessera_plugins::energy::eq1()
 }
 
 fn engine(n: usize, side: f64, mech: Mechanics, mc: MonteCarloConfig, seed: u64) -> Engine {
-    let mut rng = rng_from_seed(seed);
-    let domain = Polygon::rectangle(0.0, 0.0, side, side).unwrap();
-    let pts = placement::uniform_random(&domain, n, &mut rng).unwrap();
-    let cells = pts
-        .into_iter()
-        .enumerate()
-        .map(|(i, p)| {
-            (
-                CellRecord {
-                    id: i as u32,
-                    cell_type: 0,
-                    parent: None,
-                    birth: 0,
-                },
-                p,
-            )
-        })
-        .collect();
-    Engine::new(EngineSetup {
-        boundary: Box::new(BoxWalls::new(side, side).unwrap()),
-        energy_terms: eq1(),
-        cell_types: vec![CellType {
-            name: "a".into(),
-            mechanics: mech,
-        }],
-        cells,
-        monte_carlo: mc,
-        rng,
-    })
-    .unwrap()
+    tessera_plugins::random_box_engine(n, side, mech, mc, seed).unwrap()
 }
 
 fn mc(scheme: MoveScheme, temperature: f64, mean_step: f64) -> MonteCarloConfig {

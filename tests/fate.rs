@@ -1,17 +1,10 @@
 //! The fate cycle: marking, transitions, death and division keep the
 //! tessellation and the energy bookkeeping exact.
 
-use tessera_core::cell::{CellRecord, CellType, Mechanics};
-use tessera_core::energy::EnergyTerm;
-use tessera_core::engine::{Engine, EngineSetup, FateStatus, MonteCarloConfig, MoveScheme};
+use tessera_core::cell::Mechanics;
+use tessera_core::engine::{Engine, FateStatus, MonteCarloConfig, MoveScheme};
 use tessera_core::fate::{FateConfig, FateSetup, ReferenceMeans};
-use tessera_core::geometry::Polygon;
 use tessera_core::run::{run, RunConfig, RunSink, Sample, StopReason};
-use tessera_core::{placement, rng_from_seed};
-use tessera_plugins::boundary::box_walls::BoxWalls;
-use tessera_plugins::energy::{
-    adhesion::Adhesion, perimeter_elasticity::PerimeterElasticity, pressure::Pressure,
-};
 use tessera_plugins::fate::random::RandomFate;
 
 const MECH: Mechanics = Mechanics {
@@ -21,44 +14,13 @@ const MECH: Mechanics = Mechanics {
 };
 
 fn engine(n: usize, side: f64, seed: u64) -> Engine {
-    let mut rng = rng_from_seed(seed);
-    let domain = Polygon::rectangle(0.0, 0.0, side, side).unwrap();
-    let pts = placement::uniform_random(&domain, n, &mut rng).unwrap();
-    let cells = pts
-        .into_iter()
-        .enumerate()
-        .map(|(i, p)| {
-            let r = CellRecord {
-                id: i as u32,
-                cell_type: 0,
-                parent: None,
-                birth: 0,
-            };
-            (r, p)
-        })
-        .collect();
-    let terms: Vec<Box<dyn EnergyTerm>> = vec![
-        Box::new(PerimeterElasticity),
-        Box::new(Adhesion),
-        Box::new(Pressure),
-    ];
-    Engine::new(EngineSetup {
-        boundary: Box::new(BoxWalls::new(side, side).unwrap()),
-        energy_terms: terms,
-        cell_types: vec![CellType {
-            name: "a".into(),
-            mechanics: MECH,
-        }],
-        cells,
-        monte_carlo: MonteCarloConfig {
-            temperature: 1.0,
-            scheme: MoveScheme::Collective { fraction: 0.05 },
-            mean_step: 0.5,
-            minutes_per_acceptance: 1.5,
-        },
-        rng,
-    })
-    .unwrap()
+    let mc = MonteCarloConfig {
+        temperature: 1.0,
+        scheme: MoveScheme::Collective { fraction: 0.05 },
+        mean_step: 0.5,
+        minutes_per_acceptance: 1.5,
+    };
+    tessera_plugins::random_box_engine(n, side, MECH, mc, seed).unwrap()
 }
 
 fn attach(e: &mut Engine, p: f64, config: FateConfig) {

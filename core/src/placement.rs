@@ -1,6 +1,7 @@
 //! Initial generator placement.
 
-use crate::geometry::{Polygon, Vec2};
+use crate::cell::{CellRecord, CellTypeId};
+use crate::geometry::{CellId, Polygon, Vec2};
 use crate::SimRng;
 use rand::RngExt;
 
@@ -89,6 +90,23 @@ fn hilbert_index(mut x: u32, mut y: u32) -> u64 {
         s /= 2;
     }
     d
+}
+
+/// Initial cells with ids `0..n`, all of `cell_type`, at `points` (no parent, born at 0).
+pub fn initial_cells(points: Vec<Vec2>, cell_type: CellTypeId) -> Vec<(CellRecord, Vec2)> {
+    points
+        .into_iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let record = CellRecord {
+                id: i as CellId,
+                cell_type,
+                parent: None,
+                birth: 0,
+            };
+            (record, p)
+        })
+        .collect()
 }
 
 #[cfg(test)]

@@ -12,7 +12,17 @@ pub mod adhesion;
 pub mod perimeter_elasticity;
 pub mod pressure;
 
+use tessera_core::energy::EnergyTerm;
 use tessera_core::registry::{Registry, RegistryError};
+
+/// The three terms of Eq. 1, in the paper's order.
+pub fn eq1() -> Vec<Box<dyn EnergyTerm>> {
+    vec![
+        Box::new(perimeter_elasticity::PerimeterElasticity),
+        Box::new(adhesion::Adhesion),
+        Box::new(pressure::Pressure),
+    ]
+}
 
 /// Register the three energy terms.
 pub fn register(reg: &mut Registry) -> Result<(), RegistryError> {

@@ -335,7 +335,7 @@ impl Observer for Speed {
 pub(crate) mod tests {
     use super::*;
     use crate::boundary::box_walls::BoxWalls;
-    use tessera_core::cell::{CellRecord, CellType, Mechanics};
+    use tessera_core::cell::{CellType, Mechanics};
     use tessera_core::engine::{Engine, EngineSetup, MonteCarloConfig, MoveScheme};
     use tessera_core::geometry::Polygon;
     use tessera_core::run::{RunConfig, RunSink, Sample};
@@ -356,19 +356,7 @@ pub(crate) mod tests {
         let (lo, hi) = (0.4 * size, 0.6 * size);
         let centre = Polygon::rectangle(lo, lo, hi, hi).unwrap();
         let points = tessera_core::placement::uniform_random(&centre, n, &mut rng).unwrap();
-        let cells = points
-            .into_iter()
-            .enumerate()
-            .map(|(i, p)| {
-                let r = CellRecord {
-                    id: i as CellId,
-                    cell_type: 0,
-                    parent: None,
-                    birth: 0,
-                };
-                (r, p)
-            })
-            .collect();
+        let cells = tessera_core::placement::initial_cells(points, 0);
         let setup = EngineSetup {
             boundary: Box::new(BoxWalls::new(size, size).unwrap()),
             energy_terms: Vec::new(),
