@@ -13,7 +13,17 @@
 use std::time::Instant;
 use tessera_core::cell::Mechanics;
 use tessera_core::engine::{MonteCarloConfig, MoveScheme};
+use tessera_core::run::{self, Convergence, RunConfig, RunSink, Sample, StopReason};
 use tessera_core::stats::Moments;
+
+/// The sweep needs only the final state.
+struct Discard;
+impl RunSink for Discard {
+    type Error = std::convert::Infallible;
+    fn sample(&mut self, _: &Sample, _: &[f64]) -> Result<(), Self::Error> {
+        Ok(())
+    }
+}
 
 fn run(m: Mechanics, kt: f64, seed: u64, max: u64, rel: f64) -> String {
     let mc = MonteCarloConfig {
@@ -24,21 +34,20 @@ fn run(m: Mechanics, kt: f64, seed: u64, max: u64, rel: f64) -> String {
     };
     let mut e = tessera_plugins::random_box_engine(900, 300.0, m, mc, seed).unwrap();
     let t = Instant::now();
-    let mut reference = e.total_energy();
-    let mut it = 0;
-    let mut converged = false;
-    while it < max {
-        e.step();
-        it += 1;
-        if it % 1000 == 0 {
-            let now = e.total_energy();
-            if (now - reference).abs() < rel * reference.abs() {
-                converged = true;
-                break;
-            }
-            reference = now;
-        }
-    }
+    let config = RunConfig {
+        max_iterations: max,
+        max_acceptances: None,
+        convergence: (rel > 0.0).then_some(Convergence {
+            window: 1000,
+            rel_change: rel,
+        }),
+        sample_every: max.max(1),
+    };
+    let report = match run::run(&mut e, &mut [], &config, &mut Discard) {
+        Ok(r) => r,
+        Err(never) => match never {},
+    };
+    let (it, converged) = (report.iterations, report.reason == StopReason::Converged);
     let tess = e.tessellation();
     let (mut all, mut inner) = (vec![[0.0; 3]; 0], vec![[0.0; 3]; 0]);
     for &id in tess.ids() {

@@ -192,7 +192,8 @@ pub struct Summary {
     pub scenario: String,
     /// Seed used.
     pub seed: u64,
-    /// `max_iterations`, `converged` or `cancelled`.
+    /// `StopReason::as_str()`: `max_iterations`, `max_acceptances`, `converged`,
+    /// `cancelled` or `population_out_of_band`.
     pub stop_reason: String,
     /// Iterations (proposals) made.
     pub iterations: u64,

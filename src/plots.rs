@@ -309,8 +309,8 @@ fn densify(
     out
 }
 
-/// 1, 2 or 5 times a power of ten, near `target`.
-fn nice_step(target: f64) -> f64 {
+/// 1, 2 or 5 times a power of ten, near `target` (axis ticks, scale bars).
+pub(crate) fn nice_step(target: f64) -> f64 {
     if !(target.is_finite() && target > 0.0) {
         return 1.0;
     }

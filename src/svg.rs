@@ -51,23 +51,9 @@ fn ramp(k: usize, t: f64) -> String {
     hsl_to_hex(hue(k), 0.55 + 0.25 * t, 0.90 - 0.60 * t)
 }
 
+/// A round scale-bar length, about a fifth of `span`.
 fn nice_length(span: f64) -> f64 {
-    let target = span / 5.0;
-    if !(target.is_finite() && target > 0.0) {
-        return 1.0;
-    }
-    let p = 10f64.powf(target.log10().floor());
-    let m = target / p;
-    let n = if m < 1.5 {
-        1.0
-    } else if m < 3.5 {
-        2.0
-    } else if m < 7.5 {
-        5.0
-    } else {
-        10.0
-    };
-    n * p
+    crate::plots::nice_step(span / 5.0)
 }
 
 fn esc(s: &str) -> String {
