@@ -16,6 +16,7 @@
 
 pub mod bench;
 pub mod catalog;
+pub mod fit_cmd;
 pub mod locate;
 pub mod output;
 pub mod plots;

@@ -32,6 +32,8 @@ enum Command {
     Plugins,
     /// Measure Monte Carlo throughput on one core (proposals/s at N = 10³…10⁵, full-rebuild baseline).
     Bench(tessera::bench::BenchArgs),
+    /// Fit the five viscoelastic models of Table 2 to an energy trace (CSV) and write fit.json and fit.svg.
+    Fit(tessera::fit_cmd::FitArgs),
 }
 
 #[derive(Args, Debug)]
@@ -88,6 +90,7 @@ fn main() -> ExitCode {
         Command::Run(args) => cmd_run(args),
         Command::Validate { scenario } => cmd_validate(&scenario),
         Command::Bench(args) => cmd_bench(&args),
+        Command::Fit(args) => cmd_fit(&args),
         Command::Plugins => {
             print!(
                 "{}",
@@ -110,6 +113,28 @@ fn cmd_bench(args: &tessera::bench::BenchArgs) -> ExitCode {
         }
     }
     ExitCode::SUCCESS
+}
+
+fn cmd_fit(args: &tessera::fit_cmd::FitArgs) -> ExitCode {
+    use tessera::fit_cmd::{fit_csv, report, write_fit_dir};
+    let out = args.out_dir();
+    let result = tessera::output::check_out_dir(&out, args.force)
+        .map_err(Into::into)
+        .and_then(|()| fit_csv(&args.file, &args.x, &args.y, &args.settings()))
+        .and_then(|fit| write_fit_dir(&out, args.force, &fit).map(|files| (fit, files)));
+    match result {
+        Ok((fit, files)) => {
+            print!("{}", report(&fit));
+            for f in files {
+                println!("wrote {}", f.display());
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(if e.is_bad_input() { BAD_INPUT } else { 1 })
+        }
+    }
 }
 
 fn cmd_validate(path: &Path) -> ExitCode {

@@ -262,8 +262,9 @@ pub struct ModelFit {
     pub sse: f64,
     /// Data points.
     pub n: usize,
-    /// Condition number of the column-scaled Jacobian of the free
-    /// parameters at the optimum (∞ if singular).
+    /// Condition number of the column-scaled Jacobian of all parameters
+    /// at the optimum (∞ if singular); above [`SINGULAR_CONDITION`] the
+    /// model is unidentifiable on these data.
     pub condition_number: f64,
     /// LM iterations of the best start.
     pub iterations: usize,
@@ -574,7 +575,21 @@ fn analyse(
     let cov = jac
         .as_ref()
         .map(|j| Covariance::new(&j.select_columns(free.iter())));
-    let condition_number = cov.as_ref().map_or(f64::INFINITY, |c| c.condition);
+    // Identifiability of the full model: all parameters free, bounds ignored.
+    let cov_all = jac.as_ref().map(Covariance::new);
+    let condition_number = cov_all.as_ref().map_or(f64::INFINITY, |c| c.condition);
+    let free_condition = cov.as_ref().map_or(f64::INFINITY, |c| c.condition);
+    if condition_number > SINGULAR_CONDITION {
+        let names: Vec<&str> = match &cov_all {
+            Some(c) => c.null_columns().iter().map(|&j| infos[j].name).collect(),
+            None => infos.iter().map(|i| i.name).collect(),
+        };
+        reasons.push(format!(
+            "unidentifiable: JᵀJ is singular (condition number of the scaled Jacobian {}); the data determine only combinations of {}",
+            fmt_cond(condition_number),
+            names.join(", ")
+        ));
+    }
 
     // Half-width of the interval of a linear combination `grad · δp` of the free parameters.
     let half_width = |grad: &[f64]| -> f64 {
@@ -605,15 +620,13 @@ fn analyse(
     }
     if !undetermined.is_empty() {
         reasons.push(format!(
-            "unidentifiable: JᵀJ is singular (condition number of the scaled Jacobian {}), so {} {} not determined by the data and the interval is infinite",
-            fmt_cond(condition_number),
-            undetermined.join(", "),
-            if undetermined.len() == 1 { "is" } else { "are" }
+            "the 95 % interval of {} is infinite (not determined by the data)",
+            undetermined.join(", ")
         ));
-    } else if condition_number > 1e6 {
+    } else if free_condition > 1e6 {
         reasons.push(format!(
             "ill-conditioned: condition number of the scaled Jacobian {}",
-            fmt_cond(condition_number)
+            fmt_cond(free_condition)
         ));
     }
     for pf in &params {
@@ -774,6 +787,20 @@ impl Covariance {
             vectors,
             condition,
         }
+    }
+
+    /// Columns with a weight above 1 % in an undetermined direction.
+    fn null_columns(&self) -> Vec<usize> {
+        let smax = self.vectors.iter().map(|v| v.0).fold(0.0, f64::max);
+        let mut cols: Vec<usize> = (0..self.scale.len()).filter(|&j| self.scale[j] == 0.0).collect();
+        for (s, v) in &self.vectors {
+            if *s * SINGULAR_CONDITION <= smax {
+                cols.extend((0..v.len()).filter(|&j| v[j].abs() > 0.01));
+            }
+        }
+        cols.sort_unstable();
+        cols.dedup();
+        cols
     }
 
     /// Standard error of `grad · δp` (`grad` over the free parameters, in

@@ -73,16 +73,18 @@ fn fd_step(p: f64, typ: f64, rel: f64) -> f64 {
     rel * p.abs().max(1e-3 * typ).max(f64::MIN_POSITIVE.sqrt())
 }
 
-/// The Jacobian `∂rᵢ/∂pⱼ` by finite differences: central where the box
-/// allows and `central` is set, otherwise forward into the box. `None` if
-/// a perturbed residual is not finite.
+/// The Jacobian `∂rᵢ/∂pⱼ` by finite differences. With `precise`, central
+/// differences where the box allows and the one-sided second-order formula
+/// `(−3 r(p) + 4 r(p+h) − r(p+2h)) / 2h` at a bound (both O(h²), ≈ 10⁻¹⁰
+/// relative); otherwise forward differences into the box (≈ 10⁻⁸, enough
+/// for the search). `None` if a perturbed residual is not finite.
 pub fn jacobian(
     res: &Residuals<'_>,
     p: &[f64],
     r0: &[f64],
     lower: &[f64],
     typical: &[f64],
-    central: bool,
+    precise: bool,
 ) -> Option<DMatrix<f64>> {
     let (n, m) = (r0.len(), p.len());
     let mut jac = DMatrix::zeros(n, m);
@@ -90,18 +92,23 @@ pub fn jacobian(
     let mut r1 = vec![0.0; n];
     let mut r2 = vec![0.0; n];
     for j in 0..m {
-        let use_central = central && p[j] - fd_step(p[j], typical[j], 6e-6) >= lower[j];
-        let h = fd_step(p[j], typical[j], if use_central { 6e-6 } else { 1.5e-8 });
+        let h = fd_step(p[j], typical[j], if precise { 6e-6 } else { 1.5e-8 });
+        let central = precise && p[j] - h >= lower[j];
         q[j] = p[j] + h;
         res(&q, &mut r1);
-        if use_central {
+        if central {
             q[j] = p[j] - h;
+            res(&q, &mut r2);
+        } else if precise {
+            q[j] = p[j] + 2.0 * h;
             res(&q, &mut r2);
         }
         q[j] = p[j];
         for i in 0..n {
-            let d = if use_central {
+            let d = if central {
                 (r1[i] - r2[i]) / (2.0 * h)
+            } else if precise {
+                (4.0 * r1[i] - 3.0 * r0[i] - r2[i]) / (2.0 * h)
             } else {
                 (r1[i] - r0[i]) / h
             };
