@@ -64,7 +64,7 @@ pub struct FitArgs {
     #[arg(long)]
     pub y: String,
     /// Constant strain rate ε̇ of the compression, nm/Iter.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub strain_rate: f64,
     /// Output directory [default: runs/fit_<file stem>].
     #[arg(long, short)]
@@ -73,7 +73,7 @@ pub struct FitArgs {
     #[arg(long)]
     pub force: bool,
     /// pN·nm per unit of the y column (our energy unit ε: see the book's Fitting page).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub energy_unit_pn_nm: f64,
     /// Measure time and energy from the first row: t = x − x₀, E = y − y₀.
     #[arg(long)]
@@ -210,12 +210,23 @@ fn split_fields(line: &str) -> Vec<String> {
 /// Parse CSV `text` (named `path` in messages) and take columns `x` and `y`.
 /// Every problem is reported at once.
 pub fn parse_csv_columns(path: &Path, text: &str, x: &str, y: &str) -> Result<CsvColumns, FitCmdError> {
+    match parse_rows(path, text, x, y) {
+        (Some(c), problems) if problems.is_empty() => Ok(c),
+        (_, problems) => Err(FitCmdError::Invalid(problems)),
+    }
+}
+
+/// The rows that parse (`None` if the header is unusable) and the problems of the others.
+fn parse_rows(path: &Path, text: &str, x: &str, y: &str) -> (Option<CsvColumns>, Vec<String>) {
     let file = path.display();
     let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
     let Some((header_at, header)) = lines.next() else {
-        return Err(FitCmdError::Invalid(vec![format!(
-            "{file}: the file is empty; expected a header row of column names"
-        )]));
+        return (
+            None,
+            vec![format!(
+                "{file}: the file is empty; expected a header row of column names"
+            )],
+        );
     };
     let columns = split_fields(header.trim_start_matches('\u{feff}'));
     let mut problems = Vec::new();
@@ -267,11 +278,8 @@ pub fn parse_csv_columns(path: &Path, text: &str, x: &str, y: &str) -> Result<Cs
             }
         }
     }
-    if problems.is_empty() {
-        Ok(out)
-    } else {
-        Err(FitCmdError::Invalid(problems))
-    }
+    let usable = kx.is_some() && ky.is_some();
+    (usable.then_some(out), problems)
 }
 
 /// Read `path` and take columns `x` and `y` (see [`parse_csv_columns`]).
@@ -300,17 +308,24 @@ pub struct CsvFit {
     pub fits: Vec<ModelFit>,
 }
 
-/// Fit the five models to columns `x` (time, Iter) and `y` (energy) of the CSV at `path`.
+/// Fit the five models to columns `x` (time, Iter) and `y` (energy) of the
+/// CSV at `path`. Problems of the file, of the data (NaN, inf, time not
+/// increasing, too few points, constant energy) and of the settings are all
+/// reported together, each with `file:line` where one applies.
 pub fn fit_csv(path: &Path, x: &str, y: &str, settings: &FitSettings) -> Result<CsvFit, FitCmdError> {
+    let text = std::fs::read_to_string(path).map_err(|source| FitCmdError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let (columns, mut problems) = parse_rows(path, &text, x, y);
     let scale = settings.energy_unit_pn_nm;
-    let scale_ok = scale.is_finite() && scale > 0.0;
-    let columns = match read_csv_columns(path, x, y) {
-        Ok(c) => c,
-        Err(FitCmdError::Invalid(mut problems)) if !scale_ok => {
-            problems.push(scale_problem(scale));
-            return Err(FitCmdError::Invalid(problems));
-        }
-        Err(e) => return Err(e),
+    if !(scale.is_finite() && scale > 0.0) {
+        problems.push(format!(
+            "--energy-unit-pn-nm = {scale}: expected a finite number > 0 (pN·nm per unit of y)"
+        ));
+    }
+    let Some(columns) = columns else {
+        return Err(FitCmdError::Invalid(problems));
     };
     let (x0, y0) = match (settings.zero_at_first_row, columns.x.first(), columns.y.first()) {
         (true, Some(&a), Some(&b)) => (a, b),
@@ -318,40 +333,33 @@ pub fn fit_csv(path: &Path, x: &str, y: &str, settings: &FitSettings) -> Result<
     };
     let t: Vec<f64> = columns.x.iter().map(|v| v - x0).collect();
     let energy: Vec<f64> = columns.y.iter().map(|v| (v - y0) * scale).collect();
-    let fitted = if scale_ok {
-        fit_all(&t, &energy, settings.strain_rate, &settings.options)
-    } else {
-        // Report the scale together with whatever else is wrong.
-        tessera_fit::validate(&t, &columns.y, settings.strain_rate, &settings.options).map(|_| Vec::new())
-    };
-    let mut problems = match fitted {
-        Ok(fits) if scale_ok => {
-            return Ok(CsvFit {
-                columns,
-                names: (x.to_string(), y.to_string()),
-                t,
-                energy,
-                settings: settings.clone(),
-                fits,
-            })
-        }
-        Ok(_) => Vec::new(),
-        Err(FitError::Invalid(ps)) => ps
-            .iter()
+    let located = |e: FitError| -> Vec<String> {
+        let FitError::Invalid(ps) = e;
+        ps.iter()
             .map(|p| match p.index().and_then(|i| columns.lines.get(i)) {
-                Some(line) => format!("{}:{line}: {p}", path.display()),
+                Some(line) => format!("{}:{line}: {}", path.display(), p.message()),
                 None => format!("{}: {p}", path.display()),
             })
-            .collect(),
+            .collect()
     };
-    if !scale_ok {
-        problems.push(scale_problem(scale));
+    if !problems.is_empty() {
+        // Report the data's own problems too (checked on the unscaled values).
+        let raw: Vec<f64> = columns.y.iter().map(|v| v - y0).collect();
+        if let Err(e) = tessera_fit::validate(&t, &raw, settings.strain_rate, &settings.options) {
+            problems.extend(located(e));
+        }
+        return Err(FitCmdError::Invalid(problems));
     }
-    Err(FitCmdError::Invalid(problems))
-}
-
-fn scale_problem(scale: f64) -> String {
-    format!("--energy-unit-pn-nm = {scale}: expected a finite number > 0 (pN·nm per unit of y)")
+    let fits = fit_all(&t, &energy, settings.strain_rate, &settings.options)
+        .map_err(|e| FitCmdError::Invalid(located(e)))?;
+    Ok(CsvFit {
+        columns,
+        names: (x.to_string(), y.to_string()),
+        t,
+        energy,
+        settings: settings.clone(),
+        fits,
+    })
 }
 
 /// A JSON number, or `null` if not finite.
@@ -521,9 +529,9 @@ pub fn write_fit_dir(dir: &Path, force: bool, fit: &CsvFit) -> Result<Vec<PathBu
     Ok(vec![json_path, svg_path])
 }
 
-fn fmt_estimate(e: &Estimate) -> String {
+fn fmt_estimate(e: &Estimate, none: &str) -> String {
     let ci = match e.ci95 {
-        None => "fixed at bound".to_string(),
+        None => none.to_string(),
         Some((a, b)) if a.is_finite() && b.is_finite() => format!("[{}, {}]", fmt_sig(a, 4), fmt_sig(b, 4)),
         Some(_) => "[-inf, inf]".to_string(),
     };
@@ -566,15 +574,15 @@ pub fn report(fit: &CsvFit) -> String {
                 s,
                 "    {:<5} {}  ({})",
                 p.name,
-                fmt_estimate(&p.estimate),
+                fmt_estimate(&p.estimate, "fixed at bound"),
                 conv.join(", ")
             );
         }
         let _ = writeln!(
             s,
             "    tau_r {}  ({})",
-            fmt_estimate(&f.tau_r),
-            fmt_estimate(&f.tau_r_hours)
+            fmt_estimate(&f.tau_r, "undetermined"),
+            fmt_estimate(&f.tau_r_hours, "undetermined")
         );
         if let Some(r) = &f.reason {
             let _ = writeln!(s, "    reason: {r}");

@@ -159,33 +159,42 @@ impl InputProblem {
     }
 }
 
-impl fmt::Display for InputProblem {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+impl InputProblem {
+    /// The message without the point number (for callers that name the point
+    /// themselves, e.g. by file:line).
+    pub fn message(&self) -> String {
         match self {
             InputProblem::TooFewPoints { n } => {
-                write!(f, "{n} data point(s); a fit needs at least {MIN_POINTS}")
+                format!("{n} data point(s); a fit needs at least {MIN_POINTS}")
             }
-            InputProblem::LengthMismatch { x, y } => write!(f, "x has {x} values but y has {y}"),
-            InputProblem::NotFinite { column, index, value } => {
-                write!(f, "{column} of point {index} is {value}; every value must be finite")
+            InputProblem::LengthMismatch { x, y } => format!("x has {x} values but y has {y}"),
+            InputProblem::NotFinite { column, value, .. } => {
+                format!("{column} is {value}; every value must be finite")
             }
-            InputProblem::NotIncreasing { index, previous, value } => write!(
-                f,
-                "time (x) must increase strictly: point {index} has {value} after {previous}"
-            ),
-            InputProblem::NegativeTime { value } => write!(
-                f,
+            InputProblem::NotIncreasing { previous, value, .. } => {
+                format!("time (x) must increase strictly: {value} after {previous}")
+            }
+            InputProblem::NegativeTime { value } => format!(
                 "the first time (x) is {value} < 0; x is the time since the strain started (shift it, e.g. --zero-at-first-row)"
             ),
             InputProblem::ConstantY { value } => {
-                write!(f, "every y is {value}: a constant trace has nothing to fit")
+                format!("every y is {value}: a constant trace has nothing to fit")
             }
             InputProblem::StrainRate { value } => {
-                write!(f, "strain rate {value}: expected a finite number > 0 (nm/Iter)")
+                format!("strain rate {value}: expected a finite number > 0 (nm/Iter)")
             }
             InputProblem::Option { name, value, expected } => {
-                write!(f, "{name} = {value}: expected {expected}")
+                format!("{name} = {value}: expected {expected}")
             }
+        }
+    }
+}
+
+impl fmt::Display for InputProblem {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.index() {
+            Some(i) => write!(f, "point {i}: {}", self.message()),
+            None => f.write_str(&self.message()),
         }
     }
 }
