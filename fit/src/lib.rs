@@ -642,7 +642,7 @@ fn analyse(
         if let Some((lo, hi)) = pf.estimate.ci95 {
             let width = hi - lo;
             let order = order_of_magnitude(pf.value());
-            if width.is_finite() && !(width <= order) {
+            if width.is_finite() && width > order {
                 reasons.push(format!(
                     "the 95 % interval of {} is {} wide, more than its order of magnitude {}",
                     pf.name,
@@ -652,7 +652,7 @@ fn analyse(
             }
         }
     }
-    if !(adj_r2 >= opts.min_adj_r2) {
+    if adj_r2.is_nan() || adj_r2 < opts.min_adj_r2 {
         reasons.push(format!("adjusted R² {adj_r2:.4} is below {}", opts.min_adj_r2));
     }
 
@@ -786,7 +786,7 @@ impl Covariance {
             .collect();
         let smax = vectors.iter().map(|v| v.0).fold(0.0, f64::max);
         let smin = vectors.iter().map(|v| v.0).fold(f64::INFINITY, f64::min);
-        let condition = if scale.iter().any(|&c| c == 0.0) || smin <= 0.0 || vectors.len() < q {
+        let condition = if scale.contains(&0.0) || smin <= 0.0 || vectors.len() < q {
             f64::INFINITY
         } else {
             smax / smin
