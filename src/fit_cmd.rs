@@ -489,13 +489,7 @@ pub fn fit_svg(fit: &CsvFit) -> String {
                 (t, f.predict(t))
             })
             .collect();
-        let label = format!(
-            "{} {} (adj R² {}){}",
-            f.model,
-            f.name,
-            fmt_sig(f.adj_r2, 4),
-            if f.accepted { ", accepted" } else { "" }
-        );
+        let label = headline(f);
         let s = Series::line(label, PALETTE[i % PALETTE.len()], curve);
         series.push(if f.accepted { s } else { s.dashed() });
     }
@@ -529,6 +523,17 @@ pub fn write_fit_dir(dir: &Path, force: bool, fit: &CsvFit) -> Result<Vec<PathBu
     Ok(vec![json_path, svg_path])
 }
 
+/// `1 maxwell (adj R² 0.9990), accepted`: the legend entry and report line of a fit.
+fn headline(f: &ModelFit) -> String {
+    format!(
+        "{} {} (adj R² {}), {}",
+        f.model,
+        f.name,
+        fmt_sig(f.adj_r2, 4),
+        if f.accepted { "ACCEPTED" } else { "not accepted" }
+    )
+}
+
 fn fmt_estimate(e: &Estimate, none: &str) -> String {
     let ci = match e.ci95 {
         None => none.to_string(),
@@ -556,14 +561,7 @@ pub fn report(fit: &CsvFit) -> String {
         }
     );
     for f in &fit.fits {
-        let _ = writeln!(
-            s,
-            "model {} {}: adj R² {}, {}",
-            f.model,
-            f.name,
-            fmt_sig(f.adj_r2, 5),
-            if f.accepted { "ACCEPTED" } else { "not accepted" }
-        );
+        let _ = writeln!(s, "model {}", headline(f));
         for p in &f.params {
             let conv: Vec<String> = p
                 .converted

@@ -3,21 +3,40 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-fn tessera(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tessera"))
+/// What one `tessera` invocation did.
+struct Ran {
+    code: Option<i32>,
+    stdout: String,
+    stderr: String,
+}
+
+impl Ran {
+    fn ok(&self) -> bool {
+        self.code == Some(0)
+    }
+}
+
+impl std::fmt::Display for Ran {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "exit {:?}\n--- stdout\n{}\n--- stderr\n{}",
+            self.code, self.stdout, self.stderr
+        )
+    }
+}
+
+fn tessera<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Ran {
+    let o: Output = Command::new(env!("CARGO_BIN_EXE_tessera"))
         .args(args)
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
-        .expect("tessera runs")
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "status {:?}\n--- stdout\n{}\n--- stderr\n{}",
-        o.status.code(),
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
+        .expect("tessera runs");
+    Ran {
+        code: o.status.code(),
+        stdout: String::from_utf8_lossy(&o.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&o.stderr).into_owned(),
+    }
 }
 
 const MU: f64 = 2.0; // pN/nm
@@ -53,22 +72,20 @@ fn maxwell_csv(dir: &Path, name: &str, dx: f64, dy: f64, per_unit: f64) -> PathB
     p
 }
 
-fn fit(csv: &Path, out: &Path, extra: &[&str]) -> Output {
-    let (c, o) = (csv.display().to_string(), out.display().to_string());
-    let mut args = vec![
-        "fit",
-        c.as_str(),
-        "--x",
-        "time",
-        "--y",
-        "energy",
-        "--strain-rate",
-        "2",
-        "--out",
-        o.as_str(),
-    ];
-    args.extend_from_slice(extra);
+/// `tessera fit CSV --x X --y Y --strain-rate RATE --out OUT EXTRA…`.
+fn fit_cols(csv: &Path, out: &Path, cols: (&str, &str), rate: &str, extra: &[&str]) -> Ran {
+    let mut args: Vec<String> = vec!["fit".into(), csv.display().to_string()];
+    for (flag, v) in [("--x", cols.0), ("--y", cols.1), ("--strain-rate", rate)] {
+        args.extend([flag.to_string(), v.to_string()]);
+    }
+    args.extend(["--out".to_string(), out.display().to_string()]);
+    args.extend(extra.iter().map(|s| s.to_string()));
     tessera(&args)
+}
+
+/// The usual fit of a `time,energy` file at ε̇ = 2 nm/Iter.
+fn fit(csv: &Path, out: &Path, extra: &[&str]) -> Ran {
+    fit_cols(csv, out, ("time", "energy"), "2", extra)
 }
 
 fn fit_json(dir: &Path) -> serde_json::Value {
@@ -89,8 +106,8 @@ fn fit_writes_json_and_svg_deterministically() {
     let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
     for d in [&a, &b] {
         let o = fit(&csv, d, &[]);
-        assert!(o.status.success(), "{}", text(&o));
-        let out = String::from_utf8_lossy(&o.stdout);
+        assert!(o.ok(), "{}", o);
+        let out = o.stdout.clone();
         assert!(
             out.contains("model 1 maxwell") && out.contains("ACCEPTED"),
             "{out}"
@@ -162,16 +179,12 @@ fn refuses_a_non_empty_out_dir_without_force() {
     let tmp = tempfile::tempdir().unwrap();
     let csv = maxwell_csv(tmp.path(), "trace.csv", 0.0, 0.0, 1.0);
     let out = tmp.path().join("out");
-    assert!(fit(&csv, &out, &[]).status.success());
+    assert!(fit(&csv, &out, &[]).ok());
     let o = fit(&csv, &out, &[]);
-    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
-    assert!(
-        String::from_utf8_lossy(&o.stderr).contains("--force"),
-        "{}",
-        text(&o)
-    );
+    assert_eq!(o.code, Some(2), "{}", o);
+    assert!(o.stderr.clone().contains("--force"), "{}", o);
     let o = fit(&csv, &out, &["--force"]);
-    assert!(o.status.success(), "{}", text(&o));
+    assert!(o.ok(), "{}", o);
 }
 
 #[test]
@@ -181,13 +194,13 @@ fn energy_scale_and_first_row_shift_map_units() {
     // The same trace, starting at x = 1000 with an energy offset, in units of 10 pN·nm.
     let shifted = maxwell_csv(tmp.path(), "shifted.csv", 1000.0, -5000.0, 10.0);
     let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
-    assert!(fit(&plain, &a, &[]).status.success());
+    assert!(fit(&plain, &a, &[]).ok());
     let o = fit(
         &shifted,
         &b,
         &["--zero-at-first-row", "--energy-unit-pn-nm", "10"],
     );
-    assert!(o.status.success(), "{}", text(&o));
+    assert!(o.ok(), "{}", o);
     let (va, vb) = (fit_json(&a), fit_json(&b));
     for (m, name) in [(1, "mu"), (1, "eta"), (3, "mu1"), (3, "eta")] {
         let (x, y) = (param(&va, m, name), param(&vb, m, name));
@@ -196,7 +209,7 @@ fn energy_scale_and_first_row_shift_map_units() {
     // Without the scale, energies are 10× smaller: μ and η scale by 1/10 (E is
     // homogeneous of degree 1 in (μ, η) at fixed τ = η/μ), τ_r does not change.
     let c = tmp.path().join("c");
-    assert!(fit(&shifted, &c, &["--zero-at-first-row"]).status.success());
+    assert!(fit(&shifted, &c, &["--zero-at-first-row"]).ok());
     let vc = fit_json(&c);
     assert!((param(&vc, 1, "mu") * 10.0 / param(&va, 1, "mu") - 1.0).abs() < 1e-6);
     let (ta, tc) = (
@@ -215,30 +228,18 @@ fn write(dir: &Path, name: &str, body: &str) -> PathBuf {
 fn bad(csv: &Path, extra: &[&str]) -> String {
     let out = csv.with_extension("out");
     let o = fit(csv, &out, extra);
-    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert_eq!(o.code, Some(2), "{}", o);
     assert!(!out.join("fit.json").exists(), "wrote output for bad input");
-    String::from_utf8_lossy(&o.stderr).into_owned()
+    o.stderr.clone()
 }
 
 #[test]
 fn unknown_columns_are_listed() {
     let tmp = tempfile::tempdir().unwrap();
     let csv = maxwell_csv(tmp.path(), "trace.csv", 0.0, 0.0, 1.0);
-    let c = csv.display().to_string();
-    let o = tessera(&[
-        "fit",
-        c.as_str(),
-        "--x",
-        "tme",
-        "--y",
-        "enrgy",
-        "--strain-rate",
-        "2",
-        "--out",
-        "/nonexistent/x",
-    ]);
-    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
-    let err = String::from_utf8_lossy(&o.stderr);
+    let o = fit_cols(&csv, Path::new("/nonexistent/x"), ("tme", "enrgy"), "2", &[]);
+    assert_eq!(o.code, Some(2), "{}", o);
+    let err = o.stderr.clone();
     for want in [
         "unknown column `tme`",
         "unknown column `enrgy`",
@@ -279,28 +280,9 @@ fn too_few_points_constant_data_bad_rate_and_missing_file_are_refused() {
     );
     assert!(bad(&flat, &[]).contains("every y is 7"));
     let csv = maxwell_csv(tmp.path(), "trace.csv", 0.0, 0.0, 1.0);
-    let (c, o) = (
-        csv.display().to_string(),
-        tmp.path().join("o").display().to_string(),
-    );
-    let r = tessera(&[
-        "fit",
-        c.as_str(),
-        "--x",
-        "time",
-        "--y",
-        "energy",
-        "--strain-rate",
-        "0",
-        "--out",
-        o.as_str(),
-    ]);
-    assert_eq!(r.status.code(), Some(2), "{}", text(&r));
-    assert!(
-        String::from_utf8_lossy(&r.stderr).contains("strain rate 0"),
-        "{}",
-        text(&r)
-    );
+    let r = fit_cols(&csv, &tmp.path().join("o"), ("time", "energy"), "0", &[]);
+    assert_eq!(r.code, Some(2), "{}", r);
+    assert!(r.stderr.contains("strain rate 0"), "{r}");
     let missing = tmp.path().join("missing.csv");
     let err = bad(&missing, &[]);
     assert!(
@@ -317,24 +299,17 @@ fn fits_a_tessera_timeseries() {
     let run = tmp.path().join("run");
     let (r, scenario) = (run.display().to_string(), "tests/data/tiny.ron");
     let o = tessera(&["run", scenario, "--out", r.as_str()]);
-    assert!(o.status.success(), "{}", text(&o));
-    let csv = run.join("timeseries.csv").display().to_string();
+    assert!(o.ok(), "{}", o);
+    let csv = run.join("timeseries.csv");
     let out = tmp.path().join("fit");
-    let d = out.display().to_string();
-    let o = tessera(&[
-        "fit",
-        csv.as_str(),
-        "--x",
-        "acceptances",
-        "--y",
-        "energy",
-        "--strain-rate",
+    let o = fit_cols(
+        &csv,
+        &out,
+        ("acceptances", "energy"),
         "1",
-        "--zero-at-first-row",
-        "--out",
-        d.as_str(),
-    ]);
-    assert!(o.status.success(), "{}", text(&o));
+        &["--zero-at-first-row"],
+    );
+    assert!(o.ok(), "{}", o);
     let raw = std::fs::read_to_string(out.join("fit.json")).unwrap();
     assert!(!raw.contains("NaN"), "{raw}");
     let v: serde_json::Value = serde_json::from_str(&raw).unwrap();

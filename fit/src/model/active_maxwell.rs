@@ -20,23 +20,21 @@
 //! | `E` | pN·nm |
 //! | τ_r = η/μ | Iter |
 
-use super::{force, relax, stiffness, viscosity, ParamInfo, ShapeGuess, ViscoelasticModel};
+use super::{force, relax, stiffness, viscosity, ModelInfo, ShapeGuess, ViscoelasticModel};
 
 /// Model 4 (Maxwell with a constant force).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct ActiveMaxwell;
 
-const PARAMS: [ParamInfo; 3] = [stiffness("mu"), viscosity("eta"), force("F")];
+const INFO: ModelInfo = ModelInfo {
+    number: 4,
+    name: "maxwell_constant_force",
+    params: &[stiffness("mu"), viscosity("eta"), force("F")],
+};
 
 impl ViscoelasticModel for ActiveMaxwell {
-    fn number(&self) -> u8 {
-        4
-    }
-    fn name(&self) -> &'static str {
-        "maxwell_constant_force"
-    }
-    fn params(&self) -> &'static [ParamInfo] {
-        &PARAMS
+    fn info(&self) -> &'static ModelInfo {
+        &INFO
     }
     fn energy(&self, p: &[f64], t: f64, rate: f64) -> f64 {
         let (mu, eta, f) = (p[0], p[1], p[2]);

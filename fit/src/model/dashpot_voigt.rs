@@ -19,23 +19,21 @@
 //! | `E` | pN·nm |
 //! | τ_r = (η₁+η₂)/μ | Iter |
 
-use super::{relax, stiffness, viscosity, ParamInfo, ShapeGuess, ViscoelasticModel};
+use super::{relax, stiffness, viscosity, ModelInfo, ShapeGuess, ViscoelasticModel};
 
 /// Model 2 (dashpot + Kelvin–Voigt).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct DashpotVoigt;
 
-const PARAMS: [ParamInfo; 3] = [viscosity("eta1"), viscosity("eta2"), stiffness("mu")];
+const INFO: ModelInfo = ModelInfo {
+    number: 2,
+    name: "dashpot_kelvin_voigt",
+    params: &[viscosity("eta1"), viscosity("eta2"), stiffness("mu")],
+};
 
 impl ViscoelasticModel for DashpotVoigt {
-    fn number(&self) -> u8 {
-        2
-    }
-    fn name(&self) -> &'static str {
-        "dashpot_kelvin_voigt"
-    }
-    fn params(&self) -> &'static [ParamInfo] {
-        &PARAMS
+    fn info(&self) -> &'static ModelInfo {
+        &INFO
     }
     fn energy(&self, p: &[f64], t: f64, rate: f64) -> f64 {
         let (eta1, eta2, mu) = (p[0], p[1], p[2]);

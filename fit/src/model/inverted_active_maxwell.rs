@@ -21,23 +21,21 @@
 //! | τ_r = η/μ | Iter |
 
 use super::active_maxwell::force_starts;
-use super::{force, relax, stiffness, viscosity, ParamInfo, ShapeGuess, ViscoelasticModel};
+use super::{force, relax, stiffness, viscosity, ModelInfo, ShapeGuess, ViscoelasticModel};
 
 /// Model 5 (dashpot–spring with a constant force).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct InvertedActiveMaxwell;
 
-const PARAMS: [ParamInfo; 3] = [viscosity("eta"), stiffness("mu"), force("F")];
+const INFO: ModelInfo = ModelInfo {
+    number: 5,
+    name: "dashpot_spring_constant_force",
+    params: &[viscosity("eta"), stiffness("mu"), force("F")],
+};
 
 impl ViscoelasticModel for InvertedActiveMaxwell {
-    fn number(&self) -> u8 {
-        5
-    }
-    fn name(&self) -> &'static str {
-        "dashpot_spring_constant_force"
-    }
-    fn params(&self) -> &'static [ParamInfo] {
-        &PARAMS
+    fn info(&self) -> &'static ModelInfo {
+        &INFO
     }
     fn energy(&self, p: &[f64], t: f64, rate: f64) -> f64 {
         let (eta, mu, f) = (p[0], p[1], p[2]);

@@ -15,23 +15,21 @@
 //! | `E` | pN·nm |
 //! | τ_r = η/μ | Iter |
 
-use super::{relax, stiffness, viscosity, ParamInfo, ShapeGuess, ViscoelasticModel};
+use super::{relax, stiffness, viscosity, ModelInfo, ShapeGuess, ViscoelasticModel};
 
 /// Model 1 (Maxwell).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Maxwell;
 
-const PARAMS: [ParamInfo; 2] = [stiffness("mu"), viscosity("eta")];
+const INFO: ModelInfo = ModelInfo {
+    number: 1,
+    name: "maxwell",
+    params: &[stiffness("mu"), viscosity("eta")],
+};
 
 impl ViscoelasticModel for Maxwell {
-    fn number(&self) -> u8 {
-        1
-    }
-    fn name(&self) -> &'static str {
-        "maxwell"
-    }
-    fn params(&self) -> &'static [ParamInfo] {
-        &PARAMS
+    fn info(&self) -> &'static ModelInfo {
+        &INFO
     }
     fn energy(&self, p: &[f64], t: f64, rate: f64) -> f64 {
         let (mu, eta) = (p[0], p[1]);

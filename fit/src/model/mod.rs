@@ -115,14 +115,33 @@ impl ShapeGuess {
     }
 }
 
+/// What identifies a model: its number, name and parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ModelInfo {
+    /// The model's number in Table 2 (1–5).
+    pub number: u8,
+    /// A short snake_case name.
+    pub name: &'static str,
+    /// The parameters, in the paper's order.
+    pub params: &'static [ParamInfo],
+}
+
 /// One viscoelastic model of Table 2.
 pub trait ViscoelasticModel: Sync {
+    /// Number, name and parameters.
+    fn info(&self) -> &'static ModelInfo;
     /// The model's number in Table 2 (1–5).
-    fn number(&self) -> u8;
+    fn number(&self) -> u8 {
+        self.info().number
+    }
     /// A short snake_case name.
-    fn name(&self) -> &'static str;
+    fn name(&self) -> &'static str {
+        self.info().name
+    }
     /// The parameters, in the paper's order.
-    fn params(&self) -> &'static [ParamInfo];
+    fn params(&self) -> &'static [ParamInfo] {
+        self.info().params
+    }
     /// `E(t)`, pN·nm, at time `t` (Iter) under strain rate `rate` (nm/Iter).
     fn energy(&self, p: &[f64], t: f64, rate: f64) -> f64;
     /// Relaxation time τ_r (Iter): the time constant of the exponential in

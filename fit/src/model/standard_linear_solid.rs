@@ -23,23 +23,21 @@
 //! | `E` | pN·nm |
 //! | τ_r = η/(μ₁+μ₂) | Iter |
 
-use super::{lag, stiffness, viscosity, ParamInfo, ShapeGuess, ViscoelasticModel};
+use super::{lag, stiffness, viscosity, ModelInfo, ShapeGuess, ViscoelasticModel};
 
 /// Model 3 (standard linear solid, Kelvin form).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct StandardLinearSolid;
 
-const PARAMS: [ParamInfo; 3] = [stiffness("mu1"), stiffness("mu2"), viscosity("eta")];
+const INFO: ModelInfo = ModelInfo {
+    number: 3,
+    name: "standard_linear_solid",
+    params: &[stiffness("mu1"), stiffness("mu2"), viscosity("eta")],
+};
 
 impl ViscoelasticModel for StandardLinearSolid {
-    fn number(&self) -> u8 {
-        3
-    }
-    fn name(&self) -> &'static str {
-        "standard_linear_solid"
-    }
-    fn params(&self) -> &'static [ParamInfo] {
-        &PARAMS
+    fn info(&self) -> &'static ModelInfo {
+        &INFO
     }
     fn energy(&self, p: &[f64], t: f64, rate: f64) -> f64 {
         let (mu1, mu2, eta) = (p[0], p[1], p[2]);
