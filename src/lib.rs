@@ -20,6 +20,7 @@ pub mod fit_cmd;
 pub mod locate;
 pub mod output;
 pub mod plots;
+pub mod rheology;
 pub mod scenario;
 pub mod svg;
 

@@ -8,6 +8,8 @@ use std::process::ExitCode;
 use std::time::Duration;
 use tessera::scenario::{self, Overrides};
 
+mod rheology_cmd;
+
 /// Voronoi tissue simulations with mechanosensitive death and division (Reddy & Katira).
 #[derive(Parser, Debug)]
 #[command(name = "tessera", version, about, propagate_version = true)]
@@ -34,6 +36,11 @@ enum Command {
     Bench(tessera::bench::BenchArgs),
     /// Fit the five viscoelastic models of Table 2 to an energy trace (CSV) and write fit.json and fit.svg.
     Fit(tessera::fit_cmd::FitArgs),
+    /// Compression rheology campaigns: Table 3 and the strain-rate sweep (Fig. 3 C–E).
+    Rheology {
+        #[command(subcommand)]
+        command: rheology_cmd::RheologyCommand,
+    },
 }
 
 #[derive(Args, Debug)]
@@ -91,6 +98,7 @@ fn main() -> ExitCode {
         Command::Validate { scenario } => cmd_validate(&scenario),
         Command::Bench(args) => cmd_bench(&args),
         Command::Fit(args) => cmd_fit(&args),
+        Command::Rheology { command } => rheology_cmd::run(command),
         Command::Plugins => {
             print!(
                 "{}",

@@ -35,7 +35,18 @@ pub trait Boundary: Send + Sync {
     }
 
     /// Optional hook after every iteration: return a new domain to move a wall.
+    ///
+    /// The engine first asks [`Boundary::reposition`] where every generator
+    /// goes, moves them, then installs the domain; if any generator would
+    /// still lie outside, the update is refused (logged) and the old domain
+    /// is kept.
     fn update(&mut self, _ctx: &BoundaryContext<'_>) -> Option<Polygon> {
         None
+    }
+
+    /// Optional hook when the domain changes from `old` to `new`: where the
+    /// generator at `p` goes. Default: it stays where it is.
+    fn reposition(&self, _old: &Polygon, _new: &Polygon, p: Vec2) -> Vec2 {
+        p
     }
 }

@@ -68,6 +68,12 @@ pub struct Stats {
     pub rejected_coincident: u64,
     /// Proposals rejected because the energy change was not finite.
     pub rejected_degenerate: u64,
+    /// Generators moved by the boundary when it changed the domain (a wall pushing them).
+    #[serde(default)]
+    pub repositioned: u64,
+    /// Domain changes the boundary asked for that could not be applied (logged).
+    #[serde(default)]
+    pub domain_updates_refused: u64,
 }
 
 /// What happened to one proposal.
@@ -391,12 +397,40 @@ impl Engine {
         }
         let ctx = BoundaryContext::new(self.stats.accepted, self.stats.proposals, self.tess.domain());
         if let Some(domain) = self.boundary.update(&ctx) {
-            match self.tess.set_domain(domain) {
-                Ok(()) => self.refresh_all_energies(),
-                Err(e) => tracing::warn!("boundary update refused: {e}"),
-            }
+            self.apply_domain(domain);
         }
         outcome
+    }
+
+    /// Install a new domain from the boundary: reposition the generators the
+    /// boundary asks to move, then set the domain, as one committed change.
+    /// On failure everything is reverted and the old domain kept.
+    fn apply_domain(&mut self, domain: Polygon) {
+        self.moves.clear();
+        for &id in self.tess.ids() {
+            let p = self.tess.position(id).unwrap_or_default();
+            let q = self.boundary.reposition(self.tess.domain(), &domain, p);
+            if q != p {
+                self.moves.push((id, q));
+            }
+        }
+        let result = if self.moves.is_empty() {
+            Ok(())
+        } else {
+            self.tess.move_cells(&self.moves)
+        };
+        match result.and_then(|()| self.tess.set_domain(domain)) {
+            Ok(()) => {
+                self.tess.commit();
+                self.stats.repositioned += self.moves.len() as u64;
+                self.refresh_all_energies();
+            }
+            Err(e) => {
+                self.tess.revert();
+                self.stats.domain_updates_refused += 1;
+                tracing::warn!("boundary update refused: {e}");
+            }
+        }
     }
 
     fn propose(&mut self) -> Outcome {

@@ -13,7 +13,6 @@ pub mod observer;
 
 use tessera_core::cell::{CellType, Mechanics};
 use tessera_core::engine::{Engine, EngineError, EngineSetup, MonteCarloConfig};
-use tessera_core::geometry::Polygon;
 use tessera_core::placement::{self, PlacementError};
 use tessera_core::registry::{Registry, RegistryError};
 
@@ -57,12 +56,24 @@ pub fn random_box_engine(
     monte_carlo: MonteCarloConfig,
     seed: u64,
 ) -> Result<Engine, SetupError> {
+    let walls = boundary::box_walls::BoxWalls::new(side, side).map_err(SetupError::Box)?;
+    random_engine(Box::new(walls), n, mechanics, monte_carlo, seed)
+}
+
+/// An engine with `n` cells of one type placed uniformly at random in the
+/// initial domain of `boundary`, with the Eq. 1 energy.
+pub fn random_engine(
+    boundary: Box<dyn tessera_core::boundary::Boundary>,
+    n: usize,
+    mechanics: Mechanics,
+    monte_carlo: MonteCarloConfig,
+    seed: u64,
+) -> Result<Engine, SetupError> {
     let mut rng = tessera_core::rng_from_seed(seed);
-    let domain =
-        Polygon::rectangle(0.0, 0.0, side, side).map_err(|e| SetupError::Box(vec![e.to_string()]))?;
+    let domain = boundary.initial_domain();
     let points = placement::uniform_random(&domain, n, &mut rng)?;
     Ok(Engine::new(EngineSetup {
-        boundary: Box::new(boundary::box_walls::BoxWalls::new(side, side).map_err(SetupError::Box)?),
+        boundary,
         energy_terms: energy::eq1(),
         cell_types: vec![CellType {
             name: "epithelial".into(),

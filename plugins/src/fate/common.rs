@@ -63,8 +63,9 @@ use tessera_core::registry::ParamSpec;
 /// `S_0 = 2√π`, the shape index `P/√A` of a circle (the smallest possible).
 pub const S_0: f64 = 3.544_907_701_811_031_8;
 
-/// The baseline probability parameter `p` shared by every rule. The default 0.01 is a
-/// placeholder until the homeostasis calibration fixes it.
+/// The baseline probability parameter `p` shared by every rule. The default 0.01 per
+/// cycle keeps every rule within ±10 % of N_start in the homeostasis runs (book,
+/// "Homeostasis").
 pub const P_PARAM: ParamSpec = ParamSpec::new(
     "p",
     0.01,

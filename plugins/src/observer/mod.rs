@@ -1,5 +1,6 @@
 //! Observers (measurements).
 
+pub mod compression;
 pub mod msd;
 pub mod population;
 pub mod shape_statistics;
@@ -16,7 +17,10 @@ pub fn register(reg: &mut Registry) -> Result<(), RegistryError> {
         Ok(Box::new(population::Population::default()))
     })?;
     reg.register_observer(speed::INFO, speed::build)?;
-    reg.register_observer(msd::INFO, msd::build)
+    reg.register_observer(msd::INFO, msd::build)?;
+    reg.register_observer(compression::INFO, |_| {
+        Ok(Box::new(compression::Compression::default()))
+    })
 }
 
 #[cfg(test)]
@@ -27,7 +31,7 @@ mod tests {
     #[test]
     fn observers_are_registered_and_build_with_defaults() {
         let reg = crate::builtin_registry();
-        for name in ["shape_statistics", "population", "speed", "msd"] {
+        for name in ["shape_statistics", "population", "speed", "msd", "compression"] {
             let entry = reg.observer(name).unwrap_or_else(|e| panic!("{e}"));
             let params = Params::resolve(&entry.info, &BTreeMap::new()).unwrap();
             let obs = (entry.factory)(&params).unwrap_or_else(|e| panic!("{name}: {e:?}"));

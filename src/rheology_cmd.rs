@@ -1,0 +1,224 @@
+//! `tessera rheology table|sweep`: the CLI side of [`tessera::rheology`].
+
+use clap::{Args, Subcommand};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use tessera::output::{check_out_dir, write_atomic};
+use tessera::rheology::{self, RunFit, RunSpec};
+use tessera_fit::FitOptions;
+
+#[derive(Subcommand, Debug)]
+pub enum RheologyCommand {
+    /// Table 3: the ten compression scenarios (5 rules × 2 stiffnesses) × replicates,
+    /// Maxwell fits, mean ± sd beside the paper's values.
+    Table(TableArgs),
+    /// Figure 3 C–E: μ, η and τ_r against the strain rate (0.1–40 nm/Iter) for the five rules.
+    Sweep(SweepArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct Common {
+    /// Directory holding the compression_*.ron scenarios.
+    #[arg(long, default_value = "scenarios")]
+    scenarios: PathBuf,
+    /// Replicates (seeds 1, 2, …) per scenario.
+    #[arg(long)]
+    replicates: Option<u64>,
+    /// Parallel runs [default: all cores].
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Short runs, one replicate: a smoke test of the whole pipeline.
+    #[arg(long)]
+    quick: bool,
+    /// Write into an existing non-empty output directory.
+    #[arg(long)]
+    force: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct TableArgs {
+    #[command(flatten)]
+    common: Common,
+    /// Output directory.
+    #[arg(long, short, default_value = "runs/table3")]
+    out: PathBuf,
+}
+
+#[derive(Args, Debug)]
+pub struct SweepArgs {
+    #[command(flatten)]
+    common: Common,
+    /// Strain rates (nm/Iter), comma-separated [default: 0.1,0.2,0.5,1,2,5,10,20,40].
+    #[arg(long, value_delimiter = ',')]
+    rates: Vec<f64>,
+    /// Output directory.
+    #[arg(long, short, default_value = "runs/sweep")]
+    out: PathBuf,
+}
+
+const BAD_INPUT: u8 = 2;
+
+pub fn run(cmd: RheologyCommand) -> ExitCode {
+    match cmd {
+        RheologyCommand::Table(a) => table(a),
+        RheologyCommand::Sweep(a) => sweep(a),
+    }
+}
+
+fn prepare(c: &Common, out: &Path) -> Result<(), ExitCode> {
+    if let Err(e) = check_out_dir(out, c.force) {
+        eprintln!("error: {e}");
+        return Err(ExitCode::from(if e.is_bad_input() { BAD_INPUT } else { 1 }));
+    }
+    if let Some(j) = c.jobs {
+        if j == 0 {
+            eprintln!("error: --jobs must be at least 1");
+            return Err(ExitCode::from(BAD_INPUT));
+        }
+        // Only fails if a global pool exists already, which it does not here.
+        let _ = rayon::ThreadPoolBuilder::new().num_threads(j).build_global();
+    }
+    Ok(())
+}
+
+/// Run everything with a progress bar; report failed runs; `None` if all failed.
+fn execute(specs: &[RunSpec], force: bool) -> Vec<RunFit> {
+    let bar = ProgressBar::with_draw_target(
+        Some(specs.len() as u64),
+        if std::io::stderr().is_terminal() {
+            ProgressDrawTarget::stderr()
+        } else {
+            ProgressDrawTarget::hidden()
+        },
+    );
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} runs (eta {eta})")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar.enable_steady_tick(std::time::Duration::from_millis(200));
+    let results = rheology::run_all(specs, force, &FitOptions::default(), |done, _| {
+        bar.set_position(done as u64)
+    });
+    bar.finish_and_clear();
+    let mut fits = Vec::new();
+    for r in results {
+        match r {
+            Ok(f) => fits.push(f),
+            Err(e) => eprintln!("warning: {e}"),
+        }
+    }
+    fits
+}
+
+fn write(out: &Path, name: &str, text: &str) -> Result<(), ExitCode> {
+    write_atomic(&out.join(name), text.as_bytes()).map_err(|e| {
+        eprintln!("error: {e}");
+        ExitCode::from(1)
+    })
+}
+
+fn table(a: TableArgs) -> ExitCode {
+    if let Err(code) = prepare(&a.common, &a.out) {
+        return code;
+    }
+    let replicates = a.common.replicates.unwrap_or(if a.common.quick { 1 } else { 3 });
+    let acceptances = a.common.quick.then_some(5000);
+    let specs = rheology::table3_specs(&a.common.scenarios, &a.out, replicates, acceptances);
+    let started = std::time::Instant::now();
+    eprintln!(
+        "{} compression runs ({} replicate(s) × 10 scenarios) into {}",
+        specs.len(),
+        replicates,
+        a.out.display()
+    );
+    let fits = execute(&specs, true);
+    if fits.is_empty() {
+        eprintln!("error: every run failed");
+        return ExitCode::from(1);
+    }
+    let entries = rheology::table3(&fits, &a.common.scenarios);
+    let md = format!(
+        "# Table 3: ours beside the paper's\n\nε̇ = 2 nm/Iter; Maxwell (model 1) fits of the energy \
+         trace; mean ± sd over {replicates} replicate(s){}. Wall time {:.0} s.\n{}",
+        if a.common.quick {
+            " (--quick: 5 000 Iter runs)"
+        } else {
+            ""
+        },
+        started.elapsed().as_secs_f64(),
+        rheology::table3_markdown(&entries)
+    );
+    let json = serde_json::json!({ "entries": entries, "runs": fits });
+    let json = serde_json::to_string_pretty(&json).unwrap_or_default();
+    if write(&a.out, "table3.md", &md).is_err() || write(&a.out, "table3.json", &json).is_err() {
+        return ExitCode::from(1);
+    }
+    print!("{md}");
+    println!("\nwritten: {}/table3.md, table3.json", a.out.display());
+    if fits.len() < specs.len() {
+        return ExitCode::from(1);
+    }
+    ExitCode::SUCCESS
+}
+
+fn sweep(a: SweepArgs) -> ExitCode {
+    if let Err(code) = prepare(&a.common, &a.out) {
+        return code;
+    }
+    let rates = if !a.rates.is_empty() {
+        a.rates.clone()
+    } else if a.common.quick {
+        vec![0.5, 2.0, 10.0, 40.0]
+    } else {
+        rheology::SWEEP_RATES.to_vec()
+    };
+    if let Some(bad) = rates.iter().find(|r| !(r.is_finite() && **r > 0.0)) {
+        eprintln!("error: strain rates must be positive (got {bad})");
+        return ExitCode::from(BAD_INPUT);
+    }
+    let replicates = a.common.replicates.unwrap_or(1);
+    let scale = if a.common.quick { 0.1 } else { 1.0 };
+    let specs = rheology::sweep_specs(&a.common.scenarios, &a.out, &rates, replicates, scale);
+    let started = std::time::Instant::now();
+    eprintln!(
+        "{} compression runs ({} rates × 5 rules) into {}",
+        specs.len(),
+        rates.len(),
+        a.out.display()
+    );
+    let fits = execute(&specs, true);
+    if fits.is_empty() {
+        eprintln!("error: every run failed");
+        return ExitCode::from(1);
+    }
+    let points = rheology::sweep_points(&fits, &rates);
+    let mut csv = String::from("rule,rate_nm_per_iter,mu_pn_per_nm,mu_sd,eta_nn_iter_per_nm,eta_sd,tau_r_iter,tau_sd,maxwell_accepted,replicates\n");
+    for p in &points {
+        csv.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{},{}\n",
+            p.rule, p.rate, p.mu.0, p.mu.1, p.eta.0, p.eta.1, p.tau_r.0, p.tau_r.1, p.accepted, p.replicates
+        ));
+    }
+    let json = serde_json::to_string_pretty(&serde_json::json!({ "points": points, "runs": fits }))
+        .unwrap_or_default();
+    if write(&a.out, "sweep.csv", &csv).is_err() || write(&a.out, "sweep.json", &json).is_err() {
+        return ExitCode::from(1);
+    }
+    for (file, svg) in rheology::sweep_charts(&points) {
+        if write(&a.out, file, &svg).is_err() {
+            return ExitCode::from(1);
+        }
+    }
+    print!("{csv}");
+    println!(
+        "\nwall time {:.0} s; written: {}/sweep.csv, sweep.json, sweep_mu.svg, sweep_eta.svg, sweep_tau.svg",
+        started.elapsed().as_secs_f64(),
+        a.out.display()
+    );
+    if fits.len() < specs.len() {
+        return ExitCode::from(1);
+    }
+    ExitCode::SUCCESS
+}
