@@ -112,6 +112,11 @@ fn true_parameters_lie_in_the_95_percent_interval_at_the_stated_rate() {
                 );
             }
         }
+        // Printed for the book's Fitting page (cargo test … -- --nocapture).
+        eprintln!(
+            "model {}: misses {misses:?} of {checks:?} in {SEEDS} seeds, accepted in {accepted}",
+            m.number()
+        );
         for (name, miss) in checks.iter().zip(&misses) {
             assert!(
                 (2..=21).contains(miss),
