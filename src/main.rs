@@ -124,9 +124,12 @@ fn cmd_fit(args: &tessera::fit_cmd::FitArgs) -> ExitCode {
         .and_then(|fit| write_fit_dir(&out, args.force, &fit).map(|files| (fit, files)));
     match result {
         Ok((fit, files)) => {
-            print!("{}", report(&fit));
+            use std::io::Write as _;
+            // A closed stdout (`| head`) is not an error of the fit: ignore write failures.
+            let mut stdout = std::io::stdout().lock();
+            let _ = write!(stdout, "{}", report(&fit));
             for f in files {
-                println!("wrote {}", f.display());
+                let _ = writeln!(stdout, "wrote {}", f.display());
             }
             ExitCode::SUCCESS
         }

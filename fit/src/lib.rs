@@ -404,11 +404,7 @@ pub fn validate(x: &[f64], y: &[f64], strain_rate: f64, opts: &FitOptions) -> Re
 /// determine comes back with `accepted = false` and a reason.
 pub fn fit_all(x: &[f64], y: &[f64], strain_rate: f64, opts: &FitOptions) -> Result<Vec<ModelFit>, FitError> {
     validate(x, y, strain_rate, opts)?;
-    let guess = shape_guess(x, y);
-    Ok(model::all()
-        .iter()
-        .map(|m| fit_validated(*m, x, y, strain_rate, opts, &guess))
-        .collect())
+    Ok(fit_scaled(&model::all(), x, y, strain_rate, opts))
 }
 
 /// Fit one model (see [`fit_all`]).
@@ -420,7 +416,29 @@ pub fn fit_model(
     opts: &FitOptions,
 ) -> Result<ModelFit, FitError> {
     validate(x, y, strain_rate, opts)?;
-    Ok(fit_validated(model, x, y, strain_rate, opts, &shape_guess(x, y)))
+    let mut fits = fit_scaled(&[model], x, y, strain_rate, opts);
+    Ok(fits.remove(0))
+}
+
+/// Fit validated data in units of its largest |y|, so that energies near
+/// the ends of the f64 range neither overflow nor underflow, then scale
+/// back. Exact: at fixed τ_r every model's E is homogeneous of degree one
+/// in its parameters (μ, η, F all scale with E), so fitting `y/Y` and
+/// multiplying the parameters by `Y` is the same fit.
+fn fit_scaled(
+    models: &[&dyn ViscoelasticModel],
+    x: &[f64],
+    y: &[f64],
+    rate: f64,
+    opts: &FitOptions,
+) -> Vec<ModelFit> {
+    let scale = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let yn: Vec<f64> = y.iter().map(|v| v / scale).collect();
+    let guess = shape_guess(x, &yn);
+    models
+        .iter()
+        .map(|m| fit_validated(*m, x, &yn, rate, opts, &guess, scale))
+        .collect()
 }
 
 /// The best `y ≈ A (1 − e^(−k t))²` over 241 log-spaced `k` in
@@ -472,6 +490,7 @@ fn residual_fn<'a>(
     }
 }
 
+/// Fit `model` to `y` (in units of `scale`, see [`fit_scaled`]).
 fn fit_validated(
     model: &dyn ViscoelasticModel,
     x: &[f64],
@@ -479,6 +498,7 @@ fn fit_validated(
     rate: f64,
     opts: &FitOptions,
     guess: &ShapeGuess,
+    scale: f64,
 ) -> ModelFit {
     let infos = model.params();
     let lower: Vec<f64> = infos.iter().map(|p| p.lower).collect();
@@ -515,7 +535,7 @@ fn fit_validated(
         iterations: 0,
         converged: false,
     });
-    analyse(model, x, y, rate, opts, &best, &lower, &typical)
+    analyse(model, x, y, rate, opts, &best, &lower, &typical, scale)
 }
 
 /// Magnitude of each parameter for finite-difference steps: the largest
@@ -541,7 +561,9 @@ fn typical_magnitudes(infos: &[ParamInfo], starts: &[Vec<f64>], guess: &ShapeGue
         .collect()
 }
 
-/// Covariance analysis and the acceptance test at the optimum.
+/// Covariance analysis and the acceptance test at the optimum. The fit ran
+/// on `y` in units of `scale`; parameters, intervals and SSE are reported
+/// (and judged) in the caller's units.
 #[allow(clippy::too_many_arguments)]
 fn analyse(
     model: &dyn ViscoelasticModel,
@@ -552,6 +574,7 @@ fn analyse(
     best: &lm::LmResult,
     lower: &[f64],
     typical: &[f64],
+    scale: f64,
 ) -> ModelFit {
     let infos = model.params();
     let (n, m) = (x.len(), infos.len());
@@ -623,9 +646,9 @@ fn analyse(
             if !hw.is_finite() {
                 undetermined.push(info.name);
             }
-            Some((p[j] - hw, p[j] + hw))
+            Some((scale * (p[j] - hw), scale * (p[j] + hw)))
         };
-        params.push(param_fit(info, p[j], ci, at_bound[j], &opts.units));
+        params.push(param_fit(info, scale * p[j], ci, at_bound[j], &opts.units));
     }
     if !undetermined.is_empty() {
         reasons.push(format!(
@@ -692,7 +715,7 @@ fn analyse(
         },
         adj_r2,
         r2,
-        sse: best.sse,
+        sse: best.sse * scale * scale,
         n,
         condition_number,
         iterations: best.iterations,

@@ -337,58 +337,44 @@ fn every_input_problem_is_reported_at_once() {
     );
 }
 
-/// Data no model describes (decreasing, pure noise, huge and tiny scales)
-/// still give five finished fits without NaN, none accepted where they
-/// cannot fit.
+/// Data no model describes (decreasing, pure noise) give five finished
+/// fits, none accepted, without NaN; a good trace scaled by 10³⁰, 10⁻³⁰ or
+/// 10²⁰⁰ (whose squares overflow f64) gives the same fit, scaled: at fixed
+/// τ_r, E is homogeneous of degree one in (μ, η).
 #[test]
 fn hostile_data_never_panics_hangs_or_emits_nan() {
     let t = times();
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     let decreasing: Vec<f64> = t.iter().map(|&t| 1000.0 - t).collect();
     let noise: Vec<f64> = t.iter().map(|_| gauss(&mut rng)).collect();
-    let huge: Vec<f64> = noisy(&model::Maxwell, &truth(1), &t, 1)
-        .iter()
-        .map(|v| v * 1e30)
-        .collect();
-    let tiny: Vec<f64> = noisy(&model::Maxwell, &truth(1), &t, 1)
-        .iter()
-        .map(|v| v * 1e-30)
-        .collect();
-    for (label, y) in [
-        ("decreasing", &decreasing),
-        ("noise", &noise),
-        ("huge", &huge),
-        ("tiny", &tiny),
-    ] {
+    for (label, y) in [("decreasing", &decreasing), ("noise", &noise)] {
         let fits = fit_all(&t, y, RATE, &FitOptions::default()).unwrap();
         assert_eq!(fits.len(), 5, "{label}");
         for f in &fits {
             assert_no_nan(f);
-            assert!(f.accepted || f.reason.is_some(), "{label}");
+            assert!(!f.accepted && f.reason.is_some(), "{label}: {f:?}");
         }
-        if label == "decreasing" || label == "noise" {
+    }
+    let good = noisy(&model::Maxwell, &truth(1), &t, 1);
+    let reference = fit_all(&t, &good, RATE, &FitOptions::default()).unwrap();
+    for s in [1e30, 1e-30, 1e200] {
+        let y: Vec<f64> = good.iter().map(|v| v * s).collect();
+        let fits = fit_all(&t, &y, RATE, &FitOptions::default()).unwrap();
+        for (a, b) in fits.iter().zip(&reference) {
+            assert_no_nan(a);
+            assert_eq!(a.accepted, b.accepted, "×{s} model {}: {:?}", a.model, a.reason);
+            assert!((a.adj_r2 - b.adj_r2).abs() < 1e-9, "×{s} model {}", a.model);
             assert!(
-                fits.iter().all(|f| !f.accepted),
-                "{label}: {:?}",
-                fits.iter().map(|f| f.adj_r2).collect::<Vec<_>>()
+                (a.tau_r.value / b.tau_r.value - 1.0).abs() < 1e-6,
+                "×{s} model {}",
+                a.model
             );
-        } else {
-            // Scale-free: μ scales with the energy, η likewise, τ_r not at all.
-            let s = if label == "huge" { 1e30 } else { 1e-30 };
-            let reference = fit_all(
-                &t,
-                &noisy(&model::Maxwell, &truth(1), &t, 1),
-                RATE,
-                &FitOptions::default(),
-            )
-            .unwrap();
-            let (a, b) = (&fits[0], &reference[0]);
-            assert!(a.accepted, "{label}: {:?}", a.reason);
-            assert!(
-                (a.params[0].value() / (s * b.params[0].value()) - 1.0).abs() < 1e-6,
-                "{label}"
-            );
-            assert!((a.tau_r.value / b.tau_r.value - 1.0).abs() < 1e-6, "{label}");
+        }
+        let (a, b) = (&fits[0], &reference[0]);
+        assert!(a.accepted, "×{s}: {:?}", a.reason);
+        for j in 0..2 {
+            let ratio = a.params[j].value() / (s * b.params[j].value());
+            assert!((ratio - 1.0).abs() < 1e-6, "×{s} {}: {ratio}", a.params[j].name);
         }
     }
 }
