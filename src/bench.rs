@@ -33,6 +33,16 @@ pub struct BenchArgs {
     /// Also write the rows as JSON to this file.
     #[arg(long)]
     pub json: Option<std::path::PathBuf>,
+    /// Other benchmarks.
+    #[command(subcommand)]
+    pub what: Option<BenchCommand>,
+}
+
+/// `tessera bench <what>`.
+#[derive(Clone, Debug, clap::Subcommand)]
+pub enum BenchCommand {
+    /// Speed against accuracy: move scheme, step size, incremental vs full geometry (SVG charts + table).
+    Accuracy(crate::accuracy::AccuracyArgs),
 }
 
 /// One row of the benchmark table.

@@ -110,6 +110,9 @@ fn main() -> ExitCode {
 }
 
 fn cmd_bench(args: &tessera::bench::BenchArgs) -> ExitCode {
+    if let Some(tessera::bench::BenchCommand::Accuracy(a)) = &args.what {
+        return rheology_cmd::accuracy(a);
+    }
     eprintln!("benchmarking on one core; this takes a minute or two (--quick for a smoke test)");
     let rows = tessera::bench::run(args);
     print!("{}", tessera::bench::table(&rows));

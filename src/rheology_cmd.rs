@@ -83,10 +83,10 @@ fn prepare(c: &Common, out: &Path) -> Result<(), ExitCode> {
     Ok(())
 }
 
-/// Run everything with a progress bar; report failed runs; `None` if all failed.
-fn execute(specs: &[RunSpec], force: bool) -> Vec<RunFit> {
+/// Run everything with a progress bar; report failed runs on stderr.
+fn progress_bar(len: u64) -> ProgressBar {
     let bar = ProgressBar::with_draw_target(
-        Some(specs.len() as u64),
+        Some(len),
         if std::io::stderr().is_terminal() {
             ProgressDrawTarget::stderr()
         } else {
@@ -98,6 +98,11 @@ fn execute(specs: &[RunSpec], force: bool) -> Vec<RunFit> {
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     bar.enable_steady_tick(std::time::Duration::from_millis(200));
+    bar
+}
+
+fn execute(specs: &[RunSpec], force: bool) -> Vec<RunFit> {
+    let bar = progress_bar(specs.len() as u64);
     let results = rheology::run_all(specs, force, &FitOptions::default(), |done, _| {
         bar.set_position(done as u64)
     });
@@ -220,5 +225,46 @@ fn sweep(a: SweepArgs) -> ExitCode {
     if fits.len() < specs.len() {
         return ExitCode::from(1);
     }
+    ExitCode::SUCCESS
+}
+
+/// `tessera bench accuracy` (here for its progress bar and writer helpers).
+pub fn accuracy(a: &tessera::accuracy::AccuracyArgs) -> ExitCode {
+    use tessera::accuracy;
+    if let Err(e) = check_out_dir(&a.out, a.force) {
+        eprintln!("error: {e}");
+        return ExitCode::from(if e.is_bad_input() { BAD_INPUT } else { 1 });
+    }
+    eprintln!(
+        "speed against accuracy on {} cells; several minutes (--quick: seconds)",
+        accuracy::N
+    );
+    let bar = progress_bar(0);
+    let started = std::time::Instant::now();
+    let report = accuracy::measure_all(a, |done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64)
+    });
+    bar.finish_and_clear();
+    let md = format!(
+        "# Speed against accuracy\n\nTotal wall time {:.0} s{}.\n\n{}",
+        started.elapsed().as_secs_f64(),
+        if a.quick { " (--quick)" } else { "" },
+        accuracy::table(&report)
+    );
+    let json = serde_json::to_string_pretty(&report).unwrap_or_default();
+    if write(&a.out, "accuracy.md", &md).is_err() || write(&a.out, "accuracy.json", &json).is_err() {
+        return ExitCode::from(1);
+    }
+    for (file, svg) in accuracy::charts(&report) {
+        if write(&a.out, file, &svg).is_err() {
+            return ExitCode::from(1);
+        }
+    }
+    print!("{md}");
+    println!(
+        "\nwritten: {}/accuracy.md, accuracy.json, accuracy_*.svg",
+        a.out.display()
+    );
     ExitCode::SUCCESS
 }

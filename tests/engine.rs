@@ -235,3 +235,28 @@ fn quadrature_grid_convergence() {
     eprintln!("36 vs 48 grid: max bin difference {d:.2e}; histogram {b:?}");
     assert!(d < 3e-3);
 }
+
+#[test]
+fn full_rebuild_is_the_same_markov_chain() {
+    // Re-triangulating everything on every proposal must change the cost,
+    // not the chain: same seed, same decisions, same energies. ΔE is summed
+    // over all cells instead of the affected ones, so a decision could flip
+    // only if u landed within ~1e-12 of exp(−ΔE/kT); over 3000 proposals the
+    // chance is negligible, and any flip would show as differing counters.
+    for scheme in [MoveScheme::Single, MoveScheme::Collective { fraction: 0.05 }] {
+        let mut fast = engine(80, 90.0, MECH, mc(scheme, 10.0, 0.5), 17);
+        let mut slow = engine(80, 90.0, MECH, mc(scheme, 10.0, 0.5), 17);
+        slow.set_full_rebuild(true);
+        for _ in 0..3000 {
+            assert_eq!(fast.step(), slow.step());
+        }
+        assert_eq!(fast.stats(), slow.stats());
+        let rel = ((fast.total_energy() - slow.total_energy()) / fast.total_energy()).abs();
+        assert!(rel < 1e-9, "{} vs {}", fast.total_energy(), slow.total_energy());
+        for &id in fast.tessellation().ids() {
+            assert_eq!(fast.tessellation().position(id), slow.tessellation().position(id));
+        }
+        let fresh = slow.recompute_total_energy_from_scratch().unwrap();
+        assert!(((fresh - slow.total_energy()) / fresh).abs() < 1e-9);
+    }
+}

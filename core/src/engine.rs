@@ -187,6 +187,7 @@ pub struct Engine {
     cfg: MonteCarloConfig,
     rng: SimRng,
     stats: Stats,
+    full_rebuild: bool,
     fate: Option<fate_cycle::FateState>,
     // Scratch buffers, reused on every proposal.
     stamp: Vec<u64>,
@@ -241,6 +242,7 @@ impl Engine {
             cfg: setup.monte_carlo,
             rng: setup.rng,
             stats: Stats::default(),
+            full_rebuild: false,
             fate: None,
             stamp: Vec::new(),
             picked: Vec::new(),
@@ -265,6 +267,14 @@ impl Engine {
     fn cell_energy_now(&self, id: CellId) -> f64 {
         let ctx = EnergyContext::new(id, self.tess.geometry(id), &self.mechanics, self.reference_area);
         self.terms.iter().map(|t| t.cell_energy(&ctx)).sum()
+    }
+
+    /// Re-triangulate and recompute every cell on every proposal (`true`)
+    /// instead of updating only the affected cells: the same Markov chain at
+    /// O(N) cost per proposal, the baseline of `tessera bench` and of the
+    /// speed-against-accuracy charts.
+    pub fn set_full_rebuild(&mut self, on: bool) {
+        self.full_rebuild = on;
     }
 
     /// Recompute every cached cell energy and the running total (e.g. after a domain change).
@@ -454,6 +464,9 @@ impl Engine {
             Ok(()) => {}
             Err(MoveError::Coincident { .. }) => return Outcome::RejectedCoincident,
             Err(_) => return Outcome::RejectedOutside,
+        }
+        if self.full_rebuild {
+            self.tess.rebuild();
         }
         self.saved.clear();
         let mut delta = 0.0;

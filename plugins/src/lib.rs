@@ -70,8 +70,19 @@ pub fn random_engine(
     seed: u64,
 ) -> Result<Engine, SetupError> {
     let mut rng = tessera_core::rng_from_seed(seed);
-    let domain = boundary.initial_domain();
-    let points = placement::uniform_random(&domain, n, &mut rng)?;
+    let points = placement::uniform_random(&boundary.initial_domain(), n, &mut rng)?;
+    engine_from_points(boundary, points, mechanics, monte_carlo, rng)
+}
+
+/// An engine with one cell of one type at each of `points`, with the Eq. 1
+/// energy and the given (already seeded) random-number generator.
+pub fn engine_from_points(
+    boundary: Box<dyn tessera_core::boundary::Boundary>,
+    points: Vec<tessera_core::geometry::Vec2>,
+    mechanics: Mechanics,
+    monte_carlo: MonteCarloConfig,
+    rng: tessera_core::SimRng,
+) -> Result<Engine, SetupError> {
     Ok(Engine::new(EngineSetup {
         boundary,
         energy_terms: energy::eq1(),
