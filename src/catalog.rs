@@ -16,6 +16,11 @@ pub const CELL_TYPE_FIELDS: &[(&str, &str, &str)] = &[
         "ε",
         "internal pressure coefficient λ in −λ log(A/A0); finite",
     ),
+    (
+        "phantom",
+        "bool",
+        "optional (default false): a placeholder type that never dies or divides and is not counted in N_start",
+    ),
 ];
 
 fn range(p: &ParamSpec) -> String {

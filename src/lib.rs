@@ -16,6 +16,7 @@
 
 pub mod bench;
 pub mod catalog;
+pub mod initial;
 pub mod locate;
 pub mod output;
 pub mod plots;

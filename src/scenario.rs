@@ -13,6 +13,7 @@
 //!
 //! [`load`] and [`load_with`] do all three for a file.
 
+use crate::initial::{assign_types, fill_outside, PhantomFill, TypeAssignment};
 use crate::locate::{Locator, Position};
 use serde::de::{self, MapAccess, Visitor};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
@@ -49,8 +50,8 @@ pub struct Scenario {
     pub seed: u64,
     /// The domain and its walls.
     pub boundary: PluginRef,
-    /// Cell types by name, with their mechanics (Eq. 1).
-    pub cell_types: BTreeMap<String, Mechanics>,
+    /// Cell types by name, with their mechanics (Eq. 1) and phantom flag.
+    pub cell_types: BTreeMap<String, TypeSpec>,
     /// Where the initial cells come from.
     pub initial: Initial,
     /// Energy terms, summed per cell.
@@ -76,6 +77,33 @@ pub struct Scenario {
     /// Output options.
     #[serde(default)]
     pub output: OutputOptions,
+}
+
+/// One cell type in a scenario: the Eq. 1 parameters of [`Mechanics`] and
+/// whether the type is a phantom (see [`CellType::phantom`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TypeSpec {
+    /// Cortex stiffness `k` (ε/µm²), ≥ 0.
+    pub stiffness: f64,
+    /// Adhesion `γ` (ε/µm), ≥ 0.
+    pub adhesion: f64,
+    /// Pressure coefficient `λ` (ε); negative for phantoms.
+    pub pressure: f64,
+    /// Phantom cells never die or divide and are not counted in N_start.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub phantom: bool,
+}
+
+impl TypeSpec {
+    /// The mechanics part.
+    pub fn mechanics(&self) -> Mechanics {
+        Mechanics {
+            stiffness: self.stiffness,
+            adhesion: self.adhesion,
+            pressure: self.pressure,
+        }
+    }
 }
 
 /// A plugin by registered name, with optional parameters.
@@ -237,6 +265,14 @@ pub enum Initial {
     FromState {
         /// Path of the state file.
         path: String,
+        /// Re-type the state's cells: `Mixed(first:, second:, fraction:)` or
+        /// `Segregated(first:, second:, fraction:)` (see [`TypeAssignment`]).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        types: Option<TypeAssignment>,
+        /// Fill the part of the boundary's domain outside the state's domain
+        /// with cells of `cell_type` at the state's density: `(cell_type: "phantom")`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        phantoms: Option<PhantomFill>,
     },
 }
 
@@ -695,7 +731,8 @@ impl Scenario {
             );
         }
         let mut cell_types = Vec::new();
-        for (name, m) in &self.cell_types {
+        for (name, spec) in &self.cell_types {
+            let m = &spec.mechanics();
             let f = |q: &str| format!("cell_types.{name}.{q}");
             if name.is_empty() {
                 push("cell_types".into(), "a cell type name must not be empty".into());
@@ -718,6 +755,7 @@ impl Scenario {
             cell_types.push(CellType {
                 name: name.clone(),
                 mechanics: *m,
+                phantom: spec.phantom,
             });
         }
         let defined = || {
@@ -814,13 +852,28 @@ impl Scenario {
                     }
                 }
             }
-            Initial::FromState { path } => {
+            Initial::FromState {
+                path,
+                types,
+                phantoms,
+            } => {
                 let full = base_dir.join(path);
                 match read_state(&full) {
                     Err(msg) => push("initial.path".into(), msg),
                     Ok(state) => {
-                        check_state_domain(&state, &full, domain.as_ref(), &mut push);
-                        match state.initial_cells(&cell_types) {
+                        // With `phantoms` the domains differ on purpose.
+                        let compare = domain.as_ref().filter(|_| phantoms.is_none());
+                        check_state_domain(&state, &full, compare, &mut push);
+                        // With `types` every cell is re-typed, so the state's own names need not be defined.
+                        let lookup: Vec<CellType> = match types {
+                            Some(_) => state
+                                .cell_types
+                                .iter()
+                                .map(|(n, m)| CellType::new(n.clone(), *m))
+                                .collect(),
+                            None => cell_types.clone(),
+                        };
+                        match state.initial_cells(&lookup) {
                             Err(e) => push("initial.path".into(), format!("{}: {e}", full.display())),
                             Ok(c) => {
                                 if c.len() as u64 > MAX_CELLS {
@@ -837,6 +890,16 @@ impl Scenario {
                                         .collect();
                                     if outside.is_empty() {
                                         cells = c;
+                                        derive_initial(
+                                            &mut cells,
+                                            &state,
+                                            domain,
+                                            &cell_types,
+                                            types.as_ref(),
+                                            phantoms.as_ref(),
+                                            &mut rng,
+                                            &mut push,
+                                        );
                                     } else {
                                         push(
                                             "initial.path".into(),
@@ -903,6 +966,71 @@ impl Scenario {
     }
 }
 
+/// Apply `FromState`'s `types` and `phantoms` options to the state's cells.
+#[allow(clippy::too_many_arguments)]
+fn derive_initial(
+    cells: &mut Vec<(CellRecord, Vec2)>,
+    state: &TissueState,
+    domain: &Polygon,
+    types: &[CellType],
+    assignment: Option<&TypeAssignment>,
+    phantoms: Option<&PhantomFill>,
+    rng: &mut tessera_core::SimRng,
+    push: &mut impl FnMut(String, String),
+) {
+    let defined = || {
+        types
+            .iter()
+            .map(|t| t.name.clone())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let index = |name: &str, field: &str, push: &mut dyn FnMut(String, String)| {
+        let i = types.iter().position(|t| t.name == name);
+        if i.is_none() {
+            push(
+                field.to_string(),
+                format!("cell type `{name}` is not defined; defined types: {}", defined()),
+            );
+        }
+        i.map(|i| i as CellTypeId)
+    };
+    if let Some(a) = assignment {
+        let (first, second, fraction) = a.parts();
+        let f = index(first, "initial.types.first", push);
+        let s = index(second, "initial.types.second", push);
+        let ok_fraction = (0.0..=1.0).contains(&fraction);
+        if !ok_fraction {
+            push(
+                "initial.types.fraction".into(),
+                format!("must be in [0, 1], got {fraction}"),
+            );
+        }
+        if let (Some(f), Some(s), true) = (f, s, ok_fraction) {
+            let segregated = matches!(a, TypeAssignment::Segregated { .. });
+            assign_types(cells, segregated, f, s, fraction, rng);
+        }
+    }
+    if let Some(fill) = phantoms {
+        let Some(t) = index(&fill.cell_type, "initial.phantoms.cell_type", push) else {
+            return;
+        };
+        let vertices: Vec<Vec2> = state.domain.iter().map(|&[x, y]| Vec2::new(x, y)).collect();
+        let Ok(covered) = Polygon::new(vertices) else {
+            return; // reported by check_state_domain
+        };
+        let density = cells.len() as f64 / covered.area();
+        let next = cells.iter().map(|(r, _)| r.id).max().map_or(0, |m| m + 1);
+        match fill_outside(domain, &covered, density, t, next, rng) {
+            Ok(extra) => {
+                tracing::info!(phantoms = extra.len(), "domain beyond the state filled");
+                cells.extend(extra);
+            }
+            Err(e) => push("initial.phantoms".into(), e),
+        }
+    }
+}
+
 /// Attach the scenario's fate rule to a freshly built engine (no-op for `none`).
 pub fn attach_fate(
     engine: &mut Engine,
@@ -915,7 +1043,10 @@ pub fn attach_fate(
         return Ok(());
     }
     let means = match means {
-        MeansSpec::FromInitial => ReferenceMeans::of(engine.tessellation()),
+        // Real cells only: phantoms are placeholders, not tissue.
+        MeansSpec::FromInitial => {
+            ReferenceMeans::of_cells(engine.tessellation(), |id| !engine.is_phantom(id))
+        }
         MeansSpec::Values {
             area,
             perimeter,

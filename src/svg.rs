@@ -1,7 +1,8 @@
 //! Hand-written SVG pictures of a tissue.
 //!
 //! Cells are filled by shape index `S = P/√A` (light = round, dark =
-//! elongated) with one hue per cell type, a colour bar per type on the right,
+//! elongated) with one hue per cell type, phantom cells in flat dark grey
+//! ([`PHANTOM_FILL`]), a colour bar per type on the right,
 //! thin cell edges, generators as dots, the domain outline, a title line and a
 //! µm scale bar. The y axis points up. Output is deterministic (fixed
 //! precision, no timestamps).
@@ -13,6 +14,9 @@ use tessera_core::geometry::Vec2;
 /// Shape-index range of the colour scale (a circle is 2√π ≈ 3.545, a regular
 /// hexagon ≈ 3.722, a square 4).
 pub const SHAPE_RANGE: (f64, f64) = (3.5, 4.7);
+
+/// Fill of phantom cells (the paper's Figure 4 draws them black).
+pub const PHANTOM_FILL: &str = "#3c3c3c";
 
 /// Hue (degrees) of cell type `k`.
 fn hue(k: usize) -> f64 {
@@ -123,6 +127,11 @@ pub fn render(engine: &Engine, scenario: &str, label: &str) -> String {
         }
         let shape = g.perimeter / g.area.sqrt();
         let k = engine.cell(id).cell_type as usize;
+        let fill = if types[k].phantom {
+            PHANTOM_FILL.to_string()
+        } else {
+            cell_colour(k, shape)
+        };
         o.push_str("<polygon points=\"");
         for (i, e) in g.edges.iter().enumerate() {
             let (x, y) = tx(e.a);
@@ -131,7 +140,7 @@ pub fn render(engine: &Engine, scenario: &str, label: &str) -> String {
             }
             let _ = write!(o, "{x:.2},{y:.2}");
         }
-        let _ = writeln!(o, "\" fill=\"{}\"/>", cell_colour(k, shape));
+        let _ = writeln!(o, "\" fill=\"{fill}\"/>");
     }
     o.push_str("</g>\n");
 
@@ -205,6 +214,16 @@ pub fn render(engine: &Engine, scenario: &str, label: &str) -> String {
             esc(&types[k].name)
         );
         let top = y + 10.0;
+        if types[k].phantom {
+            let _ = writeln!(
+                o,
+                r##"<rect x="{lx:.2}" y="{top:.2}" width="{bar_w}" height="{bar_w}" fill="{PHANTOM_FILL}" stroke="#444" stroke-width="0.6"/><text x="{:.2}" y="{:.2}" font-size="11" fill="#333">phantom</text>"##,
+                lx + bar_w + 7.0,
+                top + 13.0
+            );
+            y = top + bar_w + 30.0;
+            continue;
+        }
         let _ = writeln!(
             o,
             r##"<rect x="{lx:.2}" y="{top:.2}" width="{bar_w}" height="{bar_h:.2}" fill="url(#ramp{k})" stroke="#444" stroke-width="0.6"/>"##

@@ -29,6 +29,23 @@ pub struct CellType {
     pub name: String,
     /// Mechanical parameters of cells of this type.
     pub mechanics: Mechanics,
+    /// Phantom cells (the paper's "Expansion Configuration") are placeholders
+    /// for empty space: the fate cycle never tests them (they never die or
+    /// divide) and population counts leave them out. Their mechanics are
+    /// ordinary Eq. 1 parameters (typically `k = γ = 0`, `λ < 0`); the energy
+    /// terms do not know about the flag.
+    pub phantom: bool,
+}
+
+impl CellType {
+    /// A real (non-phantom) cell type.
+    pub fn new(name: impl Into<String>, mechanics: Mechanics) -> CellType {
+        CellType {
+            name: name.into(),
+            mechanics,
+            phantom: false,
+        }
+    }
 }
 
 /// Bookkeeping for one live cell.

@@ -178,6 +178,8 @@ pub struct Engine {
     energies: Vec<f64>,
     total: f64,
     reference_area: f64,
+    /// Live phantom cells (constant: phantoms never die or divide).
+    phantoms: usize,
     cfg: MonteCarloConfig,
     rng: SimRng,
     stats: Stats,
@@ -222,7 +224,13 @@ impl Engine {
         let domain = setup.boundary.initial_domain();
         let gens: Vec<(CellId, Vec2)> = setup.cells.iter().map(|(r, p)| (r.id, *p)).collect();
         let tess = Tessellation::new(domain, &gens)?;
+        let phantoms = setup
+            .cells
+            .iter()
+            .filter(|(r, _)| setup.cell_types[r.cell_type as usize].phantom)
+            .count();
         let mut engine = Engine {
+            phantoms,
             reference_area: tess.domain().area() / tess.len() as f64,
             tess,
             boundary: setup.boundary,
@@ -324,7 +332,15 @@ impl Engine {
     pub fn cell_types(&self) -> &[CellType] {
         &self.types
     }
-    /// `A_0 = domain area / N` (µm²).
+    /// Whether a live cell is of a phantom type.
+    pub fn is_phantom(&self, id: CellId) -> bool {
+        self.records[id as usize].is_some_and(|r| self.types[r.cell_type as usize].phantom)
+    }
+    /// Live real (non-phantom) cells: `N` minus the phantoms.
+    pub fn real_population(&self) -> usize {
+        self.tess.len() - self.phantoms
+    }
+    /// `A_0 = domain area / N` (µm²), `N` counting every live cell, phantoms included.
     pub fn reference_area(&self) -> f64 {
         self.reference_area
     }

@@ -201,9 +201,18 @@ pub struct FateSetup {
 impl ReferenceMeans {
     /// All-cell means of area, perimeter and shape index `P/√A` of a tessellation.
     pub fn of(tess: &crate::geometry::Tessellation) -> ReferenceMeans {
-        let n = tess.len().max(1) as f64;
+        Self::of_cells(tess, |_| true)
+    }
+
+    /// Means over the cells for which `keep` is true (e.g. the real cells of
+    /// a tissue with phantoms); all-zero if none is kept.
+    pub fn of_cells(
+        tess: &crate::geometry::Tessellation,
+        keep: impl Fn(crate::geometry::CellId) -> bool,
+    ) -> ReferenceMeans {
+        let n = tess.ids().iter().filter(|&&id| keep(id)).count().max(1) as f64;
         let (mut a, mut p, mut s) = (0.0, 0.0, 0.0);
-        for &id in tess.ids() {
+        for &id in tess.ids().iter().filter(|&&id| keep(id)) {
             let g = tess.geometry(id);
             a += g.area;
             p += g.perimeter;

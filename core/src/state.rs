@@ -6,6 +6,7 @@
 //!   "domain": [[x, y], ...],            // µm, counter-clockwise
 //!   "reference_area": A0,               // µm²
 //!   "cell_types": { "<name>": { "stiffness": k, "adhesion": γ, "pressure": λ } },
+//!   "phantom_types": ["<name>", ...],   // optional; types flagged phantom
 //!   "cells": [ { "id", "x", "y", "type", "area", "perimeter", "energy", "parent", "birth" } ],
 //!   "total_energy": E, "acceptances": n, "iterations": n }
 //! ```
@@ -63,6 +64,10 @@ pub struct TissueState {
     pub reference_area: f64,
     /// Cell types by name.
     pub cell_types: BTreeMap<String, Mechanics>,
+    /// Names of the phantom types (informative: a scenario's own `cell_types`
+    /// decide); absent when there are none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub phantom_types: Vec<String>,
     /// Cells, ascending id.
     pub cells: Vec<CellState>,
     /// Total energy (ε).
@@ -136,6 +141,11 @@ impl TissueState {
             domain: tess.domain().vertices().iter().map(|v| [v.x, v.y]).collect(),
             reference_area: engine.reference_area(),
             cell_types: types.iter().map(|t| (t.name.clone(), t.mechanics)).collect(),
+            phantom_types: types
+                .iter()
+                .filter(|t| t.phantom)
+                .map(|t| t.name.clone())
+                .collect(),
             cells,
             total_energy: engine.total_energy(),
             acceptances: engine.stats().accepted,

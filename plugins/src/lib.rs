@@ -64,10 +64,7 @@ pub fn random_box_engine(
     Ok(Engine::new(EngineSetup {
         boundary: Box::new(boundary::box_walls::BoxWalls::new(side, side).map_err(SetupError::Box)?),
         energy_terms: energy::eq1(),
-        cell_types: vec![CellType {
-            name: "epithelial".into(),
-            mechanics,
-        }],
+        cell_types: vec![CellType::new("epithelial", mechanics)],
         cells: placement::initial_cells(points, 0),
         monte_carlo,
         rng,

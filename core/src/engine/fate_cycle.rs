@@ -72,7 +72,7 @@ impl Engine {
             protected_until: vec![0; slots],
             pending: Vec::new(),
             next_id,
-            initial_n: self.tess.len(),
+            initial_n: self.real_population(),
             counts: FateCounts::default(),
         });
         Ok(())
@@ -91,20 +91,20 @@ impl Engine {
             .unwrap_or(FateStatus::Normal)
     }
 
-    /// The cell count when the rule was attached.
+    /// The real (non-phantom) cell count when the rule was attached.
     pub fn initial_population(&self) -> usize {
         self.fate
             .as_ref()
             .map(|f| f.initial_n)
-            .unwrap_or_else(|| self.tess.len())
+            .unwrap_or_else(|| self.real_population())
     }
 
-    /// Whether N / N_start is inside the configured band (always true without a rule).
+    /// Whether N / N_start (real cells only) is inside the configured band (always true without a rule).
     pub fn population_in_band(&self) -> bool {
         match &self.fate {
             None => true,
             Some(f) => {
-                let r = self.tess.len() as f64 / f.initial_n.max(1) as f64;
+                let r = self.real_population() as f64 / f.initial_n.max(1) as f64;
                 r >= f.config.population_min && r <= f.config.population_max
             }
         }
@@ -154,7 +154,8 @@ impl Engine {
         f.counts.cycles += 1;
         let mut marked: Vec<(CellId, FateEvent)> = Vec::new();
         for &id in self.tess.ids() {
-            if f.status[id as usize] != FateStatus::Normal {
+            // Phantoms are never tested: they never die or divide.
+            if f.status[id as usize] != FateStatus::Normal || self.is_phantom(id) {
                 continue;
             }
             let u_death: f64 = self.rng.random();

@@ -1,8 +1,10 @@
 //! Observers (measurements).
 
+pub mod channel_invasion;
 pub mod msd;
 pub mod population;
 pub mod shape_statistics;
+pub mod sorting;
 pub mod speed;
 
 use tessera_core::registry::{Registry, RegistryError};
@@ -16,7 +18,9 @@ pub fn register(reg: &mut Registry) -> Result<(), RegistryError> {
         Ok(Box::new(population::Population::default()))
     })?;
     reg.register_observer(speed::INFO, speed::build)?;
-    reg.register_observer(msd::INFO, msd::build)
+    reg.register_observer(msd::INFO, msd::build)?;
+    reg.register_observer(channel_invasion::INFO, channel_invasion::build)?;
+    reg.register_observer(sorting::INFO, sorting::build)
 }
 
 #[cfg(test)]
@@ -27,7 +31,14 @@ mod tests {
     #[test]
     fn observers_are_registered_and_build_with_defaults() {
         let reg = crate::builtin_registry();
-        for name in ["shape_statistics", "population", "speed", "msd"] {
+        for name in [
+            "shape_statistics",
+            "population",
+            "speed",
+            "msd",
+            "channel_invasion",
+            "sorting",
+        ] {
             let entry = reg.observer(name).unwrap_or_else(|e| panic!("{e}"));
             let params = Params::resolve(&entry.info, &BTreeMap::new()).unwrap();
             let obs = (entry.factory)(&params).unwrap_or_else(|e| panic!("{name}: {e:?}"));

@@ -1,6 +1,6 @@
 //! Population size and turnover (paper, Results "Homeostasis", Figure 2 A–B).
 //!
-//! Columns: `n_cells_rel` = N / N_start, and the cumulative `deaths` and
+//! Columns: `n_cells_rel` = N / N_start (real cells; phantoms are not counted), and the cumulative `deaths` and
 //! `divisions` of the engine's fate cycle (0 without a fate rule). N_start is
 //! the engine's [`initial_population`](tessera_core::engine::Engine::initial_population).
 //!
@@ -126,7 +126,7 @@ impl Observer for Population {
     }
 
     fn sample(&mut self, ctx: &ObserverContext<'_>, row: &mut Vec<f64>) {
-        let rel = relative(ctx.tessellation().len(), n_start(ctx));
+        let rel = relative(ctx.engine().real_population(), n_start(ctx));
         self.record(rel);
         let c = counts(ctx);
         row.push(rel);
@@ -135,7 +135,7 @@ impl Observer for Population {
     }
 
     fn summary(&self, ctx: &ObserverContext<'_>) -> Vec<(String, f64)> {
-        self.summary_pairs(ctx.tessellation().len(), n_start(ctx), counts(ctx))
+        self.summary_pairs(ctx.engine().real_population(), n_start(ctx), counts(ctx))
     }
 }
 

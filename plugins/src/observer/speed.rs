@@ -179,6 +179,8 @@ pub struct Speed {
     buf: Vec<CellSample>,
     /// Per type: (sum of |Δr|, count) in the current interval.
     per_type_now: Vec<(f64, u64)>,
+    /// Per type: speed of the last completed interval (µm/h), NaN if none tracked.
+    last_per_type: Vec<f64>,
     last: f64,
     since_row: Acc,
     all: Acc,
@@ -194,6 +196,7 @@ impl Speed {
             snap: Snapshot::default(),
             buf: Vec::new(),
             per_type_now: Vec::new(),
+            last_per_type: Vec::new(),
             last: f64::NAN,
             since_row: Acc::default(),
             all: Acc::default(),
@@ -210,6 +213,12 @@ impl Speed {
     /// Speed of the last completed interval (µm/h), NaN before the first.
     pub fn last(&self) -> f64 {
         self.last
+    }
+
+    /// Speed of cell type `t` in the last completed interval (µm/h), NaN if
+    /// no cell of that type was tracked.
+    pub fn last_of_type(&self, t: usize) -> f64 {
+        self.last_per_type.get(t).copied().unwrap_or(f64::NAN)
     }
 
     /// Mean over completed intervals (µm/h) and their number.
@@ -254,6 +263,11 @@ impl Speed {
             }
         }
         self.snap.take(now, cells);
+        self.last_per_type = self
+            .per_type_now
+            .iter()
+            .map(|&(s, k)| s / k as f64 / hours)
+            .collect();
         let v = sum / n as f64 / hours;
         if n == 0 || hours <= 0.0 || !v.is_finite() {
             self.last = f64::NAN;
@@ -360,14 +374,14 @@ pub(crate) mod tests {
         let setup = EngineSetup {
             boundary: Box::new(BoxWalls::new(size, size).unwrap()),
             energy_terms: Vec::new(),
-            cell_types: vec![CellType {
-                name: "free".into(),
-                mechanics: Mechanics {
+            cell_types: vec![CellType::new(
+                "free",
+                Mechanics {
                     stiffness: 0.0,
                     adhesion: 0.0,
                     pressure: 0.0,
                 },
-            }],
+            )],
             cells,
             monte_carlo: MonteCarloConfig {
                 temperature: 1.0,
