@@ -893,7 +893,7 @@ impl Scenario {
                                         derive_initial(
                                             &mut cells,
                                             &state,
-                                            domain,
+                                            Some(domain),
                                             &cell_types,
                                             types.as_ref(),
                                             phantoms.as_ref(),
@@ -911,7 +911,18 @@ impl Scenario {
                                         );
                                     }
                                 } else {
+                                    // No domain (the boundary is invalid): still check the options.
                                     cells = c;
+                                    derive_initial(
+                                        &mut cells,
+                                        &state,
+                                        None,
+                                        &cell_types,
+                                        types.as_ref(),
+                                        phantoms.as_ref(),
+                                        &mut rng,
+                                        &mut push,
+                                    );
                                 }
                             }
                         }
@@ -971,7 +982,7 @@ impl Scenario {
 fn derive_initial(
     cells: &mut Vec<(CellRecord, Vec2)>,
     state: &TissueState,
-    domain: &Polygon,
+    domain: Option<&Polygon>,
     types: &[CellType],
     assignment: Option<&TypeAssignment>,
     phantoms: Option<&PhantomFill>,
@@ -1012,7 +1023,8 @@ fn derive_initial(
         }
     }
     if let Some(fill) = phantoms {
-        let Some(t) = index(&fill.cell_type, "initial.phantoms.cell_type", push) else {
+        let (Some(t), Some(domain)) = (index(&fill.cell_type, "initial.phantoms.cell_type", push), domain)
+        else {
             return;
         };
         let vertices: Vec<Vec2> = state.domain.iter().map(|&[x, y]| Vec2::new(x, y)).collect();
