@@ -18,6 +18,7 @@ pub mod accuracy;
 pub mod bench;
 pub mod catalog;
 pub mod fit_cmd;
+pub mod initial;
 pub mod locate;
 pub mod output;
 pub mod plots;

@@ -86,10 +86,7 @@ pub fn engine_from_points(
     Ok(Engine::new(EngineSetup {
         boundary,
         energy_terms: energy::eq1(),
-        cell_types: vec![CellType {
-            name: "epithelial".into(),
-            mechanics,
-        }],
+        cell_types: vec![CellType::new("epithelial", mechanics)],
         cells: placement::initial_cells(points, 0),
         monte_carlo,
         rng,
