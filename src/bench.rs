@@ -4,6 +4,8 @@
 //! (cells at the paper's density, 100 µm² each, Eq. 1 with the default
 //! mechanics), the collective (1 %) move at N = 10³, and a full-rebuild
 //! baseline that re-triangulates and recomputes every cell on every proposal.
+//! With `--plugin LIB` it also times one fate-probability call of the
+//! built-in `clock` rule against the same rule from the plugin library.
 
 use std::time::Instant;
 use tessera_core::cell::Mechanics;
@@ -33,6 +35,103 @@ pub struct BenchArgs {
     /// Also write the rows as JSON to this file.
     #[arg(long)]
     pub json: Option<std::path::PathBuf>,
+    /// The `clock_fate` plugin library (e.g. target/release/libclock_fate.so):
+    /// time its `clock` rule per call against the built-in `clock`.
+    #[arg(long)]
+    pub plugin: Option<std::path::PathBuf>,
+    /// Only the fate-call case (needs `--plugin`); skip the Monte Carlo cases.
+    #[arg(long, requires = "plugin")]
+    pub fate_calls_only: bool,
+}
+
+/// Cost of one fate-probability call.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct FateCallRow {
+    /// Which rule.
+    pub case: String,
+    /// Calls timed.
+    pub calls: u64,
+    /// Nanoseconds per call.
+    pub ns_per_call: f64,
+}
+
+fn time_fate_calls(
+    case: &str,
+    rule: &dyn tessera_core::fate::FateRule,
+    e: &Engine,
+    reps: u64,
+) -> FateCallRow {
+    use tessera_core::fate::{FateContext, ReferenceMeans};
+    let means = ReferenceMeans::of(e.tessellation());
+    let ids = e.tessellation().ids().to_vec();
+    let mut sum = 0.0;
+    let mut calls = 0u64;
+    let t = Instant::now();
+    for rep in 0..reps {
+        for &id in &ids {
+            let ctx = FateContext::new(
+                e.cell(id),
+                e.tessellation().geometry(id),
+                e.mechanics(id),
+                // Initial cells are born at 0: ages 5000 … 9999 acceptances, on both sides of the default lifespan.
+                5_000 + rep % 5_000,
+                &means,
+                e.reference_area(),
+            );
+            let p = rule.probabilities(std::hint::black_box(&ctx));
+            sum += p.death + p.division;
+            calls += 1;
+        }
+    }
+    let dt = t.elapsed().as_secs_f64();
+    std::hint::black_box(sum);
+    FateCallRow {
+        case: case.into(),
+        calls,
+        ns_per_call: dt / calls as f64 * 1e9,
+    }
+}
+
+/// Per-call cost of the built-in `clock` rule and of the dylib `clock` rule of
+/// `a.plugin`, in the same process on the same 1000-cell tissue; `None`
+/// without `--plugin`.
+pub fn fate_calls(a: &BenchArgs) -> Option<Result<Vec<FateCallRow>, crate::dylib::DylibError>> {
+    let path = a.plugin.as_ref()?;
+    let dylib = match crate::dylib::fate_rule(path, "clock", "()") {
+        Ok(r) => r,
+        Err(e) => return Some(Err(e)),
+    };
+    let reps = if a.quick { 200 } else { 2_000 };
+    let e = build(1_000, MoveScheme::Single, a);
+    let builtin = tessera_plugins::fate::clock::ClockFate(tessera_plugins::fate::clock::Clock::default());
+    let mut rows = Vec::new();
+    // Twice each, interleaved, so that neither profits from running second.
+    for _ in 0..2 {
+        rows.push(time_fate_calls("built-in clock", &builtin, &e, reps));
+        rows.push(time_fate_calls("dylib clock", dylib.as_ref(), &e, reps));
+    }
+    Some(Ok(rows))
+}
+
+/// Markdown table of the fate-call rows with the dylib / built-in ratio (best of each).
+pub fn fate_table(rows: &[FateCallRow]) -> String {
+    let mut s = String::from("| rule | calls | ns/call |\n|---|---:|---:|\n");
+    for r in rows {
+        s.push_str(&format!("| {} | {} | {:.1} |\n", r.case, r.calls, r.ns_per_call));
+    }
+    let best = |c: &str| {
+        rows.iter()
+            .filter(|r| r.case == c)
+            .map(|r| r.ns_per_call)
+            .fold(f64::INFINITY, f64::min)
+    };
+    let (b, d) = (best("built-in clock"), best("dylib clock"));
+    s.push_str(&format!(
+        "\ndylib / built-in per call (best of 2 each): {:.2}× ({:.1} ns overhead)\n",
+        d / b,
+        d - b
+    ));
+    s
 }
 
 /// One row of the benchmark table.

@@ -1,8 +1,8 @@
 //! # tessera
 //!
 //! The user-facing layer of Tessera: scenario files ([`scenario`]), run
-//! directories ([`output`]), pictures ([`svg`]), measurement plots ([`plots`]) and the plugin catalogue
-//! ([`catalog`]). The `tessera` binary (src/main.rs) is a thin CLI over this
+//! directories ([`output`]), pictures ([`svg`]), measurement plots ([`plots`]), the plugin catalogue
+//! ([`catalog`]) and user plugins from dynamic libraries ([`dylib`]). The `tessera` binary (src/main.rs) is a thin CLI over this
 //! library; the library never prints, it returns `thiserror` errors and logs
 //! through `tracing`.
 //!
@@ -16,6 +16,7 @@
 
 pub mod bench;
 pub mod catalog;
+pub mod dylib;
 pub mod locate;
 pub mod output;
 pub mod plots;

@@ -100,8 +100,22 @@ fn main() -> ExitCode {
 
 fn cmd_bench(args: &tessera::bench::BenchArgs) -> ExitCode {
     eprintln!("benchmarking on one core; this takes a minute or two (--quick for a smoke test)");
-    let rows = tessera::bench::run(args);
-    print!("{}", tessera::bench::table(&rows));
+    let rows = if args.fate_calls_only {
+        Vec::new()
+    } else {
+        tessera::bench::run(args)
+    };
+    if !rows.is_empty() {
+        print!("{}", tessera::bench::table(&rows));
+    }
+    match tessera::bench::fate_calls(args) {
+        None => println!("\n(pass --plugin target/release/libclock_fate.so to time a dylib fate rule)"),
+        Some(Ok(calls)) => print!("\n{}", tessera::bench::fate_table(&calls)),
+        Some(Err(e)) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(BAD_INPUT);
+        }
+    }
     if let Some(path) = &args.json {
         let text = serde_json::to_string_pretty(&rows).unwrap_or_default();
         if let Err(e) = tessera::output::write_atomic(path, text.as_bytes()) {
@@ -199,6 +213,13 @@ fn cmd_run(args: RunArgs) -> ExitCode {
                     o.out_dir.display()
                 );
             }
+            if let Some(f) = &s.failure {
+                eprintln!(
+                    "error: {f}\nthe run stopped after {} iterations; everything up to this point is in {}",
+                    s.iterations,
+                    o.out_dir.display()
+                );
+            }
             println!("iterations:     {}", s.iterations);
             println!(
                 "acceptances:    {} ({:.1} %), {:.2} h",
@@ -213,7 +234,12 @@ fn cmd_run(args: RunArgs) -> ExitCode {
             println!("wall time:      {:.2} s", o.wall_time.as_secs_f64());
             println!("proposals/s:    {:.0}", o.proposals_per_second());
             println!("output:         {}", o.out_dir.display());
-            ExitCode::SUCCESS
+            if s.failure.is_some() {
+                // A plugin failed at run time: not the scenario's syntax, but not a success.
+                ExitCode::from(1)
+            } else {
+                ExitCode::SUCCESS
+            }
         }
         Err(e) => {
             eprintln!("error: {e}");

@@ -193,8 +193,11 @@ pub struct Summary {
     /// Seed used.
     pub seed: u64,
     /// `StopReason::as_str()`: `max_iterations`, `max_acceptances`, `converged`,
-    /// `cancelled` or `population_out_of_band`.
+    /// `cancelled`, `population_out_of_band` or `plugin_failed`.
     pub stop_reason: String,
+    /// What failed, when `stop_reason` is `plugin_failed` (names the plugin).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub failure: Option<String>,
     /// Iterations (proposals) made.
     pub iterations: u64,
     /// Accepted configurations.
@@ -273,6 +276,7 @@ pub fn summarize(
         scenario: scenario.to_string(),
         seed,
         stop_reason: reason.as_str().to_string(),
+        failure: None,
         iterations: st.proposals,
         acceptances: st.accepted,
         hours: engine.hours(),
@@ -304,6 +308,10 @@ pub fn run(
     mut progress: impl FnMut(&Sample) -> bool,
 ) -> Result<RunOutcome, RunError> {
     check_out_dir(out_dir, force)?;
+    let fate_label = match &loaded.resolved.fate.path {
+        Some(path) => format!("fate rule `{}` (plugin {path})", loaded.resolved.fate.name),
+        None => format!("fate rule `{}`", loaded.resolved.fate.name),
+    };
     let Loaded {
         resolved,
         setup,
@@ -361,6 +369,14 @@ pub fn run(
         resolved.seed,
         report.reason,
     );
+    // The engine's own message about invalid probabilities does not know the rule's name.
+    summary.failure = report
+        .failure
+        .as_ref()
+        .map(|f| match f.strip_prefix("fate rule returned ") {
+            Some(rest) => format!("{fate_label} returned {rest}"),
+            None => f.clone(),
+        });
     if let Some(csv) = crate::plots::take_msd_curves(&mut summary.observers) {
         write_atomic(&out_dir.join(crate::plots::files::MSD_CSV), csv.as_bytes())?;
     }

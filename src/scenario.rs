@@ -78,24 +78,39 @@ pub struct Scenario {
     pub output: OutputOptions,
 }
 
-/// A plugin by registered name, with optional parameters.
+/// A plugin: a built-in by registered name with optional `params`, written
+/// `(name: "area", params: (...))`, or a model of a user plugin library,
+/// written `plugin(path: "libclock_fate.so", name: "clock", config: (...))`
+/// (the `plugin` prefix is optional; `path` is what makes it a library).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(rename = "plugin", deny_unknown_fields)]
 pub struct PluginRef {
-    /// Registered name (see `tessera plugins`).
+    /// Plugin library file (relative to the scenario's directory); `None` for a built-in.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub path: Option<String>,
+    /// Registered name (see `tessera plugins`), or the model's name in the library.
     pub name: String,
-    /// Parameter values; missing ones take their defaults.
+    /// Parameter values of a built-in; missing ones take their defaults.
     #[serde(default, skip_serializing_if = "ParamMap::is_empty")]
     pub params: ParamMap,
+    /// Configuration of a library model, handed to it as RON text; it validates it itself.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub config: Option<Box<ron::value::RawValue>>,
 }
 
 impl PluginRef {
+    /// A built-in plugin with default parameters.
+    pub fn builtin(name: &str) -> PluginRef {
+        PluginRef {
+            path: None,
+            name: name.to_string(),
+            params: ParamMap::default(),
+            config: None,
+        }
+    }
     /// The `none` fate rule.
     pub fn none() -> PluginRef {
-        PluginRef {
-            name: "none".to_string(),
-            params: ParamMap::default(),
-        }
+        PluginRef::builtin("none")
     }
 }
 
@@ -610,6 +625,13 @@ impl Scenario {
         }
 
         // Plugins.
+        if self.boundary.path.is_some() {
+            push(
+                "boundary.path".into(),
+                "boundaries cannot come from a plugin library (only energy terms, fate rules and observers can)"
+                    .into(),
+            );
+        }
         let boundary = resolve_plugin(
             &self.boundary,
             "boundary",
@@ -622,13 +644,20 @@ impl Scenario {
         let mut energy_terms = Vec::new();
         for (i, r) in self.energy.iter().enumerate() {
             let field = format!("energy[{i}]");
-            let t = resolve_plugin(
-                r,
-                &field,
-                registry.energy(&r.name).map(|e| (e.info, e.factory)),
-                &mut resolved.energy[i],
-                &mut push,
-            );
+            let t = match library(r, &field, base_dir, &mut push) {
+                Some((path, config)) => dylib_model(
+                    crate::dylib::energy_term(&path, &r.name, config),
+                    &field,
+                    &mut push,
+                ),
+                None => resolve_plugin(
+                    r,
+                    &field,
+                    registry.energy(&r.name).map(|e| (e.info, e.factory)),
+                    &mut resolved.energy[i],
+                    &mut push,
+                ),
+            };
             energy_terms.extend(t);
         }
         let mut seen = BTreeSet::new();
@@ -643,13 +672,20 @@ impl Scenario {
         if self.energy.is_empty() {
             tracing::warn!("no energy terms: every move will be accepted");
         }
-        let fate = resolve_plugin(
-            &self.fate,
-            "fate",
-            registry.fate(&self.fate.name).map(|e| (e.info, e.factory)),
-            &mut resolved.fate,
-            &mut push,
-        );
+        let fate = match library(&self.fate, "fate", base_dir, &mut push) {
+            Some((path, config)) => dylib_model(
+                crate::dylib::fate_rule(&path, &self.fate.name, config),
+                "fate",
+                &mut push,
+            ),
+            None => resolve_plugin(
+                &self.fate,
+                "fate",
+                registry.fate(&self.fate.name).map(|e| (e.info, e.factory)),
+                &mut resolved.fate,
+                &mut push,
+            ),
+        };
         for msg in self.fate_cycle.problems() {
             push("fate_cycle".into(), msg);
         }
@@ -671,13 +707,18 @@ impl Scenario {
         let mut observers = Vec::new();
         for (i, r) in self.observers.iter().enumerate() {
             let field = format!("observers[{i}]");
-            let o = resolve_plugin(
-                r,
-                &field,
-                registry.observer(&r.name).map(|e| (e.info, e.factory)),
-                &mut resolved.observers[i],
-                &mut push,
-            );
+            let o = match library(r, &field, base_dir, &mut push) {
+                Some((path, config)) => {
+                    dylib_model(crate::dylib::observer(&path, &r.name, config), &field, &mut push)
+                }
+                None => resolve_plugin(
+                    r,
+                    &field,
+                    registry.observer(&r.name).map(|e| (e.info, e.factory)),
+                    &mut resolved.observers[i],
+                    &mut push,
+                ),
+            };
             observers.extend(o);
         }
 
@@ -887,7 +928,7 @@ impl Scenario {
             observers,
             observer_names: self.observers.iter().map(|o| o.name.clone()).collect(),
             fate,
-            fate_is_none: self.fate.name == "none",
+            fate_is_none: self.fate.name == "none" && self.fate.path.is_none(),
             fate_cycle: self.fate_cycle,
             reference_means: self.reference_means,
             run_config: RunConfig {
@@ -937,6 +978,49 @@ fn record(id: u32, cell_type: CellTypeId) -> CellRecord {
         parent: None,
         birth: 0,
     }
+}
+
+/// For a library model (`path` given): the library file and the config text
+/// (`()` when none is given). `None` for a built-in; misplaced `params` or
+/// `config` are reported.
+fn library<'a>(
+    r: &'a PluginRef,
+    field: &str,
+    base_dir: &Path,
+    push: &mut impl FnMut(String, String),
+) -> Option<(PathBuf, &'a str)> {
+    match &r.path {
+        None => {
+            if r.config.is_some() {
+                push(
+                    format!("{field}.config"),
+                    "`config` is for plugin libraries (give `path`); built-in plugins take `params`".into(),
+                );
+            }
+            None
+        }
+        Some(path) => {
+            if !r.params.is_empty() {
+                push(
+                    format!("{field}.params"),
+                    "a plugin library takes its settings in `config`, not `params`".into(),
+                );
+            }
+            let config = r.config.as_ref().map_or("()", |c| c.get_ron());
+            Some((base_dir.join(path), config))
+        }
+    }
+}
+
+/// A built library model, or its error pushed at the field it is about.
+fn dylib_model<T>(
+    built: Result<T, crate::dylib::DylibError>,
+    field: &str,
+    push: &mut impl FnMut(String, String),
+) -> Option<T> {
+    built
+        .map_err(|e| push(format!("{field}.{}", e.field()), e.to_string()))
+        .ok()
 }
 
 /// Look a plugin up, check its parameters, build it; fill the resolved params.

@@ -164,6 +164,11 @@ fn validate_accepts_every_shipped_scenario() {
         if p.extension().and_then(|x| x.to_str()) != Some("ron") {
             continue;
         }
+        // Scenarios that load a plugin library need it built first:
+        // tests/dylib.rs builds it and validates them.
+        if std::fs::read_to_string(&p).unwrap().contains("plugin(") {
+            continue;
+        }
         n += 1;
         let o = tessera(&["validate", &p.display().to_string()]);
         assert!(o.status.success(), "{}: {}", p.display(), text(&o));

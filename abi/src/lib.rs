@@ -233,7 +233,8 @@ pub struct ObserverVTable {
     pub sample: unsafe extern "C" fn(*mut c_void, &ObserverInput<'_>) -> AbiResult<RVec<f64>>,
     /// Key/value pairs for the run summary.
     #[sabi(last_prefix_field)]
-    pub summary: unsafe extern "C" fn(*const c_void, &ObserverInput<'_>) -> AbiResult<RVec<Tuple2<RString, f64>>>,
+    pub summary:
+        unsafe extern "C" fn(*const c_void, &ObserverInput<'_>) -> AbiResult<RVec<Tuple2<RString, f64>>>,
 }
 
 macro_rules! object {
@@ -485,9 +486,21 @@ extern "C" fn models<P: Plugin>() -> RVec<ModelInfo> {
         description: description.into(),
     };
     let mut v = RVec::new();
-    v.extend(P::FATE_RULES.iter().map(|e| info(ModelKind::Fate, e.name, e.description)));
-    v.extend(P::ENERGY_TERMS.iter().map(|e| info(ModelKind::Energy, e.name, e.description)));
-    v.extend(P::OBSERVERS.iter().map(|e| info(ModelKind::Observer, e.name, e.description)));
+    v.extend(
+        P::FATE_RULES
+            .iter()
+            .map(|e| info(ModelKind::Fate, e.name, e.description)),
+    );
+    v.extend(
+        P::ENERGY_TERMS
+            .iter()
+            .map(|e| info(ModelKind::Energy, e.name, e.description)),
+    );
+    v.extend(
+        P::OBSERVERS
+            .iter()
+            .map(|e| info(ModelKind::Observer, e.name, e.description)),
+    );
     v
 }
 
@@ -536,7 +549,9 @@ struct Shims<T>(PhantomData<T>);
 
 unsafe extern "C" fn drop_box<T>(this: *mut c_void) {
     // SAFETY: `this` came from `Box::<T>::into_raw`. A panicking `Drop` is caught.
-    let _ = catch_unwind(AssertUnwindSafe(|| drop(unsafe { Box::from_raw(this.cast::<T>()) })));
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        drop(unsafe { Box::from_raw(this.cast::<T>()) })
+    }));
 }
 
 unsafe extern "C" fn fate_probabilities<T: UserFateRule>(
@@ -658,7 +673,13 @@ mod tests {
     fn object_calls_through_the_vtable_and_catches_panics() {
         let obj = FateObject::new(Half);
         let ok = obj.probabilities(&input(1)).into_result().unwrap();
-        assert_eq!(ok, FateOutput { death: 0.5, division: 0.25 });
+        assert_eq!(
+            ok,
+            FateOutput {
+                death: 0.5,
+                division: 0.25
+            }
+        );
         let err = obj.probabilities(&input(7)).into_result().unwrap_err();
         assert!(err.panicked);
         assert_eq!(err.message.as_str(), "cell seven");

@@ -50,4 +50,12 @@ impl<'a> EnergyContext<'a> {
 pub trait EnergyTerm: Send + Sync {
     /// Energy contribution of one cell (ε). Must be finite for any cell of positive area.
     fn cell_energy(&self, ctx: &EnergyContext<'_>) -> f64;
+
+    /// A failure the term could not report through `cell_energy` (e.g. a panic
+    /// caught at a dynamic-library boundary; the term then returns `NaN`). The
+    /// run loop polls it after every proposal and stops with
+    /// `StopReason::PluginFailed`. Built-in terms never fail.
+    fn failure(&self) -> Option<String> {
+        None
+    }
 }

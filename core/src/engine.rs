@@ -131,6 +131,9 @@ pub enum EngineError {
         /// Its energy.
         energy: f64,
     },
+    /// An energy term reported a failure while the initial energy was computed.
+    #[error("{0}")]
+    PluginFailed(String),
 }
 
 impl MonteCarloConfig {
@@ -182,6 +185,8 @@ pub struct Engine {
     rng: SimRng,
     stats: Stats,
     fate: Option<fate_cycle::FateState>,
+    /// First failure found by the engine itself (invalid fate probabilities).
+    failure: Option<String>,
     // Scratch buffers, reused on every proposal.
     stamp: Vec<u64>,
     picked: Vec<usize>,
@@ -236,12 +241,16 @@ impl Engine {
             rng: setup.rng,
             stats: Stats::default(),
             fate: None,
+            failure: None,
             stamp: Vec::new(),
             picked: Vec::new(),
             moves: Vec::new(),
             saved: Vec::new(),
         };
         engine.refresh_all_energies();
+        if let Some(msg) = engine.failure() {
+            return Err(EngineError::PluginFailed(msg));
+        }
         if let Some(&id) = engine
             .tess
             .ids()
@@ -254,6 +263,16 @@ impl Engine {
             });
         }
         Ok(engine)
+    }
+
+    /// The first failure of a plugin, if any: invalid probabilities of the
+    /// fate rule (found by the engine) or a failure an energy term reports.
+    /// Once set, no more fate cycles run; the run loop stops.
+    pub fn failure(&self) -> Option<String> {
+        if let Some(f) = &self.failure {
+            return Some(f.clone());
+        }
+        self.terms.iter().find_map(|t| t.failure())
     }
 
     fn cell_energy_now(&self, id: CellId) -> f64 {

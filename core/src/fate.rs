@@ -80,16 +80,45 @@ pub trait FateRule: Send + Sync {
     /// Probabilities for one cell this cycle.
     fn probabilities(&self, ctx: &FateContext<'_>) -> FateProbabilities;
 
-    /// Turn probabilities into a decision given two uniform draws in `[0, 1)`
-    /// supplied by the engine. Death is tested first.
+    /// Turn probabilities into a decision given two uniform draws in `[0, 1)`.
+    /// The engine itself calls [`FateRule::probabilities`], checks them
+    /// ([`FateProbabilities::problem`]) and then [`FateProbabilities::draw`]s.
     fn decide(&self, ctx: &FateContext<'_>, u_death: f64, u_division: f64) -> Option<FateEvent> {
-        let p = self.probabilities(ctx);
-        if u_death < p.death {
+        self.probabilities(ctx).draw(u_death, u_division)
+    }
+
+    /// A failure the rule could not report through `probabilities` (e.g. a
+    /// panic caught at a dynamic-library boundary; the rule then returns
+    /// `NaN`). The engine asks for it when the probabilities are invalid.
+    fn failure(&self) -> Option<String> {
+        None
+    }
+}
+
+impl FateProbabilities {
+    /// The decision for two uniform draws in `[0, 1)`: death is tested first.
+    pub fn draw(&self, u_death: f64, u_division: f64) -> Option<FateEvent> {
+        if u_death < self.death {
             Some(FateEvent::Death)
-        } else if u_division < p.division {
+        } else if u_division < self.division {
             Some(FateEvent::Division)
         } else {
             None
+        }
+    }
+
+    /// What is wrong with these probabilities, if anything: each must be a
+    /// number in `[0, 1]` (`NaN` and values outside are not clamped).
+    pub fn problem(&self) -> Option<String> {
+        let bad = |v: f64| !(0.0..=1.0).contains(&v);
+        match (bad(self.death), bad(self.division)) {
+            (false, false) => None,
+            (true, false) => Some(format!("death probability {} outside [0, 1]", self.death)),
+            (false, true) => Some(format!("division probability {} outside [0, 1]", self.division)),
+            (true, true) => Some(format!(
+                "death probability {} and division probability {} outside [0, 1]",
+                self.death, self.division
+            )),
         }
     }
 }

@@ -69,4 +69,10 @@ pub trait Observer: Send {
     fn summary(&self, _ctx: &ObserverContext<'_>) -> Vec<(String, f64)> {
         Vec::new()
     }
+    /// A failure the observer could not report otherwise (it then writes `NaN`
+    /// into its columns). The run loop polls it after every hook call and stops
+    /// with `StopReason::PluginFailed`.
+    fn failure(&self) -> Option<String> {
+        None
+    }
 }

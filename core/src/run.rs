@@ -42,6 +42,11 @@ pub enum StopReason {
     Cancelled,
     /// The population left the fate cycle's band (it exploded or died out).
     PopulationOutOfBand,
+    /// A plugin failed: a fate rule returned probabilities outside `[0, 1]`
+    /// (or `NaN`), or an energy term, rule or observer reported a failure (e.g.
+    /// a panic caught at a dynamic-library boundary). The state is the last
+    /// consistent one; [`RunReport::failure`] says what happened.
+    PluginFailed,
 }
 
 impl StopReason {
@@ -53,6 +58,7 @@ impl StopReason {
             StopReason::Converged => "converged",
             StopReason::Cancelled => "cancelled",
             StopReason::PopulationOutOfBand => "population_out_of_band",
+            StopReason::PluginFailed => "plugin_failed",
         }
     }
 }
@@ -115,12 +121,18 @@ pub trait RunSink {
 }
 
 /// What a finished run reports.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct RunReport {
     /// Why it stopped.
     pub reason: StopReason,
     /// Iterations made in this call.
     pub iterations: u64,
+    /// What failed, when `reason` is [`StopReason::PluginFailed`].
+    pub failure: Option<String>,
+}
+
+fn observer_failure(observers: &[Box<dyn Observer>]) -> Option<String> {
+    observers.iter().find_map(|o| o.failure())
 }
 
 /// Column names contributed by the observers, in order.
@@ -169,19 +181,34 @@ pub fn run<S: RunSink>(
     let mut last = (start, engine.stats().accepted);
     let mut buf = Vec::new();
     emit(engine, observers, &mut last, &mut buf, sink)?;
+    let mut failure = observer_failure(observers);
+    let mut reason = if failure.is_some() {
+        StopReason::PluginFailed
+    } else {
+        StopReason::MaxIterations
+    };
     let mut reference = engine.total_energy();
-    let mut reason = StopReason::MaxIterations;
     let has_hooks = !observers.is_empty();
     let mut done = 0u64;
     let mut emitted_at = 0u64;
-    while done < config.max_iterations {
+    while failure.is_none() && done < config.max_iterations {
         let outcome = engine.step();
         done += 1;
+        failure = engine.failure();
+        if failure.is_some() {
+            reason = StopReason::PluginFailed;
+            break;
+        }
         if outcome == crate::engine::Outcome::Accepted {
             if has_hooks {
                 let ctx = ObserverContext::new(engine);
                 for o in observers.iter_mut() {
                     o.on_accept(&ctx);
+                }
+                failure = observer_failure(observers);
+                if failure.is_some() {
+                    reason = StopReason::PluginFailed;
+                    break;
                 }
             }
             if config
@@ -204,6 +231,11 @@ pub fn run<S: RunSink>(
         if done.is_multiple_of(every) {
             emit(engine, observers, &mut last, &mut buf, sink)?;
             emitted_at = done;
+            failure = observer_failure(observers);
+            if failure.is_some() {
+                reason = StopReason::PluginFailed;
+                break;
+            }
             if !sink.progress(start + done) {
                 reason = StopReason::Cancelled;
                 break;
@@ -223,8 +255,12 @@ pub fn run<S: RunSink>(
     if emitted_at != done {
         emit(engine, observers, &mut last, &mut buf, sink)?;
     }
+    if let Some(msg) = &failure {
+        tracing::error!("stopping: {msg}");
+    }
     Ok(RunReport {
         reason,
         iterations: done,
+        failure,
     })
 }

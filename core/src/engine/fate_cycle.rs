@@ -142,6 +142,9 @@ impl Engine {
     /// Called by `step` after every accepted configuration.
     pub(super) fn after_accept_fate(&mut self) {
         let Some(f) = self.fate.as_ref() else { return };
+        if self.failure.is_some() {
+            return;
+        }
         let now = self.stats.accepted;
         if now.is_multiple_of(f.config.cycle) {
             self.run_cycle(now);
@@ -170,7 +173,18 @@ impl Engine {
                 &f.means,
                 self.reference_area,
             );
-            let decision = match f.rule.decide(&ctx, u_death, u_division) {
+            let p = f.rule.probabilities(&ctx);
+            if let Some(problem) = p.problem() {
+                // Mark nothing in this cycle: the tissue stays as it was.
+                let msg = f.rule.failure().unwrap_or_else(|| {
+                    format!("fate rule returned {problem} (cell {id}, acceptance {now}); probabilities are not clamped")
+                });
+                tracing::error!("{msg}");
+                self.failure = Some(msg);
+                self.fate = Some(f);
+                return;
+            }
+            let decision = match p.draw(u_death, u_division) {
                 Some(FateEvent::Death) if now < f.protected_until[id as usize] => None,
                 d => d,
             };

@@ -67,7 +67,11 @@ impl Clock {
         let age = now.saturating_sub(birth) as f64;
         let h = (age / self.division_age).powf(self.steepness);
         let division = self.max_division * h / (1.0 + h);
-        let death = if age >= self.lifespan { self.death_rate } else { 0.0 };
+        let death = if age >= self.lifespan {
+            self.death_rate
+        } else {
+            0.0
+        };
         (death, division)
     }
 }
@@ -86,6 +90,15 @@ mod tests {
         assert_eq!(c.probabilities(1, 6000).0, 0.0);
         let (a, b) = (c.probabilities(0, 2000).1, c.probabilities(0, 2500).1);
         assert!(a < b && b < 0.1, "{a} {b}");
-        assert!(Clock { lifespan: -1.0, max_division: 2.0, ..c }.problems().len() == 2);
+        assert!(
+            Clock {
+                lifespan: -1.0,
+                max_division: 2.0,
+                ..c
+            }
+            .problems()
+            .len()
+                == 2
+        );
     }
 }

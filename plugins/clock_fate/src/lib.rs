@@ -21,12 +21,8 @@ use tessera_abi::{
 
 /// Parse RON `config` into `T`, or say where it is wrong.
 pub fn parse_config<T: for<'de> Deserialize<'de>>(config: &str) -> Result<T, String> {
-    ron::from_str(config).map_err(|e| {
-        format!(
-            "config {}:{}: {}",
-            e.span.start.line, e.span.start.col, e.code
-        )
-    })
+    ron::from_str(config)
+        .map_err(|e| format!("config {}:{}: {}", e.span.start.line, e.span.start.col, e.code))
 }
 
 /// The `config` of the `clock` rule; every field is optional.

@@ -5,6 +5,7 @@
 //! and numerical conventions are in [`common`].
 
 pub mod area;
+pub mod clock;
 pub mod common;
 pub mod none;
 pub mod perimeter;
@@ -19,7 +20,8 @@ pub fn register(reg: &mut Registry) -> Result<(), RegistryError> {
     reg.register_fate(random::INFO, random::build)?;
     reg.register_fate(area::INFO, area::build)?;
     reg.register_fate(perimeter::INFO, perimeter::build)?;
-    reg.register_fate(shape::INFO, shape::build)
+    reg.register_fate(shape::INFO, shape::build)?;
+    reg.register_fate(clock::INFO, clock::build)
 }
 
 #[cfg(test)]
@@ -30,7 +32,7 @@ mod tests {
     #[test]
     fn all_table_1_rules_are_registered_and_build_with_defaults() {
         let reg = crate::builtin_registry();
-        for name in ["none", "random", "area", "perimeter", "shape"] {
+        for name in ["none", "random", "area", "perimeter", "shape", "clock"] {
             let entry = reg.fate(name).unwrap_or_else(|e| panic!("{e}"));
             assert_eq!(entry.info.name, name);
             let params = Params::resolve(&entry.info, &BTreeMap::new()).unwrap();

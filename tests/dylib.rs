@@ -1,0 +1,521 @@
+//! User plugins from dynamic libraries: the example `clock_fate` library is
+//! built by this test binary (once, with the same cargo, profile and target
+//! directory), loaded through scenarios, and checked against the built-in
+//! `clock` rule bit for bit; every failure mode gives a clear error.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::OnceLock;
+use tessera_core::state::TissueState;
+
+/// The library variants this binary builds.
+struct Libs {
+    clock: PathBuf,
+    doubles: PathBuf,
+    wrong_version: PathBuf,
+    wrong_layout: PathBuf,
+}
+
+fn libs() -> &'static Libs {
+    static LIBS: OnceLock<Libs> = OnceLock::new();
+    LIBS.get_or_init(|| {
+        // The test executable is <target>/<profile>/deps/dylib-<hash>.
+        let exe = std::env::current_exe().unwrap();
+        let profile_dir = exe.parent().unwrap().parent().unwrap().to_path_buf();
+        let target_dir = std::env::var_os("CARGO_TARGET_DIR")
+            .map(PathBuf::from)
+            .unwrap_or_else(|| profile_dir.parent().unwrap().to_path_buf());
+        let release = profile_dir.file_name().is_some_and(|n| n == "release");
+        let out = profile_dir.join("tessera-test-plugins");
+        std::fs::create_dir_all(&out).unwrap();
+        let so = |name: &str| out.join(format!("lib{name}.so"));
+        // The default build last, so that <profile>/libclock_fate.so is the real plugin afterwards.
+        for (features, name) in [
+            ("wrong-version", "wrong_version"),
+            ("wrong-layout", "wrong_layout"),
+            ("test-doubles", "doubles"),
+            ("", "clock"),
+        ] {
+            let mut cmd = Command::new(env!("CARGO"));
+            cmd.args(["build", "--quiet", "-p", "clock_fate", "--target-dir"])
+                .arg(&target_dir)
+                .current_dir(env!("CARGO_MANIFEST_DIR"));
+            if release {
+                cmd.arg("--release");
+            }
+            if !features.is_empty() {
+                cmd.args(["--features", features]);
+            }
+            let o = cmd.output().unwrap();
+            assert!(o.status.success(), "building clock_fate: {}", text(&o));
+            std::fs::copy(profile_dir.join("libclock_fate.so"), so(name)).unwrap();
+        }
+        Libs {
+            clock: so("clock"),
+            doubles: so("doubles"),
+            wrong_version: so("wrong_version"),
+            wrong_layout: so("wrong_layout"),
+        }
+    })
+}
+
+fn tessera(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_tessera"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env("RUST_LOG", "off")
+        .output()
+        .unwrap()
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+/// A small turnover scenario: 80 cells, a fate cycle every 30 acceptances,
+/// ages of a few hundred acceptances, so a 6000-iteration run sees dozens of
+/// deaths and divisions in a few seconds.
+fn scenario(fate: &str, energy_extra: &str, observers: &str) -> String {
+    format!(
+        r#"Scenario(
+    name: "clock_small",
+    seed: 11,
+    boundary: (name: "box_walls", params: (width: 90.0, height: 90.0)),
+    cell_types: {{ "a": (stiffness: 1.0, adhesion: 24.0, pressure: 1.0) }},
+    initial: Random(count: 80, cell_type: "a"),
+    energy: [(name: "perimeter_elasticity"), (name: "adhesion"), (name: "pressure"){energy_extra}],
+    fate: {fate},
+    fate_cycle: (cycle: 30, transition: 5, population_min: 0.2, population_max: 5.0),
+    observers: [(name: "population"){observers}],
+    monte_carlo: (temperature: 10.0, scheme: Collective(fraction: 0.05)),
+    stop: (max_iterations: 6000),
+    output: (sample_every: 200, pictures: false),
+)
+"#
+    )
+}
+
+const CLOCK_CONFIG: &str =
+    "division_age: 300, max_division: 0.2, steepness: 2, lifespan: 400, death_rate: 0.5";
+
+fn dylib_fate(path: &Path, name: &str, config: &str) -> String {
+    format!(
+        "plugin(path: {:?}, name: {name:?}, config: ({config}))",
+        path.display().to_string()
+    )
+}
+
+struct Run {
+    out: PathBuf,
+    output: Output,
+    _dir: tempfile::TempDir,
+}
+
+fn run(text: &str) -> Run {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("scenario.ron");
+    std::fs::write(&file, text).unwrap();
+    let out = dir.path().join("run");
+    let output = tessera(&[
+        "run",
+        &file.display().to_string(),
+        "--out",
+        &out.display().to_string(),
+    ]);
+    Run {
+        out,
+        output,
+        _dir: dir,
+    }
+}
+
+fn read(r: &Run, f: &str) -> Vec<u8> {
+    std::fs::read(r.out.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"))
+}
+
+fn summary(r: &Run) -> serde_json::Value {
+    serde_json::from_slice(&read(r, "summary.json")).unwrap()
+}
+
+/// `validate` a scenario text; returns (exit code, stderr, the file's path).
+fn validate(text: &str) -> (i32, String, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("bad.ron");
+    std::fs::write(&file, text).unwrap();
+    let o = tessera(&["validate", &file.display().to_string()]);
+    (
+        o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+        file.display().to_string(),
+    )
+}
+
+/// 1-based `line:col` of `key: ` in the first line of `text` containing `anchor`.
+fn position_of(text: &str, anchor: &str, key: &str) -> String {
+    let (i, line) = text
+        .lines()
+        .enumerate()
+        .find(|(_, l)| l.contains(anchor))
+        .unwrap();
+    let col = line.find(&format!("{key}: ")).unwrap() + 1;
+    format!("{}:{col}", i + 1)
+}
+
+#[test]
+fn dylib_rule_equals_the_builtin_rule_bit_for_bit() {
+    let libs = libs();
+    let builtin = run(&scenario(
+        &format!("(name: \"clock\", params: ({CLOCK_CONFIG}))"),
+        "",
+        "",
+    ));
+    let dylib = run(&scenario(&dylib_fate(&libs.clock, "clock", CLOCK_CONFIG), "", ""));
+    assert!(builtin.output.status.success(), "{}", text(&builtin.output));
+    assert!(dylib.output.status.success(), "{}", text(&dylib.output));
+    for f in ["final.state.json", "timeseries.csv", "summary.json"] {
+        assert!(read(&builtin, f) == read(&dylib, f), "{f} differs");
+    }
+    // The rule really acted: both deaths and divisions happened.
+    let pop = &summary(&dylib)["observers"]["population"];
+    let (deaths, divisions) = (
+        pop["deaths"].as_f64().unwrap(),
+        pop["divisions"].as_f64().unwrap(),
+    );
+    assert!(
+        deaths >= 5.0 && divisions >= 5.0,
+        "{deaths} deaths, {divisions} divisions"
+    );
+    // And the parameters matter: another lifespan gives another run.
+    let other = run(&scenario(
+        &dylib_fate(
+            &libs.clock,
+            "clock",
+            &CLOCK_CONFIG.replace("lifespan: 400", "lifespan: 500"),
+        ),
+        "",
+        "",
+    ));
+    assert!(read(&other, "final.state.json") != read(&dylib, "final.state.json"));
+}
+
+#[test]
+fn shipped_clock_scenario_validates_with_the_built_library() {
+    let libs = libs();
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let text = std::fs::read_to_string(dir.join("homeostasis_clock.ron"))
+        .unwrap()
+        .replace(
+            "../target/release/libclock_fate.so",
+            &libs.clock.display().to_string(),
+        )
+        .replace("\"states/", &format!("\"{}/states/", dir.display()));
+    let (code, err, _) = validate(&text);
+    assert_eq!(code, 0, "{err}");
+}
+
+#[test]
+fn dylib_energy_term_and_observer_take_part() {
+    let libs = libs();
+    let fate = dylib_fate(&libs.clock, "clock", CLOCK_CONFIG);
+    let spring = |kappa: &str| {
+        format!(
+            ", plugin(path: {:?}, name: \"area_spring\", config: (kappa: {kappa}))",
+            libs.clock.display().to_string()
+        )
+    };
+    let mean_age = format!(
+        ", plugin(path: {:?}, name: \"mean_age\")",
+        libs.clock.display().to_string()
+    );
+    let base = run(&scenario(&fate, "", ""));
+    let zero = run(&scenario(&fate, &spring("0.0"), ""));
+    let stiff = run(&scenario(&fate, &spring("0.01"), &mean_age));
+    for r in [&base, &zero, &stiff] {
+        assert!(r.output.status.success(), "{}", text(&r.output));
+    }
+    // A zero term adds exactly 0.0 to every cell energy: nothing changes.
+    assert!(read(&base, "timeseries.csv") == read(&zero, "timeseries.csv"));
+    // A non-zero term changes the dynamics.
+    assert!(read(&base, "final.state.json") != read(&stiff, "final.state.json"));
+    // mean_age in the last row equals the mean of (acceptances − birth) over the final state.
+    let state: TissueState = serde_json::from_slice(&read(&stiff, "final.state.json")).unwrap();
+    let expected = state
+        .cells
+        .iter()
+        .map(|c| (state.acceptances - c.birth) as f64)
+        .sum::<f64>()
+        / state.cells.len() as f64;
+    let csv = String::from_utf8(read(&stiff, "timeseries.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = header.iter().position(|h| *h == "mean_age").unwrap();
+    let last: f64 = csv
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .nth(col)
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(
+        (last - expected).abs() <= 1e-9 * expected.max(1.0),
+        "{last} vs {expected}"
+    );
+    assert!(
+        summary(&stiff)["observers"]["mean_age"]["max_mean_age"]
+            .as_f64()
+            .unwrap()
+            >= last
+    );
+}
+
+/// Every load failure is exit code 2 with the scenario's file, the line of
+/// the offending field and a message saying what is wrong.
+#[test]
+fn load_failures_are_clear_errors_at_the_scenario_line() {
+    let libs = libs();
+    let dir = tempfile::tempdir().unwrap();
+    let fake = dir.path().join("libfake.so");
+    std::fs::write(&fake, "this is a text file, not a library\n").unwrap();
+    let libm = [
+        "/lib/x86_64-linux-gnu/libm.so.6",
+        "/usr/lib/x86_64-linux-gnu/libm.so.6",
+        "/lib64/libm.so.6",
+        "/usr/lib/libm.so.6",
+    ]
+    .into_iter()
+    .map(PathBuf::from)
+    .find(|p| p.exists())
+    .expect("a system libm to use as a shared library that is not a plugin");
+    let missing = dir.path().join("libmissing.so");
+    let cases: Vec<(String, &str, &str)> = vec![
+        (dylib_fate(&missing, "clock", ""), "fate.path", "no such plugin library"),
+        (dylib_fate(&fake, "clock", ""), "fate.path", "not a shared library"),
+        (dylib_fate(&libm, "clock", ""), "fate.path", "not a Tessera plugin"),
+        (
+            dylib_fate(&libs.wrong_version, "clock", ""),
+            "fate.path",
+            "implements interface version 2, this tessera implements version 1",
+        ),
+        (dylib_fate(&libs.wrong_layout, "clock", ""), "fate.path", "incompatible plugin interface"),
+        (
+            dylib_fate(&libs.clock, "clockwork", ""),
+            "fate.name",
+            "no fate rule `clockwork` in this plugin; it has: clock",
+        ),
+        (
+            dylib_fate(&libs.clock, "clock", "lifespan: -5, max_division: 2"),
+            "fate.config",
+            "`max_division` must be in [0, 1], got 2; `lifespan` must be > 0 and finite (acceptances), got -5",
+        ),
+        (dylib_fate(&libs.clock, "clock", "lifespn: 3"), "fate.config", "lifespn"),
+    ];
+    for (fate, field, message) in cases {
+        let text = scenario(&fate, "", "");
+        let (code, err, file) = validate(&text);
+        assert_eq!(code, 2, "{fate}: {err}");
+        let key = field.rsplit('.').next().unwrap();
+        let at = format!("{file}:{}: {field}: ", position_of(&text, "fate: plugin(", key));
+        assert!(
+            err.contains(&at) && err.contains(field) && err.contains(message),
+            "want {at} {field} {message:?} in\n{err}"
+        );
+    }
+    // The wrong-layout message comes from abi_stable's layout check and names the field.
+    let (_, err, _) = validate(&scenario(&dylib_fate(&libs.wrong_layout, "clock", ""), "", ""));
+    assert!(err.contains("interface_version"), "{err}");
+    // A name of the wrong kind, and several problems at once, all reported together.
+    let text = scenario(
+        &dylib_fate(&libs.clock, "clock", "death_rate: 7"),
+        &format!(
+            ", plugin(path: {:?}, name: \"clock\")",
+            libs.clock.display().to_string()
+        ),
+        &format!(
+            ", plugin(path: {:?}, name: \"mean_age\", config: (x: 1))",
+            libs.clock.display().to_string()
+        ),
+    );
+    let (code, err, _) = validate(&text);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("3 problems"), "{err}");
+    assert!(
+        err.contains("no energy term `clock` in this plugin; it has: area_spring"),
+        "{err}"
+    );
+    assert!(err.contains("`death_rate` must be in [0, 1], got 7"), "{err}");
+    assert!(err.contains("observers[1].config"), "{err}");
+}
+
+/// The run stopped with a message naming the plugin; exit code 1; every file
+/// of the run directory is complete and parses.
+fn assert_stopped_cleanly(r: &Run, names: &[&str]) {
+    let t = text(&r.output);
+    assert_eq!(r.output.status.code(), Some(1), "{t}");
+    for n in names {
+        assert!(t.contains(n), "want {n:?} in\n{t}");
+    }
+    let s = summary(r);
+    assert_eq!(s["stop_reason"], "plugin_failed");
+    let failure = s["failure"].as_str().unwrap();
+    assert!(names.iter().all(|n| failure.contains(n)), "{failure}");
+    let state: TissueState = serde_json::from_slice(&read(r, "final.state.json")).unwrap();
+    assert!(!state.cells.is_empty());
+    let csv = String::from_utf8(read(r, "timeseries.csv")).unwrap();
+    let width = csv.lines().next().unwrap().split(',').count();
+    assert!(csv.lines().count() >= 2 && csv.lines().all(|l| l.split(',').count() == width));
+    let leftovers: Vec<_> = std::fs::read_dir(&r.out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+}
+
+#[test]
+fn panics_are_caught_at_the_boundary_and_stop_the_run_cleanly() {
+    let libs = libs();
+    let lib = libs.doubles.display().to_string();
+    // Fate rule: panics from acceptance 300 on (the 10th cycle).
+    let r = run(&scenario(
+        &dylib_fate(&libs.doubles, "panicking", "at: 300"),
+        "",
+        "",
+    ));
+    assert_stopped_cleanly(
+        &r,
+        &[
+            "fate rule `panicking`",
+            &lib,
+            "panicked: deliberate test panic at acceptance 300",
+        ],
+    );
+    assert_eq!(summary(&r)["acceptances"], 300);
+    // Energy term: panics on its 2000th call (after the initial energies of 80 cells).
+    let r = run(&scenario(
+        &dylib_fate(&libs.doubles, "clock", CLOCK_CONFIG),
+        &format!(", plugin(path: {lib:?}, name: \"panicking\", config: (calls: 2000))"),
+        "",
+    ));
+    assert_stopped_cleanly(
+        &r,
+        &[
+            "energy term `panicking`",
+            &lib,
+            "panicked: deliberate test panic in an energy term",
+        ],
+    );
+    // Observer: panics at the first sample with acceptances ≥ 100.
+    let r = run(&scenario(
+        "(name: \"none\")",
+        "",
+        &format!(", plugin(path: {lib:?}, name: \"panicking\", config: (at: 100))"),
+    ));
+    assert_stopped_cleanly(
+        &r,
+        &[
+            "observer `panicking`",
+            &lib,
+            "panicked: deliberate test panic in an observer",
+        ],
+    );
+}
+
+#[test]
+fn nan_and_out_of_range_probabilities_stop_the_run_naming_the_rule() {
+    let libs = libs();
+    let lib = libs.doubles.display().to_string();
+    let cases = [
+        (
+            "death: NaN, division: 0.1",
+            "death probability NaN outside [0, 1]",
+        ),
+        (
+            "death: 0.0, division: 1.5",
+            "division probability 1.5 outside [0, 1]",
+        ),
+        (
+            "death: -0.1, division: 0.0",
+            "death probability -0.1 outside [0, 1]",
+        ),
+    ];
+    for (config, message) in cases {
+        let r = run(&scenario(&dylib_fate(&libs.doubles, "invalid", config), "", ""));
+        assert_stopped_cleanly(&r, &["fate rule `invalid`", &lib, message]);
+        // The first cycle is at acceptance 30; nothing was marked.
+        let s = summary(&r);
+        assert_eq!(s["acceptances"], 30, "{s}");
+        assert_eq!(s["observers"]["population"]["deaths"], 0.0);
+    }
+}
+
+/// The engine checks every rule, built-in or not: a statically linked rule
+/// that returns NaN stops the run with `PluginFailed` and a message.
+#[test]
+fn the_engine_rejects_invalid_probabilities_of_any_rule() {
+    use tessera_core::cell::Mechanics;
+    use tessera_core::engine::{MonteCarloConfig, MoveScheme};
+    use tessera_core::fate::{
+        FateConfig, FateContext, FateProbabilities, FateRule, FateSetup, ReferenceMeans,
+    };
+    use tessera_core::run::{RunConfig, RunSink, Sample, StopReason};
+
+    struct Nan;
+    impl FateRule for Nan {
+        fn probabilities(&self, ctx: &FateContext<'_>) -> FateProbabilities {
+            let bad = ctx.now >= 40 && ctx.cell.id == 3;
+            FateProbabilities {
+                death: 0.0,
+                division: if bad { f64::NAN } else { 0.0 },
+            }
+        }
+    }
+    struct Null;
+    impl RunSink for Null {
+        type Error = ();
+        fn sample(&mut self, _: &Sample, _: &[f64]) -> Result<(), ()> {
+            Ok(())
+        }
+    }
+    let mech = Mechanics {
+        stiffness: 1.0,
+        adhesion: 24.0,
+        pressure: 1.0,
+    };
+    let mc = MonteCarloConfig {
+        temperature: 10.0,
+        scheme: MoveScheme::Collective { fraction: 0.05 },
+        mean_step: 0.5,
+        minutes_per_acceptance: 1.5,
+    };
+    let mut e = tessera_plugins::random_box_engine(40, 60.0, mech, mc, 2).unwrap();
+    let means = ReferenceMeans::of(e.tessellation());
+    let config = FateConfig {
+        cycle: 20,
+        ..FateConfig::default()
+    };
+    e.set_fate(FateSetup {
+        rule: Box::new(Nan),
+        config,
+        means,
+    })
+    .unwrap();
+    let cfg = RunConfig {
+        max_iterations: 10_000,
+        max_acceptances: None,
+        convergence: None,
+        sample_every: 100,
+    };
+    let report = tessera_core::run::run(&mut e, &mut [], &cfg, &mut Null).unwrap();
+    assert_eq!(report.reason, StopReason::PluginFailed);
+    let msg = report.failure.unwrap();
+    assert!(
+        msg.starts_with("fate rule returned division probability NaN outside [0, 1] (cell 3, acceptance 40)"),
+        "{msg}"
+    );
+    assert_eq!(e.stats().accepted, 40);
+}
