@@ -1,12 +1,53 @@
 //! Test doubles for Tessera's own tests (feature `test-doubles`).
 
-use super::parse_config;
+use super::{parse_config, AREA_SPRING, CLOCK, MEAN_AGE};
 use serde::Deserialize;
 use std::sync::atomic::{AtomicU64, Ordering};
 use tessera_abi::{
-    EnergyInput, EnergyObject, FateInput, FateObject, FateOutput, ObserverInput, ObserverObject,
-    UserEnergyTerm, UserFateRule, UserObserver,
+    EnergyInput, EnergyObject, Entry, FateInput, FateObject, FateOutput, ObserverInput, ObserverObject,
+    Plugin, UserEnergyTerm, UserFateRule, UserObserver,
 };
+
+/// The example's models plus the test doubles.
+pub struct WithDoubles;
+
+impl Plugin for WithDoubles {
+    const FATE_RULES: &'static [Entry<FateObject>] = &[
+        CLOCK,
+        Entry {
+            name: "panicking",
+            description: "test double: panics once now ≥ config.at",
+            build: build_panicking,
+        },
+        Entry {
+            name: "invalid",
+            description: "test double: returns config.death, config.division",
+            build: build_invalid,
+        },
+    ];
+    const ENERGY_TERMS: &'static [Entry<EnergyObject>] = &[
+        AREA_SPRING,
+        Entry {
+            name: "panicking",
+            description: "test double: panics after config.calls calls",
+            build: build_panicking_energy,
+        },
+    ];
+    const OBSERVERS: &'static [Entry<ObserverObject>] = &[
+        MEAN_AGE,
+        Entry {
+            name: "panicking",
+            description: "test double: panics at the sample with acceptances ≥ config.at",
+            build: build_panicking_observer,
+        },
+    ];
+}
+
+/// The root module of the test build.
+#[abi_stable::export_root_module]
+pub fn tessera_plugin_root() -> tessera_abi::TesseraPlugin_Ref {
+    tessera_abi::root_module::<WithDoubles>()
+}
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -28,7 +69,7 @@ impl UserFateRule for Panicking {
     }
 }
 
-pub fn build_panicking(config: &str) -> Result<FateObject, String> {
+fn build_panicking(config: &str) -> Result<FateObject, String> {
     let c: At = parse_config(config)?;
     Ok(FateObject::new(Panicking(c.at)))
 }
@@ -49,7 +90,7 @@ impl UserFateRule for Invalid {
     }
 }
 
-pub fn build_invalid(config: &str) -> Result<FateObject, String> {
+fn build_invalid(config: &str) -> Result<FateObject, String> {
     // `NaN` is written `NaN` in RON.
     Ok(FateObject::new(parse_config::<Invalid>(config)?))
 }
@@ -74,7 +115,7 @@ impl UserEnergyTerm for PanickingEnergy {
     }
 }
 
-pub fn build_panicking_energy(config: &str) -> Result<EnergyObject, String> {
+fn build_panicking_energy(config: &str) -> Result<EnergyObject, String> {
     let c: Calls = parse_config(config)?;
     Ok(EnergyObject::new(PanickingEnergy {
         after: c.calls,
@@ -96,7 +137,7 @@ impl UserObserver for PanickingObserver {
     }
 }
 
-pub fn build_panicking_observer(config: &str) -> Result<ObserverObject, String> {
+fn build_panicking_observer(config: &str) -> Result<ObserverObject, String> {
     let c: At = parse_config(config)?;
     Ok(ObserverObject::new(PanickingObserver(c.at)))
 }

@@ -10,6 +10,7 @@
 //!
 //! Each model gets its `config` as RON text and validates it itself.
 
+// ANCHOR: imports
 pub mod clock;
 
 use clock::Clock;
@@ -18,7 +19,9 @@ use tessera_abi::{
     EnergyInput, EnergyObject, Entry, FateInput, FateObject, FateOutput, ObserverInput, ObserverObject,
     Plugin, UserEnergyTerm, UserFateRule, UserObserver,
 };
+// ANCHOR_END: imports
 
+// ANCHOR: config
 /// Parse RON `config` into `T`, or say where it is wrong.
 pub fn parse_config<T: for<'de> Deserialize<'de>>(config: &str) -> Result<T, String> {
     ron::from_str(config)
@@ -49,6 +52,9 @@ impl Default for ClockConfig {
     }
 }
 
+// ANCHOR_END: config
+
+// ANCHOR: rule
 /// The `clock` rule behind the interface.
 pub struct ClockRule(pub Clock);
 
@@ -76,6 +82,9 @@ fn build_clock(config: &str) -> Result<FateObject, String> {
     }
 }
 
+// ANCHOR_END: rule
+
+// ANCHOR: others
 /// `area_spring`: `e = ½ κ (A − A_0)²` with `κ` (ε/µm⁴) and `A_0 = domain area / N` (µm²).
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -129,64 +138,46 @@ fn build_mean_age(config: &str) -> Result<ObserverObject, String> {
     let () = parse_config(config)?;
     Ok(ObserverObject::new(MeanAge::default()))
 }
+// ANCHOR_END: others
+
+// ANCHOR: plugin
+/// The `clock` rule's catalogue entry.
+pub const CLOCK: Entry<FateObject> = Entry {
+    name: "clock",
+    description: "division probability rising with age, death past a lifespan",
+    build: build_clock,
+};
+/// The `area_spring` term's entry.
+pub const AREA_SPRING: Entry<EnergyObject> = Entry {
+    name: "area_spring",
+    description: "½ κ (A − A_0)²",
+    build: build_area_spring,
+};
+/// The `mean_age` observer's entry.
+pub const MEAN_AGE: Entry<ObserverObject> = Entry {
+    name: "mean_age",
+    description: "mean age of the live cells (acceptances)",
+    build: build_mean_age,
+};
 
 /// The models of this library.
 pub struct ClockPlugin;
 
 impl Plugin for ClockPlugin {
-    const FATE_RULES: &'static [Entry<FateObject>] = &[
-        Entry {
-            name: "clock",
-            description: "division probability rising with age, death past a lifespan",
-            build: build_clock,
-        },
-        #[cfg(feature = "test-doubles")]
-        Entry {
-            name: "panicking",
-            description: "test double: panics once now ≥ config.at",
-            build: doubles::build_panicking,
-        },
-        #[cfg(feature = "test-doubles")]
-        Entry {
-            name: "invalid",
-            description: "test double: returns config.death, config.division",
-            build: doubles::build_invalid,
-        },
-    ];
-    const ENERGY_TERMS: &'static [Entry<EnergyObject>] = &[
-        Entry {
-            name: "area_spring",
-            description: "½ κ (A − A_0)²",
-            build: build_area_spring,
-        },
-        #[cfg(feature = "test-doubles")]
-        Entry {
-            name: "panicking",
-            description: "test double: panics after config.calls calls",
-            build: doubles::build_panicking_energy,
-        },
-    ];
-    const OBSERVERS: &'static [Entry<ObserverObject>] = &[
-        Entry {
-            name: "mean_age",
-            description: "mean age of the live cells (acceptances)",
-            build: build_mean_age,
-        },
-        #[cfg(feature = "test-doubles")]
-        Entry {
-            name: "panicking",
-            description: "test double: panics at the sample with acceptances ≥ config.at",
-            build: doubles::build_panicking_observer,
-        },
-    ];
+    const FATE_RULES: &'static [Entry<FateObject>] = &[CLOCK];
+    const ENERGY_TERMS: &'static [Entry<EnergyObject>] = &[AREA_SPRING];
+    const OBSERVERS: &'static [Entry<ObserverObject>] = &[MEAN_AGE];
 }
+// ANCHOR_END: plugin
 
-#[cfg(not(any(feature = "wrong-version", feature = "wrong-layout")))]
+#[cfg(not(any(feature = "test-doubles", feature = "wrong-version", feature = "wrong-layout")))]
+// ANCHOR: export
 /// The root module Tessera loads.
 #[abi_stable::export_root_module]
 pub fn tessera_plugin_root() -> tessera_abi::TesseraPlugin_Ref {
     tessera_abi::root_module::<ClockPlugin>()
 }
+// ANCHOR_END: export
 
 #[cfg(feature = "wrong-version")]
 /// Test: a root module claiming the next interface version.
