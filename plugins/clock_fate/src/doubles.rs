@@ -1,0 +1,143 @@
+//! Test doubles for Tessera's own tests (feature `test-doubles`).
+
+use super::{parse_config, AREA_SPRING, CLOCK, MEAN_AGE};
+use serde::Deserialize;
+use std::sync::atomic::{AtomicU64, Ordering};
+use tessera_abi::{
+    EnergyInput, EnergyObject, Entry, FateInput, FateObject, FateOutput, ObserverInput, ObserverObject,
+    Plugin, UserEnergyTerm, UserFateRule, UserObserver,
+};
+
+/// The example's models plus the test doubles.
+pub struct WithDoubles;
+
+impl Plugin for WithDoubles {
+    const FATE_RULES: &'static [Entry<FateObject>] = &[
+        CLOCK,
+        Entry {
+            name: "panicking",
+            description: "test double: panics once now ≥ config.at",
+            build: build_panicking,
+        },
+        Entry {
+            name: "invalid",
+            description: "test double: returns config.death, config.division",
+            build: build_invalid,
+        },
+    ];
+    const ENERGY_TERMS: &'static [Entry<EnergyObject>] = &[
+        AREA_SPRING,
+        Entry {
+            name: "panicking",
+            description: "test double: panics after config.calls calls",
+            build: build_panicking_energy,
+        },
+    ];
+    const OBSERVERS: &'static [Entry<ObserverObject>] = &[
+        MEAN_AGE,
+        Entry {
+            name: "panicking",
+            description: "test double: panics at the sample with acceptances ≥ config.at",
+            build: build_panicking_observer,
+        },
+    ];
+}
+
+/// The root module of the test build.
+#[abi_stable::export_root_module]
+pub fn tessera_plugin_root() -> tessera_abi::TesseraPlugin_Ref {
+    tessera_abi::root_module::<WithDoubles>()
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct At {
+    at: u64,
+}
+
+struct Panicking(u64);
+
+impl UserFateRule for Panicking {
+    fn probabilities(&self, cell: &FateInput) -> Result<FateOutput, String> {
+        if cell.now >= self.0 {
+            panic!("deliberate test panic at acceptance {}", cell.now);
+        }
+        Ok(FateOutput {
+            death: 0.0,
+            division: 0.0,
+        })
+    }
+}
+
+fn build_panicking(config: &str) -> Result<FateObject, String> {
+    let c: At = parse_config(config)?;
+    Ok(FateObject::new(Panicking(c.at)))
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Invalid {
+    death: f64,
+    division: f64,
+}
+
+impl UserFateRule for Invalid {
+    fn probabilities(&self, _cell: &FateInput) -> Result<FateOutput, String> {
+        Ok(FateOutput {
+            death: self.death,
+            division: self.division,
+        })
+    }
+}
+
+fn build_invalid(config: &str) -> Result<FateObject, String> {
+    // `NaN` is written `NaN` in RON.
+    Ok(FateObject::new(parse_config::<Invalid>(config)?))
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Calls {
+    calls: u64,
+}
+
+struct PanickingEnergy {
+    after: u64,
+    calls: AtomicU64,
+}
+
+impl UserEnergyTerm for PanickingEnergy {
+    fn cell_energy(&self, _cell: &EnergyInput) -> Result<f64, String> {
+        if self.calls.fetch_add(1, Ordering::Relaxed) >= self.after {
+            panic!("deliberate test panic in an energy term");
+        }
+        Ok(0.0)
+    }
+}
+
+fn build_panicking_energy(config: &str) -> Result<EnergyObject, String> {
+    let c: Calls = parse_config(config)?;
+    Ok(EnergyObject::new(PanickingEnergy {
+        after: c.calls,
+        calls: AtomicU64::new(0),
+    }))
+}
+
+struct PanickingObserver(u64);
+
+impl UserObserver for PanickingObserver {
+    fn columns(&self) -> Vec<String> {
+        vec!["doomed".to_string()]
+    }
+    fn sample(&mut self, input: &ObserverInput<'_>) -> Result<Vec<f64>, String> {
+        if input.acceptances >= self.0 {
+            panic!("deliberate test panic in an observer");
+        }
+        Ok(vec![input.acceptances as f64])
+    }
+}
+
+fn build_panicking_observer(config: &str) -> Result<ObserverObject, String> {
+    let c: At = parse_config(config)?;
+    Ok(ObserverObject::new(PanickingObserver(c.at)))
+}
