@@ -17,9 +17,9 @@
 pub mod accuracy;
 pub mod bench;
 pub mod catalog;
+pub mod dylib;
 pub mod fit_cmd;
 pub mod initial;
-pub mod dylib;
 pub mod locate;
 pub mod output;
 pub mod plots;

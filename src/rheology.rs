@@ -496,7 +496,8 @@ pub fn sweep_points(fits: &[RunFit], rates: &[f64]) -> Vec<SweepPoint> {
 /// The three log-log charts of Figure 3 C–E: (file name, SVG).
 pub fn sweep_charts(points: &[SweepPoint]) -> Vec<(&'static str, String)> {
     use crate::plots::{Chart, Series, PALETTE};
-    let quantities: [(&str, &str, &str, fn(&SweepPoint) -> f64); 3] = [
+    type Quantity = (&'static str, &'static str, &'static str, fn(&SweepPoint) -> f64);
+    let quantities: [Quantity; 3] = [
         (
             "sweep_mu.svg",
             "Stiffness μ against strain rate (Fig. 3C)",
