@@ -235,8 +235,15 @@ pub fn fit_run(spec: &RunSpec, rate: f64, opts: &FitOptions) -> Result<RunFit, R
     })
 }
 
-/// Run one compression and fit it. `force` lets it overwrite its directory.
-pub fn run_and_fit(spec: &RunSpec, force: bool, opts: &FitOptions) -> Result<RunFit, RheologyError> {
+/// Run one compression and fit it. `force` lets it overwrite its directory;
+/// `reuse` fits a finished run directory (one with `summary.json`) again
+/// instead of running it.
+pub fn run_and_fit(
+    spec: &RunSpec,
+    force: bool,
+    reuse: bool,
+    opts: &FitOptions,
+) -> Result<RunFit, RheologyError> {
     let loaded = load(spec)?;
     let name = loaded.resolved.name.clone();
     let rate = loaded
@@ -247,6 +254,9 @@ pub fn run_and_fit(spec: &RunSpec, force: bool, opts: &FitOptions) -> Result<Run
         .get("rate")
         .copied()
         .unwrap_or(f64::NAN);
+    if reuse && spec.out.join("summary.json").is_file() {
+        return fit_run(spec, rate, opts);
+    }
     output::run(loaded, &spec.out, force, |_| true).map_err(|source| RheologyError::Run {
         scenario: name,
         seed: spec.seed,
@@ -259,6 +269,7 @@ pub fn run_and_fit(spec: &RunSpec, force: bool, opts: &FitOptions) -> Result<Run
 pub fn run_all<F: Fn(usize, usize) + Sync>(
     specs: &[RunSpec],
     force: bool,
+    reuse: bool,
     opts: &FitOptions,
     progress: F,
 ) -> Vec<Result<RunFit, RheologyError>> {
@@ -266,7 +277,7 @@ pub fn run_all<F: Fn(usize, usize) + Sync>(
     specs
         .par_iter()
         .map(|s| {
-            let r = run_and_fit(s, force, opts);
+            let r = run_and_fit(s, force, reuse, opts);
             progress(done.fetch_add(1, Ordering::Relaxed) + 1, specs.len());
             r
         })
@@ -457,7 +468,7 @@ pub struct SweepPoint {
     pub rule: String,
     /// ε̇ (nm/Iter).
     pub rate: f64,
-    /// μ (pN/nm): mean, sd over replicates.
+    /// μ (pN/nm): mean, sd over the replicates whose Maxwell fit passed.
     pub mu: (f64, f64),
     /// η (nN·Iter/nm): mean, sd.
     pub eta: (f64, f64),
@@ -478,14 +489,17 @@ pub fn sweep_points(fits: &[RunFit], rates: &[f64]) -> Vec<SweepPoint> {
                 .iter()
                 .filter(|f| f.rate == rate && f.spec.scenario.ends_with(format!("compression_{rule}.ron")))
                 .collect();
-            let col = |get: fn(&RunFit) -> f64| mean_sd(&g.iter().map(|f| get(f)).collect::<Vec<_>>());
+            // Means over the replicates whose Maxwell fit passed the
+            // acceptance test; NaN (no point on the chart) if none did.
+            let ok: Vec<&RunFit> = g.iter().copied().filter(|f| f.maxwell_accepted).collect();
+            let col = |get: fn(&RunFit) -> f64| mean_sd(&ok.iter().map(|f| get(f)).collect::<Vec<_>>());
             out.push(SweepPoint {
                 rule: rule.to_string(),
                 rate,
                 mu: col(|f| f.mu),
                 eta: col(|f| f.eta),
                 tau_r: col(|f| f.tau_r),
-                accepted: g.iter().filter(|f| f.maxwell_accepted).count(),
+                accepted: ok.len(),
                 replicates: g.len(),
             });
         }
@@ -535,7 +549,9 @@ pub fn sweep_charts(points: &[SweepPoint]) -> Vec<(&'static str, String)> {
                 .collect();
             let chart = Chart {
                 title: title.into(),
-                subtitle: "Maxwell fits of the energy trace; mean over replicates".into(),
+                subtitle:
+                    "Maxwell fits of the energy trace that pass the acceptance test; mean over replicates"
+                        .into(),
                 x_label: "strain rate ε̇ (nm/Iter)".into(),
                 y_label: y_label.into(),
                 log_x: true,

@@ -35,6 +35,10 @@ pub struct Common {
     /// Write into an existing non-empty output directory.
     #[arg(long)]
     force: bool,
+    /// With --force: fit the finished runs already in the output directory
+    /// again instead of re-running them (runs without summary.json are run).
+    #[arg(long, requires = "force")]
+    reuse: bool,
 }
 
 #[derive(Args, Debug)]
@@ -101,9 +105,9 @@ fn progress_bar(len: u64) -> ProgressBar {
     bar
 }
 
-fn execute(specs: &[RunSpec], force: bool) -> Vec<RunFit> {
+fn execute(specs: &[RunSpec], force: bool, reuse: bool) -> Vec<RunFit> {
     let bar = progress_bar(specs.len() as u64);
-    let results = rheology::run_all(specs, force, &FitOptions::default(), |done, _| {
+    let results = rheology::run_all(specs, force, reuse, &FitOptions::default(), |done, _| {
         bar.set_position(done as u64)
     });
     bar.finish_and_clear();
@@ -138,7 +142,7 @@ fn table(a: TableArgs) -> ExitCode {
         replicates,
         a.out.display()
     );
-    let fits = execute(&specs, true);
+    let fits = execute(&specs, true, a.common.reuse);
     if fits.is_empty() {
         eprintln!("error: every run failed");
         return ExitCode::from(1);
@@ -193,7 +197,7 @@ fn sweep(a: SweepArgs) -> ExitCode {
         rates.len(),
         a.out.display()
     );
-    let fits = execute(&specs, true);
+    let fits = execute(&specs, true, a.common.reuse);
     if fits.is_empty() {
         eprintln!("error: every run failed");
         return ExitCode::from(1);

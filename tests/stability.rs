@@ -8,6 +8,7 @@ use std::collections::BTreeMap;
 use tessera_core::cell::Mechanics;
 use tessera_core::engine::{Engine, MonteCarloConfig, MoveScheme, Outcome};
 use tessera_core::fate::{FateConfig, FateContext, FateProbabilities, FateRule, FateSetup, ReferenceMeans};
+use tessera_core::geometry::Vec2;
 use tessera_core::registry::Params;
 use tessera_core::run::{run, RunConfig, RunSink, Sample, StopReason};
 
@@ -225,6 +226,77 @@ fn an_exploding_population_stops_at_its_band_with_exact_state() {
     assert!(n > 180, "stopped above 3 × 60 cells: {n}");
     assert_eq!(sink.0.unwrap().n_cells, n, "the last sample is the end state");
     assert_exact(&e, "explosion");
+}
+
+#[test]
+fn divisions_of_tiny_cells_make_near_duplicate_generators_safely() {
+    // 60 random cells plus a generator ringed by six others at 1e-5 µm: the
+    // centre cell is a hexagon ~1e-5 µm across (area ~1e-10 µm²). Every cell
+    // divides at the first cycle (cycle 2, transition 1), so its daughters
+    // land ~1e-5 µm apart, far below any cell size. The tessellation and the
+    // energy must stay exact through it.
+    let mut rng = tessera_core::rng_from_seed(41);
+    let domain = tessera_core::geometry::Polygon::rectangle(0.0, 0.0, 80.0, 80.0).unwrap();
+    let mut points = tessera_core::placement::uniform_random(&domain, 60, &mut rng).unwrap();
+    points.push(Vec2::new(40.0, 40.0));
+    for k in 0..6 {
+        let a = k as f64 * std::f64::consts::PI / 3.0 + 0.1;
+        points.push(Vec2::new(40.0 + 1e-5 * a.cos(), 40.0 + 1e-5 * a.sin()));
+    }
+    let walls = tessera_plugins::boundary::box_walls::BoxWalls::new(80.0, 80.0).unwrap();
+    let mc = MonteCarloConfig {
+        temperature: 10.0,
+        scheme: MoveScheme::Single,
+        mean_step: 0.5,
+        minutes_per_acceptance: 1.5,
+    };
+    let mut e = tessera_plugins::engine_from_points(Box::new(walls), points, MECH, mc, rng).unwrap();
+    let min_area = |e: &Engine| {
+        let t = e.tessellation();
+        t.ids()
+            .iter()
+            .map(|&id| t.geometry(id).area)
+            .fold(f64::INFINITY, f64::min)
+    };
+    assert!(min_area(&e) < 1e-9, "the ringed cell is tiny: {}", min_area(&e));
+    let means = ReferenceMeans::of(e.tessellation());
+    let config = FateConfig {
+        cycle: 2,
+        transition: 1,
+        protect_cycles: 0,
+        population_min: 0.1,
+        population_max: 10.0,
+        ..FateConfig::default()
+    };
+    e.set_fate(FateSetup {
+        rule: Box::new(AlwaysDivide),
+        config,
+        means,
+    })
+    .unwrap();
+    let tiny = {
+        let t = e.tessellation();
+        *t.ids()
+            .iter()
+            .min_by(|&&a, &&b| t.geometry(a).area.total_cmp(&t.geometry(b).area))
+            .unwrap()
+    };
+    while e.stats().accepted < 4 {
+        e.step();
+        assert_exact(&e, "near-duplicate daughters");
+    }
+    let c = e.fate_counts().unwrap();
+    assert!(c.divisions >= 60, "every cell divided once: {c:?}");
+    let t = e.tessellation();
+    let daughters: Vec<Vec2> = t
+        .ids()
+        .iter()
+        .filter(|&&id| e.cell(id).parent == Some(tiny))
+        .map(|&id| t.position(id).unwrap())
+        .collect();
+    assert_eq!(daughters.len(), 2, "the tiny cell divided");
+    let d = ((daughters[0].x - daughters[1].x).powi(2) + (daughters[0].y - daughters[1].y).powi(2)).sqrt();
+    assert!(d < 1e-4, "its daughters are near-duplicates: {d} µm apart");
 }
 
 /// Long-run drift of the incremental energy: 10^7 single-cell proposals on

@@ -1,0 +1,180 @@
+//! `tessera rheology table|sweep` end to end, on tiny compression scenarios
+//! (60 cells in an 80 × 80 µm box, a few thousand Iter) written into a
+//! temporary scenario directory with the shipped file names.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+const RULES: [&str; 5] = ["area", "perimeter", "random", "shape", "none"];
+
+fn scenario(rule: &str, stiffness: f64) -> String {
+    let fate = if rule == "none" {
+        "(name: \"none\")".to_string()
+    } else {
+        format!("(name: \"{rule}\", params: (p: 0.05))")
+    };
+    format!(
+        r#"Scenario(
+    name: "tiny_compression_{rule}",
+    seed: 1,
+    boundary: (name: "compressing_wall", params: (width: 80.0, height: 80.0, rate: 5.0)),
+    cell_types: {{ "epithelial": (stiffness: {stiffness}, adhesion: 24.0, pressure: 1.0) }},
+    initial: Random(count: 60, cell_type: "epithelial"),
+    energy: [(name: "perimeter_elasticity"), (name: "adhesion"), (name: "pressure")],
+    fate: {fate},
+    fate_cycle: (cycle: 500, transition: 20, population_min: 0.2, population_max: 5.0),
+    observers: [(name: "compression"), (name: "population")],
+    monte_carlo: (temperature: 10.0, scheme: Single),
+    stop: (max_iterations: 1000000, max_acceptances: Some(3000)),
+    output: (sample_every: 50, pictures: false),
+)
+"#
+    )
+}
+
+fn write_scenarios(dir: &Path) {
+    for rule in RULES {
+        std::fs::write(dir.join(format!("compression_{rule}.ron")), scenario(rule, 1.0)).unwrap();
+        std::fs::write(
+            dir.join(format!("compression_{rule}_half.ron")),
+            scenario(rule, 0.5),
+        )
+        .unwrap();
+    }
+}
+
+fn tessera(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_tessera"))
+        .args(args)
+        .output()
+        .expect("tessera runs")
+}
+
+fn show(o: &Output) -> String {
+    format!(
+        "status {:?}\n{}\n{}",
+        o.status.code(),
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+#[test]
+fn table_runs_every_scenario_and_puts_the_paper_beside_ours() {
+    let tmp = tempfile::tempdir().unwrap();
+    write_scenarios(tmp.path());
+    let out = tmp.path().join("t3");
+    let (sc, o) = (tmp.path().to_str().unwrap(), out.to_str().unwrap());
+    let r = tessera(&[
+        "rheology",
+        "table",
+        "--scenarios",
+        sc,
+        "--out",
+        o,
+        "--replicates",
+        "1",
+        "--jobs",
+        "2",
+    ]);
+    assert!(r.status.success(), "{}", show(&r));
+    let md = std::fs::read_to_string(out.join("table3.md")).unwrap();
+    // Two stiffness blocks × five rules, each row with the paper's values.
+    for rule in RULES {
+        assert_eq!(md.matches(&format!("| {rule} |")).count(), 2, "{md}");
+    }
+    assert!(
+        md.contains("| 264.8 ± 53.4 |") || md.contains("| 265 ± 53 |"),
+        "paper's perimeter μ: {md}"
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("table3.json")).unwrap()).unwrap();
+    let runs = json["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 10);
+    for run in runs {
+        assert_eq!(run["fits"].as_array().unwrap().len(), 5, "five models per run");
+        assert!(
+            run["final_strain"].as_f64().unwrap() > 0.1,
+            "the wall moved: {run}"
+        );
+    }
+    // Each run directory is a normal run directory.
+    assert!(out.join("runs/compression_area_s1/final.state.json").is_file());
+
+    // A second campaign into the same directory is refused.
+    let again = tessera(&[
+        "rheology",
+        "table",
+        "--scenarios",
+        sc,
+        "--out",
+        o,
+        "--replicates",
+        "1",
+    ]);
+    assert_eq!(again.status.code(), Some(2), "{}", show(&again));
+
+    // --force --reuse fits the finished runs again without re-running them.
+    let summary = out.join("runs/compression_area_s1/summary.json");
+    let before = std::fs::metadata(&summary).unwrap().modified().unwrap();
+    std::fs::remove_file(out.join("table3.md")).unwrap();
+    let args = [
+        "rheology",
+        "table",
+        "--scenarios",
+        sc,
+        "--out",
+        o,
+        "--replicates",
+        "1",
+    ];
+    let refit = tessera(&[&args[..], &["--force", "--reuse"]].concat());
+    assert!(refit.status.success(), "{}", show(&refit));
+    assert_eq!(
+        std::fs::metadata(&summary).unwrap().modified().unwrap(),
+        before,
+        "not re-run"
+    );
+    let again_md = std::fs::read_to_string(out.join("table3.md")).unwrap();
+    assert_eq!(again_md.lines().count(), md.lines().count());
+}
+
+#[test]
+fn sweep_writes_curves_for_every_rule_and_rate() {
+    let tmp = tempfile::tempdir().unwrap();
+    write_scenarios(tmp.path());
+    let out = tmp.path().join("sweep");
+    let (sc, o) = (tmp.path().to_str().unwrap(), out.to_str().unwrap());
+    // --quick scales the run length (100 µm of wall travel / rate) by 0.1, at least 200 Iter.
+    let r = tessera(&[
+        "rheology",
+        "sweep",
+        "--scenarios",
+        sc,
+        "--out",
+        o,
+        "--rates",
+        "20,40",
+        "--quick",
+    ]);
+    assert!(r.status.success(), "{}", show(&r));
+    let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 5 * 2, "{csv}");
+    for f in ["sweep_mu.svg", "sweep_eta.svg", "sweep_tau.svg"] {
+        let svg = std::fs::read_to_string(out.join(f)).unwrap();
+        assert!(svg.starts_with("<svg") && svg.contains("strain rate"), "{f}");
+    }
+    let bad = tessera(&[
+        "rheology",
+        "sweep",
+        "--scenarios",
+        sc,
+        "--out",
+        o,
+        "--force",
+        "--rates",
+        "0,2",
+    ]);
+    assert_eq!(bad.status.code(), Some(2), "{}", show(&bad));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("positive"));
+}
