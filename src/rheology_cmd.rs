@@ -76,6 +76,10 @@ fn prepare(c: &Common, out: &Path) -> Result<(), ExitCode> {
         eprintln!("error: {e}");
         return Err(ExitCode::from(if e.is_bad_input() { BAD_INPUT } else { 1 }));
     }
+    if let Err(e) = std::fs::create_dir_all(out) {
+        eprintln!("error: cannot create {}: {e}", out.display());
+        return Err(ExitCode::from(1));
+    }
     if let Some(j) = c.jobs {
         if j == 0 {
             eprintln!("error: --jobs must be at least 1");
@@ -238,6 +242,10 @@ pub fn accuracy(a: &tessera::accuracy::AccuracyArgs) -> ExitCode {
     if let Err(e) = check_out_dir(&a.out, a.force) {
         eprintln!("error: {e}");
         return ExitCode::from(if e.is_bad_input() { BAD_INPUT } else { 1 });
+    }
+    if let Err(e) = std::fs::create_dir_all(&a.out) {
+        eprintln!("error: cannot create {}: {e}", a.out.display());
+        return ExitCode::from(1);
     }
     eprintln!(
         "speed against accuracy on {} cells; several minutes (--quick: seconds)",

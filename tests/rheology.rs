@@ -178,3 +178,27 @@ fn sweep_writes_curves_for_every_rule_and_rate() {
     assert_eq!(bad.status.code(), Some(2), "{}", show(&bad));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("positive"));
 }
+
+#[test]
+fn bench_accuracy_quick_writes_its_table_and_charts_into_a_new_directory() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("nested/accuracy");
+    let r = tessera(&["bench", "accuracy", "--quick", "--out", out.to_str().unwrap()]);
+    assert!(r.status.success(), "{}", show(&r));
+    let md = std::fs::read_to_string(out.join("accuracy.md")).unwrap();
+    for method in [
+        "single, 0.5 µm",
+        "collective 20 %",
+        "single, 2 µm",
+        "full rebuild",
+    ] {
+        assert!(md.contains(method), "{method} missing:\n{md}");
+    }
+    for f in [
+        "accuracy_shape_mean.svg",
+        "accuracy_shape_sd.svg",
+        "accuracy_energy.svg",
+    ] {
+        assert!(std::fs::read_to_string(out.join(f)).unwrap().starts_with("<svg"));
+    }
+}
