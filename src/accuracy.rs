@@ -417,19 +417,16 @@ pub fn charts(r: &Report) -> Vec<(&'static str, String)> {
                     }
                 })
                 .collect();
-            let chart = Chart {
-                title: format!("Speed against accuracy: {what}"),
-                subtitle: format!(
+            let chart = Chart::log_log(
+                format!("Speed against accuracy: {what}"),
+                format!(
                     "N = {}; RMS deviation of {} replicate averages from a {:.0e}-move reference",
                     r.n, r.reference_replicates, r.reference_moves as f64
                 ),
-                x_label: "wall time per replicate (s)".into(),
-                y_label: format!("RMS error of the {what}"),
-                log_x: true,
-                log_y: true,
+                "wall time per replicate (s)",
+                format!("RMS error of the {what}"),
                 series,
-                ..Chart::default()
-            };
+            );
             (file, chart.render())
         })
         .collect()

@@ -329,6 +329,26 @@ pub(crate) fn nice_step(target: f64) -> f64 {
 }
 
 impl Chart {
+    /// A chart with logarithmic axes and the legend at its default place.
+    pub fn log_log(
+        title: impl Into<String>,
+        subtitle: impl Into<String>,
+        x_label: impl Into<String>,
+        y_label: impl Into<String>,
+        series: Vec<Series>,
+    ) -> Chart {
+        Chart {
+            title: title.into(),
+            subtitle: subtitle.into(),
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            log_x: true,
+            log_y: true,
+            series,
+            ..Chart::default()
+        }
+    }
+
     /// Render to an SVG document.
     pub fn render(&self) -> String {
         let (pw, ph) = (WIDTH - ML - MR, HEIGHT - MT - MB);

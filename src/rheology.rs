@@ -547,18 +547,13 @@ pub fn sweep_charts(points: &[SweepPoint]) -> Vec<(&'static str, String)> {
                     Series::line(*rule, PALETTE[k % PALETTE.len()], pts).with_markers()
                 })
                 .collect();
-            let chart = Chart {
-                title: title.into(),
-                subtitle:
-                    "Maxwell fits of the energy trace that pass the acceptance test; mean over replicates"
-                        .into(),
-                x_label: "strain rate ε̇ (nm/Iter)".into(),
-                y_label: y_label.into(),
-                log_x: true,
-                log_y: true,
+            let chart = Chart::log_log(
+                title,
+                "Maxwell fits of the energy trace that pass the acceptance test; mean over replicates",
+                "strain rate ε̇ (nm/Iter)",
+                y_label,
                 series,
-                ..Chart::default()
-            };
+            );
             (file, chart.render())
         })
         .collect()

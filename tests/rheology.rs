@@ -59,11 +59,17 @@ fn show(o: &Output) -> String {
     )
 }
 
-#[test]
-fn table_runs_every_scenario_and_puts_the_paper_beside_ours() {
+/// A temporary directory with the ten tiny scenarios, and `<tmp>/<out>`.
+fn campaign(out: &str) -> (tempfile::TempDir, std::path::PathBuf) {
     let tmp = tempfile::tempdir().unwrap();
     write_scenarios(tmp.path());
-    let out = tmp.path().join("t3");
+    let out = tmp.path().join(out);
+    (tmp, out)
+}
+
+#[test]
+fn table_runs_every_scenario_and_puts_the_paper_beside_ours() {
+    let (tmp, out) = campaign("t3");
     let (sc, o) = (tmp.path().to_str().unwrap(), out.to_str().unwrap());
     let r = tessera(&[
         "rheology",
@@ -141,9 +147,7 @@ fn table_runs_every_scenario_and_puts_the_paper_beside_ours() {
 
 #[test]
 fn sweep_writes_curves_for_every_rule_and_rate() {
-    let tmp = tempfile::tempdir().unwrap();
-    write_scenarios(tmp.path());
-    let out = tmp.path().join("sweep");
+    let (tmp, out) = campaign("sweep");
     let (sc, o) = (tmp.path().to_str().unwrap(), out.to_str().unwrap());
     // --quick scales the run length (100 µm of wall travel / rate) by 0.1, at least 200 Iter.
     let r = tessera(&[
