@@ -128,13 +128,11 @@ fn snapshot(e: &Engine) -> Observables {
             g.perimeter / g.area.sqrt()
         })
         .collect();
-    let n = s.len() as f64;
-    let mean = s.iter().sum::<f64>() / n;
-    let var = s.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n;
+    let m = tessera_core::stats::Moments::of(&s);
     Observables {
-        shape_mean: mean,
-        shape_sd: var.sqrt(),
-        energy_per_cell: e.total_energy() / n,
+        shape_mean: m.mean,
+        shape_sd: m.sd,
+        energy_per_cell: e.total_energy() / m.n as f64,
     }
 }
 

@@ -9,10 +9,7 @@
 
 use std::time::Instant;
 use tessera_core::cell::Mechanics;
-use tessera_core::energy::EnergyContext;
 use tessera_core::engine::{Engine, MonteCarloConfig, MoveScheme};
-use tessera_core::geometry::{CellId, Polygon, Tessellation, Vec2};
-use tessera_core::{placement, rng_from_seed, SimRng};
 
 /// Options of `tessera bench`.
 #[derive(Clone, Debug, clap::Args)]
@@ -171,14 +168,6 @@ fn rss_bytes() -> Option<f64> {
     Some(pages * 4096.0)
 }
 
-fn tissue(n: usize, seed: u64) -> (Polygon, Vec<Vec2>, SimRng) {
-    let side = (n as f64 * 100.0).sqrt();
-    let domain = Polygon::rectangle(0.0, 0.0, side, side).expect("valid box");
-    let mut rng = rng_from_seed(seed);
-    let pts = placement::uniform_random(&domain, n, &mut rng).expect("placement");
-    (domain, pts, rng)
-}
-
 fn build(n: usize, scheme: MoveScheme, a: &BenchArgs) -> Engine {
     let side = (n as f64 * 100.0).sqrt();
     let mc = MonteCarloConfig {
@@ -198,10 +187,21 @@ fn mech(a: &BenchArgs) -> Mechanics {
     }
 }
 
-fn time_engine(case: &str, n: usize, scheme: MoveScheme, count: u64, a: &BenchArgs) -> BenchRow {
+/// Time `count` proposals of the engine; with `full_rebuild` it re-triangulates
+/// all N generators and recomputes every cell on every proposal (the baseline:
+/// the same Markov chain, [`Engine::set_full_rebuild`]).
+fn time_engine(
+    case: &str,
+    n: usize,
+    scheme: MoveScheme,
+    count: u64,
+    full_rebuild: bool,
+    a: &BenchArgs,
+) -> BenchRow {
     let before = rss_bytes();
     let mut e = build(n, scheme, a);
     let after = rss_bytes();
+    e.set_full_rebuild(full_rebuild);
     // Warm up: relax the random start a little so acceptance is typical.
     for _ in 0..count / 5 {
         e.step();
@@ -228,67 +228,6 @@ fn time_engine(case: &str, n: usize, scheme: MoveScheme, count: u64, a: &BenchAr
     }
 }
 
-/// The baseline: every proposal re-triangulates all N generators and
-/// recomputes every cell's geometry and energy.
-fn time_full_rebuild(n: usize, count: u64, a: &BenchArgs) -> BenchRow {
-    use rand::RngExt;
-    let (domain, mut pts, mut rng) = tissue(n, 42);
-    let m = [mech(a)];
-    let mechs = vec![m[0]; n];
-    let terms = tessera_plugins::energy::eq1();
-    let energy = |t: &Tessellation| -> f64 {
-        let a0 = t.domain().area() / t.len() as f64;
-        t.ids()
-            .iter()
-            .map(|&id| {
-                let ctx = EnergyContext::new(id, t.geometry(id), &mechs, a0);
-                terms.iter().map(|x| x.cell_energy(&ctx)).sum::<f64>()
-            })
-            .sum()
-    };
-    let gens = |p: &[Vec2]| -> Vec<(CellId, Vec2)> {
-        p.iter().enumerate().map(|(i, &q)| (i as CellId, q)).collect()
-    };
-    let mut current = energy(&Tessellation::new(domain.clone(), &gens(&pts)).expect("tessellation"));
-    let mut accepted = 0u64;
-    let t = Instant::now();
-    for _ in 0..count {
-        let i = rng.random_range(0..n);
-        let u: f64 = rng.random();
-        let th: f64 = rng.random::<f64>() * std::f64::consts::TAU;
-        let r = -0.5 * (1.0 - u).ln();
-        let old = pts[i];
-        let new = Vec2::new(old.x + r * th.cos(), old.y + r * th.sin());
-        if !domain.contains(new) {
-            continue;
-        }
-        pts[i] = new;
-        let Ok(tess) = Tessellation::new(domain.clone(), &gens(&pts)) else {
-            pts[i] = old;
-            continue;
-        };
-        let e = energy(&tess);
-        let d = e - current;
-        if d <= 0.0 || rng.random::<f64>() < (-d / a.temperature).exp() {
-            current = e;
-            accepted += 1;
-        } else {
-            pts[i] = old;
-        }
-    }
-    let dt = t.elapsed().as_secs_f64();
-    BenchRow {
-        case: "full rebuild, single-cell".into(),
-        n,
-        proposals: count,
-        proposals_per_s: count as f64 / dt,
-        moves_per_s: count as f64 / dt,
-        us_per_proposal: dt / count as f64 * 1e6,
-        acceptance: accepted as f64 / count as f64,
-        bytes_per_cell: None,
-    }
-}
-
 /// Run every measurement in one process.
 pub fn run(a: &BenchArgs) -> Vec<BenchRow> {
     let k = if a.quick { 10 } else { 1 };
@@ -300,6 +239,7 @@ pub fn run(a: &BenchArgs) -> Vec<BenchRow> {
             n,
             MoveScheme::Single,
             count / k,
+            false,
             a,
         ));
     }
@@ -309,10 +249,18 @@ pub fn run(a: &BenchArgs) -> Vec<BenchRow> {
         1_000,
         MoveScheme::Collective { fraction: 0.01 },
         400_000 / k,
+        false,
         a,
     ));
     tracing::info!("full rebuild at N = 1000");
-    rows.push(time_full_rebuild(1_000, 20_000 / k, a));
+    rows.push(time_engine(
+        "full rebuild, single-cell",
+        1_000,
+        MoveScheme::Single,
+        20_000 / k,
+        true,
+        a,
+    ));
     rows
 }
 

@@ -1,14 +1,11 @@
 //! The `tessera` command-line interface. The only place that prints.
 
 use clap::{Args, Parser, Subcommand};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::time::Duration;
 use tessera::scenario::{self, Overrides};
 
-mod rheology_cmd;
+mod campaign_cmd;
 
 /// Voronoi tissue simulations with mechanosensitive death and division (Reddy & Katira).
 #[derive(Parser, Debug)]
@@ -39,7 +36,7 @@ enum Command {
     /// Compression rheology campaigns: Table 3 and the strain-rate sweep (Fig. 3 C–E).
     Rheology {
         #[command(subcommand)]
-        command: rheology_cmd::RheologyCommand,
+        command: campaign_cmd::RheologyCommand,
     },
 }
 
@@ -98,7 +95,7 @@ fn main() -> ExitCode {
         Command::Validate { scenario } => cmd_validate(&scenario),
         Command::Bench(args) => cmd_bench(&args),
         Command::Fit(args) => cmd_fit(&args),
-        Command::Rheology { command } => rheology_cmd::run(command),
+        Command::Rheology { command } => campaign_cmd::run(command),
         Command::Plugins => {
             print!(
                 "{}",
@@ -111,7 +108,7 @@ fn main() -> ExitCode {
 
 fn cmd_bench(args: &tessera::bench::BenchArgs) -> ExitCode {
     if let Some(tessera::bench::BenchCommand::Accuracy(a)) = &args.what {
-        return rheology_cmd::accuracy(a);
+        return campaign_cmd::accuracy(a);
     }
     eprintln!("benchmarking on one core; this takes a minute or two (--quick for a smoke test)");
     let rows = if args.fate_calls_only {
@@ -219,21 +216,10 @@ fn cmd_run(args: RunArgs) -> ExitCode {
     }
 
     let max = loaded.run_config.max_iterations;
-    let bar = ProgressBar::with_draw_target(
-        Some(max),
-        if std::io::stderr().is_terminal() {
-            ProgressDrawTarget::stderr()
-        } else {
-            ProgressDrawTarget::hidden()
-        },
+    let bar = campaign_cmd::progress_bar(
+        max,
+        "{spinner} [{elapsed_precise}] {wide_bar} {human_pos}/{human_len} it (eta {eta}) {msg}",
     );
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{spinner} [{elapsed_precise}] {wide_bar} {human_pos}/{human_len} it (eta {eta}) {msg}",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    bar.enable_steady_tick(Duration::from_millis(200));
     let result = tessera::output::run(loaded, &out, args.force, |s| {
         bar.set_position(s.iteration);
         bar.set_message(format!("acc {} · E {:.2} ε", s.acceptances, s.energy));

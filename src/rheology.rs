@@ -13,7 +13,7 @@
 //! results come back as values; the CLI writes and prints.
 
 use crate::output::{self, RunError};
-use crate::scenario::{self, Problem, ScenarioError};
+use crate::scenario::{self, ScenarioError};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -126,9 +126,9 @@ pub struct RunFit {
     pub maxwell_accepted: bool,
     /// Table 2 numbers of the models that passed.
     pub accepted_models: Vec<u8>,
-    /// Final strain of the run.
+    /// Final strain of the run (the `compression` observer's `final_strain`).
     pub final_strain: f64,
-    /// Cells at the end / at the start.
+    /// Cells at the end / at the start (the `population` observer's `final_rel`).
     pub final_rel_population: f64,
     /// All five fits.
     pub fits: Vec<ModelFit>,
@@ -139,56 +139,21 @@ fn load(spec: &RunSpec) -> Result<scenario::Loaded, ScenarioError> {
         path: spec.scenario.clone(),
         source,
     })?;
-    let mut sc = scenario::parse_str(&text, &spec.scenario)?;
-    sc.seed = spec.seed;
-    if let Some(r) = spec.rate {
-        sc.boundary.params.0.insert("rate".into(), r);
-    }
-    if let Some(a) = spec.acceptances {
-        sc.stop.max_acceptances = Some(a);
-    }
-    if let Some(s) = spec.sample_every {
-        sc.output.sample_every = s;
-    }
-    sc.output.pictures = false;
     let base = spec.scenario.parent().unwrap_or(Path::new("."));
-    sc.resolve(base, &tessera_plugins::builtin_registry())
-        .map_err(|problems: Vec<Problem>| ScenarioError::Invalid {
-            path: spec.scenario.clone(),
-            problems,
-        })
-}
-
-/// Columns `name` of a CSV with a header row, as numbers.
-pub fn read_columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
-    let idx: Vec<usize> = names
-        .iter()
-        .map(|n| {
-            header
-                .iter()
-                .position(|h| h == n)
-                .ok_or_else(|| format!("no column `{n}` (columns: {})", header.join(", ")))
-        })
-        .collect::<Result<_, _>>()?;
-    let mut cols = vec![Vec::new(); names.len()];
-    for (k, line) in lines.enumerate() {
-        let fields: Vec<&str> = line.split(',').collect();
-        for (c, &i) in idx.iter().enumerate() {
-            let v = fields.get(i).and_then(|f| f.parse::<f64>().ok()).ok_or_else(|| {
-                format!(
-                    "{}:{}: column `{}` is not a number",
-                    path.display(),
-                    k + 2,
-                    names[c]
-                )
-            })?;
-            cols[c].push(v);
+    let registry = tessera_plugins::builtin_registry();
+    scenario::load_str_edited(&text, &spec.scenario, base, &registry, |sc| {
+        sc.seed = spec.seed;
+        if let Some(r) = spec.rate {
+            sc.boundary.params.0.insert("rate".into(), r);
         }
-    }
-    Ok(cols)
+        if let Some(a) = spec.acceptances {
+            sc.stop.max_acceptances = Some(a);
+        }
+        if let Some(s) = spec.sample_every {
+            sc.output.sample_every = s;
+        }
+        sc.output.pictures = false;
+    })
 }
 
 /// Fit the energy trace of a finished compression run directory.
@@ -197,26 +162,29 @@ pub fn fit_run(spec: &RunSpec, rate: f64, opts: &FitOptions) -> Result<RunFit, R
         dir: spec.out.clone(),
         message,
     };
-    let cols = read_columns(
-        &spec.out.join("timeseries.csv"),
-        &["acceptances", "energy_change", "strain", "n_cells"],
-    )
-    .map_err(err)?;
+    let cols =
+        crate::fit_cmd::read_csv_columns(&spec.out.join("timeseries.csv"), "acceptances", "energy_change")
+            .map_err(|e| err(e.to_string()))?;
     // Keep one row per acceptance count (rows between acceptances repeat x).
     let (mut x, mut y) = (Vec::new(), Vec::new());
-    for (&t, &e) in cols[0].iter().zip(&cols[1]) {
+    for (&t, &e) in cols.x.iter().zip(&cols.y) {
         if x.last().is_none_or(|&last| t > last) {
             x.push(t);
             y.push(e * PN_NM_PER_EPSILON);
         }
     }
+    let summary: serde_json::Value = std::fs::read_to_string(spec.out.join("summary.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok())
+        .ok_or_else(|| err("cannot read summary.json".into()))?;
+    let observed =
+        |observer: &str, key: &str| summary["observers"][observer][key].as_f64().unwrap_or(f64::NAN);
     let fits = tessera_fit::fit_all(&x, &y, rate, opts).map_err(|e| err(e.to_string()))?;
     let maxwell = fits
         .iter()
         .find(|f| f.model == 1)
         .ok_or_else(|| err("no Maxwell fit".into()))?;
     let value = |name: &str| maxwell.param(name).map_or(f64::NAN, |p| p.value());
-    let n = &cols[3];
     Ok(RunFit {
         spec: spec.clone(),
         rate,
@@ -226,11 +194,8 @@ pub fn fit_run(spec: &RunSpec, rate: f64, opts: &FitOptions) -> Result<RunFit, R
         adj_r2: maxwell.adj_r2,
         maxwell_accepted: maxwell.accepted,
         accepted_models: fits.iter().filter(|f| f.accepted).map(|f| f.model).collect(),
-        final_strain: cols[2].last().copied().unwrap_or(f64::NAN),
-        final_rel_population: match (n.first(), n.last()) {
-            (Some(&a), Some(&b)) if a > 0.0 => b / a,
-            _ => f64::NAN,
-        },
+        final_strain: observed("compression", "final_strain"),
+        final_rel_population: observed("population", "final_rel"),
         fits,
     })
 }

@@ -543,8 +543,20 @@ pub fn load_str(
     overrides: &Overrides,
     registry: &Registry,
 ) -> Result<Loaded, ScenarioError> {
+    load_str_edited(text, path, base_dir, registry, |s| s.apply(overrides))
+}
+
+/// Like [`load_str`], with an arbitrary `edit` of the parsed scenario before
+/// resolution (campaigns that vary a parameter); problems keep their line:col.
+pub fn load_str_edited(
+    text: &str,
+    path: &Path,
+    base_dir: &Path,
+    registry: &Registry,
+    edit: impl FnOnce(&mut Scenario),
+) -> Result<Loaded, ScenarioError> {
     let mut scenario = parse_str(text, path)?;
-    scenario.apply(overrides);
+    edit(&mut scenario);
     let locator = Locator::new(text);
     scenario.resolve(base_dir, registry).map_err(|mut problems| {
         for p in &mut problems {

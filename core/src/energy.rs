@@ -52,9 +52,9 @@ pub trait EnergyTerm: Send + Sync {
     fn cell_energy(&self, ctx: &EnergyContext<'_>) -> f64;
 
     /// A failure the term could not report through `cell_energy` (e.g. a panic
-    /// caught at a dynamic-library boundary; the term then returns `NaN`). The
-    /// run loop polls it after every proposal and stops with
-    /// `StopReason::PluginFailed`. Built-in terms never fail.
+    /// caught at a dynamic-library boundary; the term must then return `NaN`).
+    /// The engine asks for it whenever a non-finite energy appears, and the
+    /// run stops with `StopReason::PluginFailed`. Built-in terms never fail.
     fn failure(&self) -> Option<String> {
         None
     }

@@ -285,10 +285,15 @@ impl Engine {
     /// fate rule (found by the engine) or a failure an energy term reports.
     /// Once set, no more fate cycles run; the run loop stops.
     pub fn failure(&self) -> Option<String> {
-        if let Some(f) = &self.failure {
-            return Some(f.clone());
+        self.failure.clone()
+    }
+
+    /// A failed energy term returns `NaN`, so the terms are asked for a
+    /// failure only where a non-finite energy shows up, not on every proposal.
+    fn check_terms(&mut self) {
+        if self.failure.is_none() {
+            self.failure = self.terms.iter().find_map(|t| t.failure());
         }
-        self.terms.iter().find_map(|t| t.failure())
     }
 
     fn cell_energy_now(&self, id: CellId) -> f64 {
@@ -315,6 +320,9 @@ impl Engine {
             total += e;
         }
         self.total = total;
+        if !total.is_finite() {
+            self.check_terms();
+        }
     }
 
     /// Sum of the per-cell energies recomputed from the cached geometry (ε).
@@ -531,6 +539,7 @@ impl Engine {
                 self.energies[id as usize] = e;
             }
             if accept.is_none() {
+                self.check_terms();
                 Outcome::RejectedDegenerate
             } else {
                 Outcome::RejectedMetropolis

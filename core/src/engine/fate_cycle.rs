@@ -121,6 +121,9 @@ impl Engine {
             self.total += e - self.energies[c as usize];
             self.energies[c as usize] = e;
         }
+        if !self.total.is_finite() {
+            self.check_terms();
+        }
     }
 
     /// Grow the per-id tables to hold `id`.

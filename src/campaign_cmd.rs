@@ -1,4 +1,6 @@
-//! `tessera rheology table|sweep`: the CLI side of [`tessera::rheology`].
+//! The CLI side of the multi-run commands: `tessera rheology table|sweep`
+//! ([`tessera::rheology`]) and `tessera bench accuracy` ([`tessera::accuracy`]),
+//! and the progress bar every long command shares.
 
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -91,8 +93,9 @@ fn prepare(c: &Common, out: &Path) -> Result<(), ExitCode> {
     Ok(())
 }
 
-/// Run everything with a progress bar; report failed runs on stderr.
-fn progress_bar(len: u64) -> ProgressBar {
+/// A progress bar of `len` steps on stderr (hidden when stderr is not a
+/// terminal), drawn with the indicatif `template`.
+pub fn progress_bar(len: u64, template: &str) -> ProgressBar {
     let bar = ProgressBar::with_draw_target(
         Some(len),
         if std::io::stderr().is_terminal() {
@@ -101,16 +104,16 @@ fn progress_bar(len: u64) -> ProgressBar {
             ProgressDrawTarget::hidden()
         },
     );
-    bar.set_style(
-        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} runs (eta {eta})")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
+    bar.set_style(ProgressStyle::with_template(template).unwrap_or_else(|_| ProgressStyle::default_bar()));
     bar.enable_steady_tick(std::time::Duration::from_millis(200));
     bar
 }
 
+const RUNS: &str = "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} runs (eta {eta})";
+
+/// Run everything with a progress bar; report failed runs on stderr.
 fn execute(specs: &[RunSpec], force: bool, reuse: bool) -> Vec<RunFit> {
-    let bar = progress_bar(specs.len() as u64);
+    let bar = progress_bar(specs.len() as u64, RUNS);
     let results = rheology::run_all(specs, force, reuse, &FitOptions::default(), |done, _| {
         bar.set_position(done as u64)
     });
@@ -251,7 +254,7 @@ pub fn accuracy(a: &tessera::accuracy::AccuracyArgs) -> ExitCode {
         "speed against accuracy on {} cells; several minutes (--quick: seconds)",
         accuracy::N
     );
-    let bar = progress_bar(0);
+    let bar = progress_bar(0, RUNS);
     let started = std::time::Instant::now();
     let report = accuracy::measure_all(a, |done, total| {
         bar.set_length(total as u64);
