@@ -446,4 +446,12 @@ impl Observer for DylibObserver {
     fn failure(&self) -> Option<String> {
         self.failure.get().cloned()
     }
+    /// The plugin ABI has no state hooks: a library observer may accumulate
+    /// state we cannot see, so a run with one is not checkpointed (logged).
+    fn save_state(&self) -> Result<Option<tessera_core::checkpoint::PluginState>, String> {
+        Err(format!(
+            "{} comes from a plugin library, which cannot save its state",
+            self.label
+        ))
+    }
 }

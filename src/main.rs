@@ -22,6 +22,11 @@ struct Cli {
 enum Command {
     /// Run a scenario and write its run directory.
     Run(RunArgs),
+    /// Continue a run that was interrupted (killed, crashed), from its last checkpoint.
+    Resume {
+        /// The run directory (`--out` of the interrupted `tessera run`).
+        dir: PathBuf,
+    },
     /// Check a scenario and report every problem.
     Validate {
         /// The scenario file (RON).
@@ -92,6 +97,7 @@ fn main() -> ExitCode {
     init_tracing(cli.verbose);
     match cli.command {
         Command::Run(args) => cmd_run(args),
+        Command::Resume { dir } => cmd_resume(&dir),
         Command::Validate { scenario } => cmd_validate(&scenario),
         Command::Bench(args) => cmd_bench(&args),
         Command::Fit(args) => cmd_fit(&args),
@@ -215,17 +221,41 @@ fn cmd_run(args: RunArgs) -> ExitCode {
         return ExitCode::from(if e.is_bad_input() { BAD_INPUT } else { 1 });
     }
 
-    let max = loaded.run_config.max_iterations;
-    let bar = campaign_cmd::progress_bar(
-        max,
-        "{spinner} [{elapsed_precise}] {wide_bar} {human_pos}/{human_len} it (eta {eta}) {msg}",
-    );
+    let bar = run_progress_bar(loaded.run_config.max_iterations);
     let result = tessera::output::run(loaded, &out, args.force, |s| {
         bar.set_position(s.iteration);
         bar.set_message(format!("acc {} · E {:.2} ε", s.acceptances, s.energy));
         true
     });
     bar.finish_and_clear();
+    report_run(result)
+}
+
+fn run_progress_bar(max_iterations: u64) -> indicatif::ProgressBar {
+    campaign_cmd::progress_bar(
+        max_iterations,
+        "{spinner} [{elapsed_precise}] {wide_bar} {human_pos}/{human_len} it (eta {eta}) {msg}",
+    )
+}
+
+fn cmd_resume(dir: &Path) -> ExitCode {
+    // The bar's length is read from the resolved scenario when it exists; a
+    // missing one is reported by `resume` itself.
+    let max = std::fs::read_to_string(dir.join(tessera::output::files::RESOLVED))
+        .ok()
+        .and_then(|t| ron::from_str::<scenario::Scenario>(&t).ok())
+        .map_or(0, |s| s.stop.max_iterations);
+    let bar = run_progress_bar(max);
+    let result = tessera::output::resume(dir, |s| {
+        bar.set_position(s.iteration);
+        bar.set_message(format!("acc {} · E {:.2} ε", s.acceptances, s.energy));
+        true
+    });
+    bar.finish_and_clear();
+    report_run(result)
+}
+
+fn report_run(result: Result<tessera::output::RunOutcome, tessera::output::RunError>) -> ExitCode {
     match result {
         Ok(o) => {
             let s = &o.summary;

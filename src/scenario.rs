@@ -365,10 +365,23 @@ pub struct OutputOptions {
     /// Write `initial.svg` and `final.svg`.
     #[serde(default = "default_true")]
     pub pictures: bool,
+    /// Acceptances between checkpoints (`checkpoint.bin`, for `tessera resume`); 0 turns them off.
+    #[serde(default = "default_checkpoint_every")]
+    pub checkpoint_every: u64,
+    /// Seconds of wall time before the first checkpoint is written (s, ≥ 0):
+    /// runs shorter than this write none. 0 checkpoints from the start.
+    #[serde(default = "default_checkpoint_after")]
+    pub checkpoint_after_seconds: f64,
 }
 
 fn default_sample_every() -> u64 {
     1000
+}
+fn default_checkpoint_every() -> u64 {
+    100_000
+}
+fn default_checkpoint_after() -> f64 {
+    60.0
 }
 fn default_true() -> bool {
     true
@@ -379,6 +392,8 @@ impl Default for OutputOptions {
         OutputOptions {
             sample_every: default_sample_every(),
             pictures: true,
+            checkpoint_every: default_checkpoint_every(),
+            checkpoint_after_seconds: default_checkpoint_after(),
         }
     }
 }
@@ -597,6 +612,8 @@ pub struct Loaded {
     pub reference_means: MeansSpec,
     /// Stopping and sampling.
     pub run_config: RunConfig,
+    /// Directory the scenario's relative paths were resolved against.
+    pub base_dir: PathBuf,
 }
 
 impl fmt::Debug for Loaded {
@@ -863,6 +880,13 @@ impl Scenario {
         if self.output.sample_every == 0 {
             push("output.sample_every".into(), "must be ≥ 1 iteration".into());
         }
+        let after = self.output.checkpoint_after_seconds;
+        if !(after >= 0.0 && after.is_finite()) {
+            push(
+                "output.checkpoint_after_seconds".into(),
+                format!("must be ≥ 0 s and finite, got {after}"),
+            );
+        }
 
         // Initial cells.
         let domain = boundary.as_ref().map(|b| b.initial_domain());
@@ -1017,6 +1041,7 @@ impl Scenario {
             fate_is_none: self.fate.name == "none" && self.fate.path.is_none(),
             fate_cycle: self.fate_cycle,
             reference_means: self.reference_means,
+            base_dir: base_dir.to_path_buf(),
             run_config: RunConfig {
                 max_iterations: self.stop.max_iterations,
                 max_acceptances: self.stop.max_acceptances,

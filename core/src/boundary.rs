@@ -1,5 +1,6 @@
 //! The [`Boundary`] extension trait: the domain the cells live in.
 
+use crate::checkpoint::PluginState;
 use crate::geometry::{Polygon, Vec2};
 
 /// Read-only view given to a boundary after each accepted configuration.
@@ -48,5 +49,16 @@ pub trait Boundary: Send + Sync {
     /// generator at `p` goes. Default: it stays where it is.
     fn reposition(&self, _old: &Polygon, _new: &Polygon, p: Vec2) -> Vec2 {
         p
+    }
+
+    /// The boundary's state for a checkpoint (a moving wall's position and
+    /// schedule). `Ok(None)` (the default): a static boundary with no state.
+    /// `Err` turns checkpoints off for the run (logged).
+    fn save_state(&self) -> Result<Option<PluginState>, String> {
+        Ok(None)
+    }
+    /// Continue from what [`Boundary::save_state`] returned.
+    fn restore_state(&mut self, _state: &PluginState) -> Result<(), String> {
+        Ok(())
     }
 }

@@ -49,7 +49,7 @@ impl CellType {
 }
 
 /// Bookkeeping for one live cell.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CellRecord {
     /// Stable id (also the generator id in the tessellation).
     pub id: CellId,

@@ -281,6 +281,75 @@ impl Engine {
         Ok(engine)
     }
 
+    /// The engine's whole mutable state, for a checkpoint (see [`crate::checkpoint`]).
+    /// Call between steps. Fails if the boundary cannot save its state.
+    pub fn snapshot(&self) -> Result<crate::checkpoint::EngineSnapshot, crate::checkpoint::CheckpointError> {
+        let boundary = self
+            .boundary
+            .save_state()
+            .map_err(crate::checkpoint::CheckpointError::Plugin)?;
+        Ok(crate::checkpoint::EngineSnapshot {
+            tess: self.tess.clone(),
+            type_names: self.types.iter().map(|t| t.name.clone()).collect(),
+            records: self.records.clone(),
+            mechanics: self.mechanics.clone(),
+            energies: self.energies.clone(),
+            total: self.total,
+            reference_area: self.reference_area,
+            phantoms: self.phantoms,
+            rng: self.rng.clone(),
+            stats: self.stats,
+            full_rebuild: self.full_rebuild,
+            fate: self.fate_snapshot(),
+            failure: self.failure.clone(),
+            boundary,
+        })
+    }
+
+    /// Continue from a snapshot. The engine must have been built (and its
+    /// fate rule attached) from the same scenario; its plugins are kept, its
+    /// state is replaced. On a mismatch error the engine is unchanged; after
+    /// a plugin error (a boundary refusing its state) discard it.
+    pub fn restore(
+        &mut self,
+        snap: crate::checkpoint::EngineSnapshot,
+    ) -> Result<(), crate::checkpoint::CheckpointError> {
+        use crate::checkpoint::CheckpointError::Mismatch;
+        let names: Vec<&str> = self.types.iter().map(|t| t.name.as_str()).collect();
+        if snap.type_names != names {
+            return Err(Mismatch(format!(
+                "cell types {:?} in the checkpoint, {:?} in the scenario",
+                snap.type_names, names
+            )));
+        }
+        if let Some(bad) = snap
+            .records
+            .iter()
+            .flatten()
+            .find(|r| r.cell_type as usize >= self.types.len())
+        {
+            return Err(Mismatch(format!("cell {} has an unknown type", bad.id)));
+        }
+        if let Some(b) = &snap.boundary {
+            self.boundary
+                .restore_state(b)
+                .map_err(crate::checkpoint::CheckpointError::Plugin)?;
+        }
+        self.restore_fate(snap.fate)?;
+        self.tess = snap.tess;
+        self.records = snap.records;
+        self.mechanics = snap.mechanics;
+        self.energies = snap.energies;
+        self.total = snap.total;
+        self.reference_area = snap.reference_area;
+        self.phantoms = snap.phantoms;
+        self.rng = snap.rng;
+        self.stats = snap.stats;
+        self.full_rebuild = snap.full_rebuild;
+        self.failure = snap.failure;
+        Ok(())
+    }
+
     /// The first failure of a plugin, if any: invalid probabilities of the
     /// fate rule (found by the engine) or a failure an energy term reports.
     /// Once set, no more fate cycles run; the run loop stops.

@@ -12,6 +12,7 @@
 
 pub mod boundary;
 pub mod cell;
+pub mod checkpoint;
 pub mod energy;
 pub mod engine;
 pub mod fate;

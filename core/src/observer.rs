@@ -4,6 +4,7 @@
 //! key/value pairs to the run summary; the CLI writes both to disk.
 
 use crate::cell::{CellRecord, Mechanics};
+use crate::checkpoint::PluginState;
 use crate::engine::Engine;
 use crate::geometry::{CellId, Tessellation};
 
@@ -74,5 +75,18 @@ pub trait Observer: Send {
     /// with `StopReason::PluginFailed`.
     fn failure(&self) -> Option<String> {
         None
+    }
+    /// The observer's accumulated state for a checkpoint. `Ok(None)` (the
+    /// default) means it has none: a stateless observer. An observer that
+    /// accumulates (origins, running sums, maxima) must save everything
+    /// [`Observer::restore_state`] needs to continue bit for bit, e.g.
+    /// `PluginState::encode(self)` on a serde-derived struct. `Err` turns
+    /// checkpoints off for the run (logged).
+    fn save_state(&self) -> Result<Option<PluginState>, String> {
+        Ok(None)
+    }
+    /// Continue from what [`Observer::save_state`] returned.
+    fn restore_state(&mut self, _state: &PluginState) -> Result<(), String> {
+        Ok(())
     }
 }

@@ -3,6 +3,8 @@
 //! The loop reports through a [`RunSink`]; the CLI's sink writes CSV rows
 //! and drives the progress bar, a test's sink collects rows in memory.
 
+pub use crate::checkpoint::LoopState;
+use crate::checkpoint::{Checkpoint, CheckpointError, PluginState};
 use crate::engine::{Engine, Stats};
 use crate::observer::{Observer, ObserverContext};
 
@@ -118,6 +120,65 @@ pub trait RunSink {
     fn progress(&mut self, _iteration: u64) -> bool {
         true
     }
+    /// Acceptances between checkpoints (`None`, the default: never). Asked once, at the start.
+    fn checkpoint_every(&self) -> Option<u64> {
+        None
+    }
+    /// A checkpoint is due: the loop is between iterations and `state` is its
+    /// own counters. The sink decides whether and how to save it (e.g.
+    /// [`make_checkpoint`]). Samples already passed to [`RunSink::sample`]
+    /// are part of the checkpointed past.
+    fn checkpoint(
+        &mut self,
+        _engine: &Engine,
+        _observers: &[Box<dyn Observer>],
+        _state: &LoopState,
+    ) -> Result<(), Self::Error> {
+        Ok(())
+    }
+}
+
+/// Everything [`run_from`] needs to continue: the engine, every observer's state
+/// and the loop's counters. `extra` is the caller's (e.g. file lengths).
+pub fn make_checkpoint(
+    engine: &Engine,
+    observers: &[Box<dyn Observer>],
+    state: &LoopState,
+    extra: PluginState,
+) -> Result<Checkpoint, CheckpointError> {
+    let observers = observers
+        .iter()
+        .map(|o| o.save_state().map_err(CheckpointError::Plugin))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(Checkpoint {
+        run: *state,
+        engine: engine.snapshot()?,
+        observers,
+        extra,
+    })
+}
+
+/// Restore a checkpoint into an engine and observers freshly built from the
+/// same scenario; returns the loop state to pass to [`run_from`].
+pub fn restore_checkpoint(
+    engine: &mut Engine,
+    observers: &mut [Box<dyn Observer>],
+    checkpoint: Checkpoint,
+) -> Result<LoopState, CheckpointError> {
+    if checkpoint.observers.len() != observers.len() {
+        return Err(CheckpointError::Mismatch(format!(
+            "{} observers in the checkpoint, {} in the scenario",
+            checkpoint.observers.len(),
+            observers.len()
+        )));
+    }
+    engine.restore(checkpoint.engine)?;
+    for (o, st) in observers.iter_mut().zip(&checkpoint.observers) {
+        if let Some(st) = st {
+            o.restore_state(st).map_err(CheckpointError::Plugin)?;
+        }
+    }
+    Ok(checkpoint.run)
 }
 
 /// What a finished run reports.
@@ -176,30 +237,55 @@ pub fn run<S: RunSink>(
     config: &RunConfig,
     sink: &mut S,
 ) -> Result<RunReport, S::Error> {
+    run_from(engine, observers, config, sink, None)
+}
+
+/// [`run`], or its continuation from a checkpoint's loop state (`resume`,
+/// after [`restore_checkpoint`]): the continued run makes the same samples,
+/// checkpoints and decisions as an uninterrupted one. `max_iterations`
+/// counts from the original start.
+pub fn run_from<S: RunSink>(
+    engine: &mut Engine,
+    observers: &mut [Box<dyn Observer>],
+    config: &RunConfig,
+    sink: &mut S,
+    resume: Option<LoopState>,
+) -> Result<RunReport, S::Error> {
     let every = config.sample_every.max(1);
-    let start = engine.stats().proposals;
-    let mut last = (start, engine.stats().accepted);
+    let checkpoint_every = sink.checkpoint_every().filter(|&n| n > 0);
     let mut buf = Vec::new();
-    emit(engine, observers, &mut last, &mut buf, sink)?;
-    let mut failure = observer_failure(observers);
+    let mut st = match resume {
+        Some(st) => st,
+        None => {
+            let mut st = LoopState {
+                done: 0,
+                last_sample: (engine.stats().proposals, engine.stats().accepted),
+                emitted_at: 0,
+                reference_energy: engine.total_energy(),
+                start: engine.stats().proposals,
+            };
+            emit(engine, observers, &mut st.last_sample, &mut buf, sink)?;
+            st
+        }
+    };
+    let mut failure = observer_failure(observers).or_else(|| engine.failure());
     let mut reason = if failure.is_some() {
         StopReason::PluginFailed
     } else {
         StopReason::MaxIterations
     };
-    let mut reference = engine.total_energy();
     let has_hooks = !observers.is_empty();
-    let mut done = 0u64;
-    let mut emitted_at = 0u64;
-    while failure.is_none() && done < config.max_iterations {
+    while failure.is_none() && st.done < config.max_iterations {
         let outcome = engine.step();
-        done += 1;
+        st.done += 1;
+        let done = st.done;
         failure = engine.failure();
         if failure.is_some() {
             reason = StopReason::PluginFailed;
             break;
         }
-        if outcome == crate::engine::Outcome::Accepted {
+        let accepted = outcome == crate::engine::Outcome::Accepted;
+        if accepted {
             if has_hooks {
                 let ctx = ObserverContext::new(engine);
                 for o in observers.iter_mut() {
@@ -229,14 +315,14 @@ pub fn run<S: RunSink>(
             }
         }
         if done.is_multiple_of(every) {
-            emit(engine, observers, &mut last, &mut buf, sink)?;
-            emitted_at = done;
+            emit(engine, observers, &mut st.last_sample, &mut buf, sink)?;
+            st.emitted_at = done;
             failure = observer_failure(observers);
             if failure.is_some() {
                 reason = StopReason::PluginFailed;
                 break;
             }
-            if !sink.progress(start + done) {
+            if !sink.progress(st.start + done) {
                 reason = StopReason::Cancelled;
                 break;
             }
@@ -244,23 +330,29 @@ pub fn run<S: RunSink>(
         if let Some(c) = config.convergence {
             if c.window > 0 && done.is_multiple_of(c.window) {
                 let e = engine.total_energy();
-                if (e - reference).abs() < c.rel_change * reference.abs() {
+                if (e - st.reference_energy).abs() < c.rel_change * st.reference_energy.abs() {
                     reason = StopReason::Converged;
                     break;
                 }
-                reference = e;
+                st.reference_energy = e;
             }
         }
+        if accepted
+            && checkpoint_every.is_some_and(|n| engine.stats().accepted.is_multiple_of(n))
+            && st.done < config.max_iterations
+        {
+            sink.checkpoint(engine, observers, &st)?;
+        }
     }
-    if emitted_at != done {
-        emit(engine, observers, &mut last, &mut buf, sink)?;
+    if st.emitted_at != st.done {
+        emit(engine, observers, &mut st.last_sample, &mut buf, sink)?;
     }
     if let Some(msg) = &failure {
         tracing::error!("stopping: {msg}");
     }
     Ok(RunReport {
         reason,
-        iterations: done,
+        iterations: st.done,
         failure,
     })
 }

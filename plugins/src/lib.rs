@@ -7,6 +7,7 @@
 //! **Architecture invariant:** plugins compute; they never mutate the tissue.
 
 pub mod boundary;
+mod checkpoint;
 pub mod energy;
 pub mod fate;
 pub mod observer;

@@ -78,6 +78,52 @@ impl Engine {
         Ok(())
     }
 
+    pub(super) fn fate_snapshot(&self) -> Option<crate::checkpoint::FateSnapshot> {
+        self.fate.as_ref().map(|f| crate::checkpoint::FateSnapshot {
+            config: f.config,
+            means: f.means,
+            status: f.status.clone(),
+            protected_until: f.protected_until.clone(),
+            pending: f.pending.clone(),
+            next_id: f.next_id,
+            initial_n: f.initial_n,
+            counts: f.counts,
+        })
+    }
+
+    /// Put a saved fate state into the attached rule's slot. The rule and its
+    /// configuration come from the scenario; they must agree with the snapshot.
+    pub(super) fn restore_fate(
+        &mut self,
+        snap: Option<crate::checkpoint::FateSnapshot>,
+    ) -> Result<(), crate::checkpoint::CheckpointError> {
+        use crate::checkpoint::CheckpointError::Mismatch;
+        match (&mut self.fate, snap) {
+            (None, None) => Ok(()),
+            (Some(f), Some(s)) => {
+                if f.config != s.config {
+                    return Err(Mismatch("the fate cycle parameters differ".into()));
+                }
+                if f.means != s.means {
+                    return Err(Mismatch("the reference means X_m differ".into()));
+                }
+                f.status = s.status;
+                f.protected_until = s.protected_until;
+                f.pending = s.pending;
+                f.next_id = s.next_id;
+                f.initial_n = s.initial_n;
+                f.counts = s.counts;
+                Ok(())
+            }
+            (Some(_), None) => Err(Mismatch(
+                "the scenario has a fate rule, the checkpoint none".into(),
+            )),
+            (None, Some(_)) => Err(Mismatch(
+                "the checkpoint has a fate rule, the scenario none".into(),
+            )),
+        }
+    }
+
     /// Event counters, if a rule is attached.
     pub fn fate_counts(&self) -> Option<FateCounts> {
         self.fate.as_ref().map(|f| f.counts)

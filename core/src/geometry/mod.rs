@@ -29,7 +29,7 @@ pub enum Neighbor {
 }
 
 /// One straight edge of a clipped Voronoi cell, in counter-clockwise order.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Edge {
     /// What lies across the edge.
     pub neighbor: Neighbor,
@@ -42,7 +42,7 @@ pub struct Edge {
 }
 
 /// The clipped Voronoi polygon of one cell.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct CellGeometry {
     /// Area (µm²).
     pub area: f64,

@@ -6,6 +6,7 @@ use super::clip::{
 use super::polygon::Polygon;
 use super::vec2::Vec2;
 use super::{CellGeometry, CellId, Neighbor};
+use serde::{Deserialize, Serialize};
 use spade::handles::FixedVertexHandle;
 use spade::{DelaunayTriangulation, HasPosition, Point2, PositionInTriangulation, Triangulation};
 
@@ -51,7 +52,7 @@ pub enum MoveError {
 }
 
 /// Vertex data stored in the Delaunay triangulation.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 struct Site {
     /// Position handed to spade (underflow-mitigated copy of `pos`).
     spade: Point2<f64>,
@@ -85,7 +86,7 @@ fn spade_point(p: Vec2) -> Point2<f64> {
 
 type Dt = DelaunayTriangulation<Site>;
 
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 struct CellData {
     id: CellId,
     pos: Vec2,
@@ -95,7 +96,7 @@ struct CellData {
     saved: bool,
 }
 
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 enum Undo {
     Moved { id: CellId, old: Vec2 },
     Inserted { id: CellId },
@@ -126,7 +127,11 @@ const RELAYOUT_MIN_CELLS: usize = 32_768;
 /// Internally a spade Delaunay triangulation carries the ids; maps from id
 /// to cell data are `Vec`-indexed (memory grows with the largest id ever
 /// used, 4 bytes per id), no hashing, so everything is deterministic.
-#[derive(Clone, Debug)]
+///
+/// It serialises (for checkpoints) with spade's arrays as they are, so a
+/// restored tessellation walks its triangulation in the same order and
+/// computes bit-identical geometry; scratch buffers are not saved.
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Tessellation {
     domain: Polygon,
     dt: Dt,
@@ -135,14 +140,20 @@ pub struct Tessellation {
     ids: Vec<CellId>,
     journal: Vec<Undo>,
     saved: Vec<(CellId, CellGeometry)>,
+    #[serde(skip)]
     pool: Vec<CellGeometry>,
     affected: Vec<CellId>,
+    #[serde(skip)]
     pending: Vec<CellId>,
+    #[serde(skip)]
     scratch: ClipScratch,
+    #[serde(skip)]
     nbuf: Vec<(CellId, Vec2)>,
     /// Neighbours and circumcentres of the star of an in-place move (see
     /// `recompute_in_place`; `compute` uses `nbuf`).
+    #[serde(skip)]
     star: Vec<(CellId, Vec2)>,
+    #[serde(skip)]
     cbuf: Vec<Vec2>,
     /// spade removals/insertions since the triangulation was last laid out
     /// in id order (see [`Tessellation::commit`]).
@@ -251,6 +262,36 @@ impl Tessellation {
             let id = self.dt.vertex(v).data().id;
             let k = self.index_of[id as usize] as usize;
             self.cells[k].handle = v;
+        }
+        Ok(())
+    }
+
+    /// Consistency of a deserialised tessellation (a checkpoint): the id
+    /// tables agree with each other and with spade's vertices, and no
+    /// transaction is open. Corruption beyond this is caught by the
+    /// checkpoint's checksum.
+    pub fn validate(&self) -> Result<(), String> {
+        if !self.journal.is_empty() {
+            return Err("a transaction is open".into());
+        }
+        if self.cells.len() != self.ids.len() || self.dt.num_vertices() != self.cells.len() {
+            return Err(format!(
+                "{} cells, {} ids, {} triangulation vertices",
+                self.cells.len(),
+                self.ids.len(),
+                self.dt.num_vertices()
+            ));
+        }
+        for (k, c) in self.cells.iter().enumerate() {
+            if slot_of(&self.index_of, c.id) != Some(k) {
+                return Err(format!("cell {} is not indexed", c.id));
+            }
+            if c.handle.index() >= self.dt.num_vertices() || self.dt.vertex(c.handle).data().id != c.id {
+                return Err(format!("cell {} has a stale triangulation handle", c.id));
+            }
+        }
+        if self.ids.windows(2).any(|w| w[0] >= w[1]) {
+            return Err("ids are not strictly ascending".into());
         }
         Ok(())
     }

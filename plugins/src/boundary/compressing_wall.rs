@@ -67,7 +67,7 @@ pub const INFO: PluginInfo = PluginInfo {
 };
 
 /// The moving-wall box.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct CompressingWall {
     width: f64,
     height: f64,
@@ -145,6 +145,7 @@ fn left(domain: &Polygon) -> f64 {
 }
 
 impl Boundary for CompressingWall {
+    crate::checkpoint::whole_struct_state!();
     fn initial_domain(&self) -> Polygon {
         self.domain_at(0.0)
             .expect("validated in new: positive finite width and height")

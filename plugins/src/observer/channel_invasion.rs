@@ -104,7 +104,7 @@ pub fn measure(ctx: &ObserverContext<'_>, mouth_x: f64) -> Invasion {
 }
 
 /// The observer.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct ChannelInvasion {
     mouth_x: f64,
     max_lead: f64,
@@ -128,6 +128,7 @@ impl ChannelInvasion {
 }
 
 impl Observer for ChannelInvasion {
+    crate::checkpoint::whole_struct_state!();
     fn columns(&self) -> Vec<String> {
         ["lead_distance", "invaded_area", "invading_cells"]
             .map(String::from)

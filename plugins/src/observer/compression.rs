@@ -47,13 +47,14 @@ fn width(domain: &Polygon) -> f64 {
 }
 
 /// The observer.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct Compression {
     start: Option<(f64, f64, f64)>,
     max_change: f64,
 }
 
 impl Observer for Compression {
+    crate::checkpoint::whole_struct_state!();
     fn columns(&self) -> Vec<String> {
         ["wall_x", "strain", "domain_area", "density", "energy_change"]
             .map(String::from)

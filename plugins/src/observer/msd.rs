@@ -145,7 +145,7 @@ pub fn fit_power_law(t: &[f64], y: &[f64]) -> Option<PowerLawFit> {
 }
 
 /// One point of an MSD curve.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MsdPoint {
     /// Lag (acceptances).
     pub lag: u64,
@@ -158,7 +158,7 @@ pub struct MsdPoint {
 }
 
 /// The MSD curve of one window.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MsdWindow {
     /// Start (acceptances).
     pub start: u64,
@@ -180,7 +180,7 @@ impl MsdWindow {
 }
 
 /// The observer.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Msd {
     windows: usize,
     window_length: u64,
@@ -280,6 +280,7 @@ impl Msd {
 }
 
 impl Observer for Msd {
+    crate::checkpoint::whole_struct_state!();
     fn sample(&mut self, ctx: &ObserverContext<'_>, _row: &mut Vec<f64>) {
         if self.curves.is_empty() {
             collect_cells(ctx, &mut self.buf);

@@ -63,7 +63,7 @@ pub fn turnover(c: Counts, n_start: usize) -> f64 {
 }
 
 /// The observer.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Population {
     min_rel: f64,
     max_rel: f64,
@@ -121,6 +121,7 @@ impl Population {
 }
 
 impl Observer for Population {
+    crate::checkpoint::whole_struct_state!();
     fn columns(&self) -> Vec<String> {
         ["n_cells_rel", "deaths", "divisions"].map(String::from).to_vec()
     }

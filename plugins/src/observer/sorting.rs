@@ -147,7 +147,7 @@ fn type_ratio(ctx: &ObserverContext<'_>, m: &Mixing) -> f64 {
 }
 
 /// The observer.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Sorting {
     speed: Speed,
 }
@@ -162,6 +162,7 @@ impl Sorting {
 }
 
 impl Observer for Sorting {
+    crate::checkpoint::whole_struct_state!();
     fn columns(&self) -> Vec<String> {
         [
             "segregation",

@@ -60,7 +60,7 @@ pub fn build(p: &Params) -> Result<Box<dyn Observer>, Vec<String>> {
 }
 
 /// One live cell as the displacement observers see it.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CellSample {
     /// Cell id.
     pub id: CellId,
@@ -91,7 +91,7 @@ pub fn collect_cells(ctx: &ObserverContext<'_>, buf: &mut Vec<CellSample>) {
 /// Reference positions of the cells alive at one acceptance count, indexed
 /// by cell id. Taking a new snapshot costs O(live cells): entries are
 /// invalidated by a generation stamp, not cleared.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct Snapshot {
     pos: Vec<Vec2>,
     stamp: Vec<u64>,
@@ -149,7 +149,7 @@ impl Snapshot {
 }
 
 /// Running sum for a mean and standard deviation.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 struct Acc {
     n: u64,
     sum: f64,
@@ -172,7 +172,7 @@ impl Acc {
 }
 
 /// The observer.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Speed {
     interval: u64,
     snap: Snapshot,
@@ -290,6 +290,7 @@ impl Speed {
 }
 
 impl Observer for Speed {
+    crate::checkpoint::whole_struct_state!();
     fn columns(&self) -> Vec<String> {
         vec!["speed".to_string(), "speed_mean".to_string()]
     }
