@@ -1,29 +1,10 @@
-//! Human-readable listing of every registered plugin and the cell-type fields.
+//! Human-readable listing of every registered plugin and every scenario field.
 
 use std::fmt::Write as _;
 use tessera_core::registry::{ParamSpec, PluginKind, Registry};
 
-/// The cell-type fields of a scenario: name, unit, meaning.
-pub const CELL_TYPE_FIELDS: &[(&str, &str, &str)] = &[
-    ("stiffness", "ε/µm²", "cortex stiffness k in ½k(P − 2√(πA))²; ≥ 0"),
-    (
-        "adhesion",
-        "ε/µm",
-        "adhesion coefficient γ; an interface uses the lower of its two cells' values; ≥ 0",
-    ),
-    (
-        "pressure",
-        "ε",
-        "internal pressure coefficient λ in −λ log(A/A0); finite",
-    ),
-    (
-        "phantom",
-        "bool",
-        "optional (default false): a placeholder type that never dies or divides and is not counted in N_start",
-    ),
-];
-
-fn range(p: &ParamSpec) -> String {
+/// The valid range of a parameter as text: `[a, b]`, `≥ a`, `≤ b` or `any`.
+pub fn range(p: &ParamSpec) -> String {
     match (p.min, p.max) {
         (Some(a), Some(b)) => format!("[{a}, {b}]"),
         (Some(a), None) => format!("≥ {a}"),
@@ -33,7 +14,7 @@ fn range(p: &ParamSpec) -> String {
 }
 
 /// Every plugin by kind with its parameters (default, unit, range, description),
-/// then the cell-type fields.
+/// then every scenario field outside plugins ([`crate::scenario_docs::FIELDS`]).
 pub fn plugin_catalog(registry: &Registry) -> String {
     let mut o = String::new();
     let mut current: Option<PluginKind> = None;
@@ -63,10 +44,8 @@ pub fn plugin_catalog(registry: &Registry) -> String {
     }
     let _ = writeln!(
         o,
-        "\ncell type fields (cell_types: {{ \"name\": (stiffness: .., adhesion: .., pressure: ..) }}):"
+        "\nscenario fields (outside plugin parameters; `<name>` is a cell-type name, `<plugin>` any plugin reference):"
     );
-    for (name, unit, desc) in CELL_TYPE_FIELDS {
-        let _ = writeln!(o, "  {name:<12} {unit:<7} {desc}");
-    }
+    o.push_str(&crate::scenario_docs::fields_text());
     o
 }

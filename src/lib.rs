@@ -2,7 +2,7 @@
 //!
 //! The user-facing layer of Tessera: scenario files ([`scenario`]), run
 //! directories ([`output`]), pictures ([`svg`]), measurement plots ([`plots`]), the plugin catalogue
-//! ([`catalog`]) and user plugins from dynamic libraries ([`dylib`]). The `tessera` binary (src/main.rs) is a thin CLI over this
+//! ([`catalog`]) and the scenario field table ([`scenario_docs`]) and user plugins from dynamic libraries ([`dylib`]). The `tessera` binary (src/main.rs) is a thin CLI over this
 //! library; the library never prints, it returns `thiserror` errors and logs
 //! through `tracing`.
 //!
@@ -25,6 +25,7 @@ pub mod output;
 pub mod plots;
 pub mod rheology;
 pub mod scenario;
+pub mod scenario_docs;
 pub mod svg;
 
 pub use output::{run, RunError, RunOutcome};
