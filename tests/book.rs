@@ -40,6 +40,19 @@ fn pages() -> Vec<PathBuf> {
     out
 }
 
+/// Every page with its text and its directory (which relative paths start from).
+fn pages_with_text() -> Vec<(PathBuf, String, PathBuf)> {
+    pages()
+        .into_iter()
+        .map(|page| {
+            let file = src_dir().join(&page);
+            let text = std::fs::read_to_string(&file).expect("page");
+            let dir = file.parent().expect("in a dir").to_path_buf();
+            (page, text, dir)
+        })
+        .collect()
+}
+
 /// `a/b/../c` → `a/c` without touching the file system.
 fn normalise(p: &Path) -> PathBuf {
     let mut out = PathBuf::new();
@@ -155,9 +168,7 @@ fn summary_lists_every_page_and_every_entry_exists() {
 fn every_include_resolves() {
     let mut problems = Vec::new();
     let mut count = 0;
-    for page in pages() {
-        let text = std::fs::read_to_string(src_dir().join(&page)).expect("page");
-        let dir = src_dir().join(&page).parent().expect("in a dir").to_path_buf();
+    for (page, text, dir) in pages_with_text() {
         for (path, anchor) in includes(&text) {
             count += 1;
             let file = dir.join(&path);
@@ -185,9 +196,7 @@ fn every_include_resolves() {
 fn every_relative_link_and_image_exists() {
     let mut problems = Vec::new();
     let mut count = 0;
-    for page in pages() {
-        let text = std::fs::read_to_string(src_dir().join(&page)).expect("page");
-        let dir = src_dir().join(&page).parent().expect("in a dir").to_path_buf();
+    for (page, text, dir) in pages_with_text() {
         for target in link_targets(&prose(&text)) {
             if is_external(&target) {
                 continue;
@@ -208,9 +217,7 @@ fn rust_code_is_included_from_compiled_files() {
     // Directories whose `.rs` files `cargo test --workspace` compiles.
     let compiled = ["src/", "core/", "plugins/", "fit/", "abi/", "examples/", "tests/"];
     let mut problems = Vec::new();
-    for page in pages() {
-        let text = std::fs::read_to_string(src_dir().join(&page)).expect("page");
-        let dir = src_dir().join(&page).parent().expect("in a dir").to_path_buf();
+    for (page, text, dir) in pages_with_text() {
         let mut in_rust = None;
         for (n, line) in text.lines().enumerate() {
             let t = line.trim_start();
