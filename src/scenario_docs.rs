@@ -103,9 +103,11 @@ pub const FIELDS: &[FieldDoc] = &[
 pub fn fields_text() -> String {
     let mut o = String::new();
     for d in FIELDS {
-        let default = d.default.unwrap_or("required");
+        let default = d
+            .default
+            .map_or("required".to_string(), |v| format!("default {v}"));
         o.push_str(&format!(
-            "  {:<44} default {}, unit {}: {}\n",
+            "  {:<44} {}, unit {}: {}\n",
             d.path, default, d.unit, d.description
         ));
     }
