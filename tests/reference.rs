@@ -142,6 +142,8 @@ fn maximal(initial: Initial, scheme: Scheme, means: MeansSpec) -> Scenario {
         output: OutputOptions {
             sample_every: 1,
             pictures: false,
+            checkpoint_every: 1,
+            checkpoint_after_seconds: 0.0,
         },
     }
 }
