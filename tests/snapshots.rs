@@ -20,13 +20,13 @@
 //!   the smaller box (`[0, w/3] × [0, h/3]`), written to a temporary file —
 //!   relaxed cells at the shipped density, generated deterministically from
 //!   the checked-in state, so no small state needs to be checked in;
-//! - **time**: every duration is divided by [`TIME_DIVISOR`] (25):
+//! - **time**: every duration is divided by [`TIME_DIVISOR`] (10):
 //!   `max_iterations`, `max_acceptances`, the fate `cycle` (so a twin
 //!   holds as many death-and-division cycles as its scenario),
 //!   `sample_every`, and the duration parameters in [`DURATIONS`] (the
 //!   compressing wall's start, the MSD window, the clock rule's ages);
 //! - parameters in [`LENGTHS`] (domain sizes, the channel mouth) are divided
-//!   by 3, and the wall speed ([`RATES`]) is multiplied by 25/3 so that the
+//!   by 3, and the wall speed ([`RATES`]) is multiplied by 10/3 so that the
 //!   wall travels the same fraction of the (smaller) box in the (shorter) run;
 //! - the fate `transition`, `protect_cycles`, the convergence test, the
 //!   temperature, step and every mechanical parameter are kept: they are
@@ -45,7 +45,9 @@
 //!
 //! The run's `summary.json` (engine counters, cells, energies, the
 //! reference area and every observer's summary), the number of cells at the
-//! start and the number of time-series rows, and for twins with a
+//! start, the number of time-series rows and the mean of every
+//! time-series column (so what observers `sample()` along the run counts,
+//! not only their final summary), and for twins with a
 //! `compressing_wall` boundary the five viscoelastic fits of the energy trace
 //! (`tessera::rheology::fit_run`, the code behind `tessera rheology`):
 //! parameter values, τ_r, adjusted R² and acceptance. Every float is rounded
@@ -72,7 +74,7 @@ use tessera_fit::FitOptions;
 /// Domain side of a scenario / of its twin.
 const LENGTH_DIVISOR: f64 = 3.0;
 /// Durations of a scenario / of its twin.
-const TIME_DIVISOR: f64 = 25.0;
+const TIME_DIVISOR: f64 = 10.0;
 /// Significant figures of every float in a snapshot.
 const SIGNIFICANT_FIGURES: usize = 6;
 
@@ -305,6 +307,34 @@ fn derive_twin(sc: &mut Scenario, base: &Path, work: &Path, registry: &Registry)
     Ok(())
 }
 
+/// Rows of a `timeseries.csv` and, per column, the mean of its finite values
+/// (what `sample()` reported along the run, not only at the end).
+fn column_means(path: &Path) -> Result<(usize, Map<String, Value>), String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+    let mut sums = vec![(0.0, 0u64); header.len()];
+    let mut rows = 0;
+    for line in lines {
+        rows += 1;
+        for (acc, cell) in sums.iter_mut().zip(line.split(',')) {
+            if let Some(v) = cell.trim().parse::<f64>().ok().filter(|v| v.is_finite()) {
+                acc.0 += v;
+                acc.1 += 1;
+            }
+        }
+    }
+    let means = header
+        .iter()
+        .zip(&sums)
+        .map(|(name, &(sum, n))| {
+            let mean = if n > 0 { round(sum / n as f64) } else { Value::Null };
+            (name.trim().to_string(), mean)
+        })
+        .collect();
+    Ok((rows, means))
+}
+
 /// Run the twin of `file` (with `edit` applied after derivation) and build its snapshot value.
 fn run_twin(file: &Path, edit: &dyn Fn(&mut Scenario)) -> Result<Value, String> {
     let text = std::fs::read_to_string(file).map_err(|e| e.to_string())?;
@@ -336,13 +366,10 @@ fn run_twin(file: &Path, edit: &dyn Fn(&mut Scenario)) -> Result<Value, String> 
     let mut summary = serde_json::to_value(&outcome.summary).map_err(|e| e.to_string())?;
     let fields = summary.as_object_mut().ok_or("summary is not an object")?;
     fields.remove("energy_relative_difference");
-    let rows = std::fs::read_to_string(out.join("timeseries.csv"))
-        .map_err(|e| e.to_string())?
-        .lines()
-        .count()
-        .saturating_sub(1);
+    let (rows, means) = column_means(&out.join("timeseries.csv"))?;
     fields.insert("start_cells".into(), json!(start_cells));
     fields.insert("timeseries_rows".into(), json!(rows));
+    fields.insert("timeseries_means".into(), Value::Object(means));
     if let Some(rate) = wall_rate {
         let spec = RunSpec {
             scenario: file.to_path_buf(),
