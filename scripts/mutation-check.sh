@@ -29,13 +29,15 @@ while IFS= read -r entry || [ -n "$entry" ]; do
   old=$(trim "${rest%% | *}")
   new=$(trim "${rest#* | }")
   n=$((n + 1))
+  shown_old=${old//|/\\|}
+  shown_new=${new//|/\\|}
   if ! git diff --quiet -- "$file"; then
-    echo "| $n | \`$old\` → \`$new\` | $file | skipped: file has local changes |"
+    echo "| $n | \`$shown_old\` → \`$shown_new\` | $file | skipped: file has local changes |"
     continue
   fi
   line=$(grep -nF -m1 -- "$old" "$file" | cut -d: -f1)
   if [ -z "$line" ]; then
-    echo "| $n | \`$old\` → \`$new\` | $file | stale: text not found |"
+    echo "| $n | \`$shown_old\` → \`$shown_new\` | $file | stale: text not found |"
     continue
   fi
   current=$file
@@ -58,5 +60,5 @@ while IFS= read -r entry || [ -n "$entry" ]; do
   else
     result="failed (no snapshot list; see cargo output)"
   fi
-  echo "| $n | \`$old\` → \`$new\` | $file:$line | $result |"
+  echo "| $n | \`$shown_old\` → \`$shown_new\` | $file:$line | $result |"
 done < "$list"
