@@ -127,10 +127,10 @@ impl FateProbabilities {
 ///
 /// Every `cycle` acceptances each eligible cell is tested by the rule. A
 /// marked cell goes through a transition of `transition` acceptances with
-/// modified mechanics — a dying cell gets pressure `dying_pressure` (ε, < 0)
+/// modified mechanics — a dying cell gets pressure `dying_pressure` (ε, ≤ 0; negative in practice)
 /// so that it shrinks; a dividing cell's stiffness and adhesion are
-/// multiplied by `dividing_stiffness_factor` (> 1) and
-/// `dividing_adhesion_factor` (< 1) so that it rounds up — and then dies
+/// multiplied by `dividing_stiffness_factor` (≥ 1) and
+/// `dividing_adhesion_factor` (in [0, 1]) so that it rounds up — and then dies
 /// (its generator is deleted) or divides (two daughters on the longest
 /// diagonal of its polygon, at fractions `daughter_position` and
 /// `1 − daughter_position` of it).
