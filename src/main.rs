@@ -38,6 +38,8 @@ enum Command {
         #[command(subcommand)]
         command: campaign_cmd::RheologyCommand,
     },
+    /// The paper's whole set with replicates on all cores, and a report beside the paper's tables and figures.
+    Reproduce(campaign_cmd::ReproduceArgs),
 }
 
 #[derive(Args, Debug)]
@@ -96,6 +98,7 @@ fn main() -> ExitCode {
         Command::Bench(args) => cmd_bench(&args),
         Command::Fit(args) => cmd_fit(&args),
         Command::Rheology { command } => campaign_cmd::run(command),
+        Command::Reproduce(args) => campaign_cmd::reproduce(&args),
         Command::Plugins => {
             print!(
                 "{}",

@@ -1,0 +1,110 @@
+//! `tessera reproduce` end to end in its tiny mode (two rules, one sweep
+//! rate, a few hundred acceptances per run, on the shipped scenarios).
+
+use std::path::Path;
+use std::process::Command;
+use tessera::reproduce::{reproduce, Config, Mode, ReproduceError, Stage, Verdict, STAGES};
+
+fn tiny(out: &Path) -> Config {
+    let mut c = Config::new("scenarios", out, Mode::Tiny);
+    c.jobs = Some(2);
+    c
+}
+
+#[test]
+fn tiny_reproduction_writes_every_stage_and_is_deterministic() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    let first = reproduce(&tiny(&a), |_| {}).unwrap();
+    // Same configuration and seeds, one thread instead of two: same bytes.
+    let mut one = tiny(&b);
+    one.jobs = Some(1);
+    reproduce(&one, |_| {}).unwrap();
+    let json_a = std::fs::read_to_string(a.join("report.json")).unwrap();
+    let json_b = std::fs::read_to_string(b.join("report.json")).unwrap();
+    assert_eq!(json_a, json_b, "same seeds must give an identical report.json");
+
+    for f in [
+        "report.md",
+        "report.json",
+        "timing.json",
+        "homeostasis_population.svg",
+    ] {
+        assert!(a.join(f).is_file(), "{f} missing");
+    }
+    let md = std::fs::read_to_string(a.join("report.md")).unwrap();
+    let report: serde_json::Value = serde_json::from_str(&json_a).unwrap();
+    for stage in STAGES {
+        assert!(
+            md.contains(&format!("## {}", stage.title())),
+            "report.md lacks {stage:?}"
+        );
+        let key = serde_json::to_value(stage).unwrap();
+        assert!(
+            report["runs"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|r| r["stage"] == key),
+            "report.json has no run of {stage:?}"
+        );
+    }
+    // Tiny: 1 initial + 2 rules × (homeostasis, channel, demixing, mixing)
+    // + 2 rules × 2 stiffnesses (Table 3) + 2 rules × 1 rate (sweep).
+    assert_eq!(first.report.runs.len(), 1 + 8 + 4 + 2);
+    // The paper's initial-optimisation numbers are compared (three means,
+    // three kurtoses), each measured.
+    let initial: Vec<_> = first
+        .report
+        .comparisons
+        .iter()
+        .filter(|c| c.stage == Stage::Initial)
+        .collect();
+    assert_eq!(initial.len(), 6);
+    assert!(initial.iter().all(|c| c.verdict != Verdict::NotMeasured));
+    assert!(initial.iter().any(|c| c.paper == "105.7"));
+    // Every ordinary run succeeded and left its run directory.
+    for r in first
+        .report
+        .runs
+        .iter()
+        .filter(|r| !matches!(r.stage, Stage::Table3 | Stage::Sweep))
+    {
+        assert!(r.error.is_none(), "{}: {:?}", r.dir, r.error);
+        assert!(a.join(&r.dir).join("summary.json").is_file());
+    }
+}
+
+#[test]
+fn a_non_empty_output_directory_is_refused_without_force() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(tmp.path().join("keep.txt"), "x").unwrap();
+    let err = reproduce(&tiny(tmp.path()), |_| {}).unwrap_err();
+    assert!(matches!(err, ReproduceError::Out(_)), "{err}");
+    assert!(err.is_bad_input());
+    // Nothing was written next to the existing file.
+    assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 1);
+
+    let out = Command::new(env!("CARGO_BIN_EXE_tessera"))
+        .args(["reproduce", "--quick", "--out"])
+        .arg(tmp.path())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("not empty"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 1);
+}
+
+#[test]
+fn zero_replicates_is_bad_input() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut c = tiny(&tmp.path().join("o"));
+    c.replicates = 0;
+    let err = reproduce(&c, |_| {}).unwrap_err();
+    assert!(err.is_bad_input());
+    assert!(!tmp.path().join("o").exists());
+}
