@@ -342,10 +342,24 @@ pub fn reproduce(a: &ReproduceArgs) -> ExitCode {
         0,
         "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} runs (eta {eta}) {msg}",
     );
+    // Without a terminal (a run in the background) the bar is hidden: log
+    // one line per finished run instead.
+    let log_lines = !std::io::stderr().is_terminal();
+    let logged = std::sync::atomic::AtomicUsize::new(0);
+    let started = std::time::Instant::now();
     let result = reproduce::reproduce(&cfg, |p| {
         bar.set_length(p.total as u64);
         bar.set_position(p.done as u64);
         bar.set_message(p.running());
+        if log_lines && logged.fetch_max(p.done, std::sync::atomic::Ordering::Relaxed) < p.done {
+            eprintln!(
+                "[{:>6.0} s] {}/{} runs done; running: {}",
+                started.elapsed().as_secs_f64(),
+                p.done,
+                p.total,
+                p.running()
+            );
+        }
     });
     bar.finish_and_clear();
     match result {
