@@ -1,31 +1,62 @@
 //! `tessera bench accuracy`: speed against accuracy of the Monte Carlo
 //! choices — move scheme (the paper's collective move over a range of
 //! fractions, against single-cell moves), step-size mean (0.1–2 µm), and
-//! geometry (incremental local update against full re-tessellation).
+//! geometry (incremental local update against full re-tessellation) — on a
+//! shipped scenario.
 //!
-//! Every method samples the same Boltzmann distribution (each satisfies
-//! detailed balance), so a finite run's error is statistical: how far its
-//! time averages of the equilibrium observables lie from a long reference
-//! run. For each method and budget (cell moves per replicate) we run
-//! `replicates` seeds from the same equilibrated tissue and report, per
-//! observable, the RMS deviation of the replicate averages from the
-//! reference, against the mean wall time of a replicate.
+//! The tissue, mechanics, energy terms, kT, boundary and fate rule all come
+//! from the scenario file (default `scenarios/homeostasis_none.ron`: 900
+//! cells from the equilibrated state in box walls, Eq. 1, fate `none`),
+//! loaded through [`crate::scenario::load_str_edited`]; only the method is
+//! varied (`monte_carlo.scheme`, `monte_carlo.mean_step`, and
+//! [`Engine::set_full_rebuild`]). Every replicate starts from the scenario's
+//! initial state with its own seed.
 //!
-//! Observables (sampled once per N cell moves, a "sweep"): the mean shape
-//! index P/√A over cells, the standard deviation of the shape index (the
-//! width of its distribution), and the energy per cell (ε).
+//! Budgets are counted in **sweeps**: one sweep is N cell-move attempts
+//! (N proposals of a single-cell move, N / m proposals of a collective move
+//! of m cells), the one time axis common to all methods. Observables are
+//! sampled once per sweep:
+//!
+//! - the mean shape index P/√A over cells,
+//! - the standard deviation of the shape index (the width of its distribution),
+//! - the energy per cell (ε),
+//! - the exponent α of the time-averaged MSD of the generators over lags of
+//!   1 … [`Budgets::window`] sweeps, fitted by least squares in log-log with
+//!   [`tessera_plugins::observer::msd::fit_power_law`]. Snapshots of the
+//!   generator positions live in a ring buffer one window long; displacements
+//!   are taken only over cells present in both snapshots (ids are matched),
+//!   so births and deaths, if a scenario has them, cannot mix up cells.
+//!
+//! Each method's error is the RMS deviation of its replicates' time averages
+//! (α: of its replicates' fitted α) from a long reference run, against the
+//! mean wall time of a replicate.
+//!
+//! **The reference method** is the paper's: collective moves of 1 % of the
+//! cells with a 0.5 µm mean step. For the three static observables any method
+//! would do, since every method satisfies detailed balance and samples the
+//! same Boltzmann distribution. α is dynamical: schemes and step sizes give
+//! different dynamics per sweep, so α over a fixed window of sweeps differs
+//! between methods systematically (a bias, not noise). The paper's time
+//! mapping (1 acceptance = 1.5 min) and its MSD results refer to the paper's
+//! method, so that is the dynamics the α error is measured against.
 //!
 //! A second measurement shows that observers a scenario leaves out cost
 //! nothing: the same run with no observers and with all of them.
 
+use crate::scenario::{self, ScenarioError, Scheme};
 use rayon::prelude::*;
 use serde::Serialize;
+use std::collections::VecDeque;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
-use tessera_core::cell::Mechanics;
-use tessera_core::engine::{Engine, MonteCarloConfig, MoveScheme};
-use tessera_core::geometry::Vec2;
+use tessera_core::engine::{Engine, EngineError};
+use tessera_core::geometry::{CellId, Vec2};
 use tessera_core::observer::Observer;
 use tessera_core::run::{run, RunConfig, RunSink, Sample};
+use tessera_plugins::observer::msd::{fit_power_law, lag_schedule};
+
+/// The scenario measured when `--scenario` is not given.
+pub const DEFAULT_SCENARIO: &str = "scenarios/homeostasis_none.ron";
 
 /// Options of `tessera bench accuracy`.
 #[derive(Clone, Debug, clap::Args)]
@@ -36,6 +67,9 @@ pub struct AccuracyArgs {
     /// Replicates (seeds) per method and budget [default: 4, --quick: 2].
     #[arg(long)]
     pub replicates: Option<u64>,
+    /// Scenario whose tissue, mechanics, kT and boundary are measured.
+    #[arg(long, default_value = DEFAULT_SCENARIO)]
+    pub scenario: PathBuf,
     /// Output directory for accuracy.md, accuracy.json and the SVG charts.
     #[arg(long, short, default_value = "runs/accuracy")]
     pub out: std::path::PathBuf,
@@ -44,25 +78,41 @@ pub struct AccuracyArgs {
     pub force: bool,
 }
 
-/// Cells in the test tissue (a 200 × 200 µm box, 100 µm² per cell).
-pub const N: usize = 400;
-const SIDE: f64 = 200.0;
-const MECH: Mechanics = Mechanics {
-    stiffness: 1.0,
-    adhesion: 24.0,
-    pressure: 1.0,
-};
-const KT: f64 = 10.0;
+/// Errors of `tessera bench accuracy`.
+#[derive(Debug, thiserror::Error)]
+pub enum AccuracyError {
+    /// The scenario could not be read or resolved.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// The scenario resolved but its tissue cannot be simulated.
+    #[error("{path}: {source}")]
+    Engine {
+        /// Scenario file.
+        path: PathBuf,
+        /// What went wrong.
+        source: EngineError,
+    },
+    /// The scenario's tissue is empty.
+    #[error("{0}: the tissue has no cells")]
+    NoCells(PathBuf),
+}
+
+impl AccuracyError {
+    /// Whether the user's input (the scenario) is at fault.
+    pub fn is_bad_input(&self) -> bool {
+        true
+    }
+}
 
 /// One Monte Carlo method.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Method {
     /// Label in tables and charts.
     pub label: String,
     /// Which comparison it belongs to: "scheme", "step" or "geometry".
     pub family: &'static str,
-    /// Cells moved per proposal (1 for single-cell moves).
-    pub cells_per_proposal: usize,
+    /// Collective move fraction, or `None` for single-cell moves.
+    pub fraction: Option<f64>,
     /// Mean step (µm).
     pub mean_step: f64,
     /// Re-triangulate everything on every proposal.
@@ -70,41 +120,57 @@ pub struct Method {
 }
 
 impl Method {
-    fn scheme(&self) -> MoveScheme {
-        if self.cells_per_proposal == 1 {
-            MoveScheme::Single
-        } else {
-            MoveScheme::Collective {
-                fraction: self.cells_per_proposal as f64 / N as f64,
-            }
+    fn scheme(&self) -> Scheme {
+        match self.fraction {
+            Some(fraction) => Scheme::Collective { fraction },
+            None => Scheme::Single,
+        }
+    }
+    /// Cells moved per proposal in a tissue of `n` cells (the engine's rule).
+    pub fn cells_per_proposal(&self, n: usize) -> usize {
+        match self.fraction {
+            Some(f) => ((f * n as f64).round() as usize).clamp(1, n.max(1)),
+            None => 1,
         }
     }
 }
 
-/// The methods compared.
+/// The methods compared; the first is the paper's and the reference's.
 pub fn methods() -> Vec<Method> {
-    let m = |label: String, family, cells, step, full| Method {
+    let m = |label: String, family, fraction, step, full| Method {
         label,
         family,
-        cells_per_proposal: cells,
+        fraction,
         mean_step: step,
         full_rebuild: full,
     };
-    let mut v = vec![m("single, 0.5 µm".into(), "scheme", 1, 0.5, false)];
-    for (pct, cells) in [(1.0, 4), (5.0, 20), (20.0, 80)] {
+    let mut v = Vec::new();
+    for pct in [1.0, 5.0, 20.0] {
         v.push(m(
             format!("collective {pct} %, 0.5 µm"),
             "scheme",
-            cells,
+            Some(pct / 100.0),
             0.5,
             false,
         ));
     }
+    v.push(m("single, 0.5 µm".into(), "scheme", None, 0.5, false));
     for step in [0.1, 0.25, 1.0, 2.0] {
-        v.push(m(format!("single, {step} µm"), "step", 1, step, false));
+        v.push(m(format!("single, {step} µm"), "step", None, step, false));
     }
-    v.push(m("single, 0.5 µm, full rebuild".into(), "geometry", 1, 0.5, true));
+    v.push(m(
+        "single, 0.5 µm, full rebuild".into(),
+        "geometry",
+        None,
+        0.5,
+        true,
+    ));
     v
+}
+
+/// The reference method: the paper's collective 1 %, 0.5 µm (see the module docs).
+pub fn reference_method() -> Method {
+    methods()[0].clone()
 }
 
 /// Time averages of the observables over one run.
@@ -116,90 +182,229 @@ pub struct Observables {
     pub shape_sd: f64,
     /// Energy per cell (ε).
     pub energy_per_cell: f64,
+    /// Exponent of the time-averaged MSD over the lag window (NaN if it cannot be fitted).
+    pub alpha: f64,
 }
 
-fn snapshot(e: &Engine) -> Observables {
+impl Observables {
+    fn fields(&self) -> [f64; 4] {
+        [self.shape_mean, self.shape_sd, self.energy_per_cell, self.alpha]
+    }
+}
+
+/// Generator positions of the real (non-phantom) cells, sorted by id.
+fn positions(e: &Engine) -> Vec<(CellId, Vec2)> {
+    let t = e.tessellation();
+    let mut v: Vec<(CellId, Vec2)> = t
+        .ids()
+        .iter()
+        .filter(|&&id| !e.is_phantom(id))
+        .filter_map(|&id| Some((id, t.position(id)?)))
+        .collect();
+    v.sort_unstable_by_key(|p| p.0);
+    v
+}
+
+/// Mean squared displacement between two id-sorted snapshots, over the cells in both.
+fn mean_sq_displacement(from: &[(CellId, Vec2)], to: &[(CellId, Vec2)]) -> Option<f64> {
+    let (mut i, mut j, mut sum, mut n) = (0, 0, 0.0, 0usize);
+    while i < from.len() && j < to.len() {
+        match from[i].0.cmp(&to[j].0) {
+            std::cmp::Ordering::Less => i += 1,
+            std::cmp::Ordering::Greater => j += 1,
+            std::cmp::Ordering::Equal => {
+                let (dx, dy) = (to[j].1.x - from[i].1.x, to[j].1.y - from[i].1.y);
+                sum += dx * dx + dy * dy;
+                n += 1;
+                i += 1;
+                j += 1;
+            }
+        }
+    }
+    (n > 0).then(|| sum / n as f64)
+}
+
+/// Online time-averaged MSD at fixed lags (in snapshots), from a ring buffer
+/// of the last `max(lags) + 1` snapshots.
+#[derive(Clone, Debug)]
+pub struct LagMsd {
+    lags: Vec<u64>,
+    ring: VecDeque<Vec<(CellId, Vec2)>>,
+    sums: Vec<f64>,
+    counts: Vec<u64>,
+}
+
+impl LagMsd {
+    /// An empty accumulator for `lags` (snapshots; zero lags are ignored).
+    pub fn new(lags: Vec<u64>) -> LagMsd {
+        let lags: Vec<u64> = lags.into_iter().filter(|&l| l > 0).collect();
+        let k = lags.len();
+        LagMsd {
+            lags,
+            ring: VecDeque::new(),
+            sums: vec![0.0; k],
+            counts: vec![0; k],
+        }
+    }
+
+    /// Add a snapshot (id-sorted positions) and accumulate every lag it closes.
+    pub fn push(&mut self, snapshot: Vec<(CellId, Vec2)>) {
+        let max = self.lags.iter().copied().max().unwrap_or(0) as usize;
+        for (k, &lag) in self.lags.iter().enumerate() {
+            let lag = lag as usize;
+            if lag <= self.ring.len() {
+                let origin = &self.ring[self.ring.len() - lag];
+                if let Some(d) = mean_sq_displacement(origin, &snapshot) {
+                    self.sums[k] += d;
+                    self.counts[k] += 1;
+                }
+            }
+        }
+        self.ring.push_back(snapshot);
+        while self.ring.len() > max {
+            self.ring.pop_front();
+        }
+    }
+
+    /// (lag, time-averaged MSD) for every lag with at least one origin.
+    pub fn curve(&self) -> Vec<(f64, f64)> {
+        self.lags
+            .iter()
+            .zip(self.sums.iter().zip(&self.counts))
+            .filter(|(_, (_, &c))| c > 0)
+            .map(|(&l, (&s, &c))| (l as f64, s / c as f64))
+            .collect()
+    }
+
+    /// α of the least-squares power law through [`LagMsd::curve`] (NaN if it cannot be fitted).
+    pub fn alpha(&self) -> f64 {
+        let (t, y): (Vec<f64>, Vec<f64>) = self.curve().into_iter().unzip();
+        fit_power_law(&t, &y).map_or(f64::NAN, |f| f.alpha)
+    }
+}
+
+/// The scenario text, read once; every engine is resolved from it afresh.
+#[derive(Clone, Debug)]
+pub struct Template {
+    text: String,
+    path: PathBuf,
+    base: PathBuf,
+    /// Scenario name.
+    pub name: String,
+    /// Real cells at the start.
+    pub n: usize,
+}
+
+impl Template {
+    /// Read `path` and check that it resolves into a non-empty tissue.
+    pub fn read(path: &Path) -> Result<Template, AccuracyError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let mut t = Template {
+            text,
+            path: path.to_path_buf(),
+            base: path.parent().unwrap_or(Path::new(".")).to_path_buf(),
+            name: String::new(),
+            n: 0,
+        };
+        let (e, name) = t.engine_named(&reference_method(), 0)?;
+        t.n = positions(&e).len();
+        t.name = name;
+        if t.n == 0 {
+            return Err(AccuracyError::NoCells(t.path));
+        }
+        Ok(t)
+    }
+
+    fn engine_named(&self, method: &Method, seed: u64) -> Result<(Engine, String), AccuracyError> {
+        let registry = tessera_plugins::builtin_registry();
+        let loaded = scenario::load_str_edited(&self.text, &self.path, &self.base, &registry, |sc| {
+            sc.seed = seed;
+            sc.monte_carlo.scheme = method.scheme();
+            sc.monte_carlo.mean_step = method.mean_step;
+            sc.output.pictures = false;
+        })?;
+        let err = |source| AccuracyError::Engine {
+            path: self.path.clone(),
+            source,
+        };
+        let name = loaded.resolved.name.clone();
+        let mut e = Engine::new(loaded.setup).map_err(err)?;
+        e.set_full_rebuild(method.full_rebuild);
+        scenario::attach_fate(
+            &mut e,
+            loaded.fate,
+            loaded.fate_is_none,
+            loaded.fate_cycle,
+            loaded.reference_means,
+        )
+        .map_err(err)?;
+        Ok((e, name))
+    }
+
+    /// The scenario's engine with `method` and `seed`.
+    pub fn engine(&self, method: &Method, seed: u64) -> Result<Engine, AccuracyError> {
+        Ok(self.engine_named(method, seed)?.0)
+    }
+
+    /// Proposals per sweep (N cell-move attempts) for `method`.
+    pub fn proposals_per_sweep(&self, method: &Method) -> u64 {
+        let m = method.cells_per_proposal(self.n);
+        ((self.n as f64 / m as f64).round() as u64).max(1)
+    }
+}
+
+fn shapes_and_energy(e: &Engine) -> (f64, f64, f64) {
     let t = e.tessellation();
     let s: Vec<f64> = t
         .ids()
         .iter()
+        .filter(|&&id| !e.is_phantom(id))
         .map(|&id| {
             let g = t.geometry(id);
             g.perimeter / g.area.sqrt()
         })
         .collect();
     let m = tessera_core::stats::Moments::of(&s);
-    Observables {
-        shape_mean: m.mean,
-        shape_sd: m.sd,
-        energy_per_cell: e.total_energy() / m.n as f64,
-    }
+    (m.mean, m.sd, e.total_energy() / (m.n as f64).max(1.0))
 }
 
-fn engine(start: &[Vec2], method: &Method, seed: u64) -> Engine {
-    let mc = MonteCarloConfig {
-        temperature: KT,
-        scheme: method.scheme(),
-        mean_step: method.mean_step,
-        minutes_per_acceptance: 1.5,
-    };
-    let walls = tessera_plugins::boundary::box_walls::BoxWalls::new(SIDE, SIDE).expect("valid box");
-    let mut e = tessera_plugins::engine_from_points(
-        Box::new(walls),
-        start.to_vec(),
-        MECH,
-        mc,
-        tessera_core::rng_from_seed(seed),
-    )
-    .expect("the equilibrated tissue is valid");
-    e.set_full_rebuild(method.full_rebuild);
-    e
-}
-
-/// Run `moves` cell moves; time averages of the observables once per sweep, and the wall time.
-fn measure(start: &[Vec2], method: &Method, moves: u64, seed: u64) -> (Observables, f64) {
-    let mut e = engine(start, method, seed);
-    let proposals = (moves / method.cells_per_proposal as u64).max(1);
-    let every = (N as u64 / method.cells_per_proposal as u64).max(1);
-    let mut sum = Observables::default();
-    let mut count = 0.0;
+/// Run `sweeps` sweeps; time averages of the observables (sampled once per
+/// sweep), the MSD's α over `lags` sweeps, and the wall time (s).
+fn measure(
+    tpl: &Template,
+    method: &Method,
+    sweeps: u64,
+    lags: &[u64],
+    seed: u64,
+) -> Result<(Observables, f64), AccuracyError> {
+    let mut e = tpl.engine(method, seed)?;
+    let every = tpl.proposals_per_sweep(method);
+    let mut msd = LagMsd::new(lags.to_vec());
+    let (mut sum, mut count) = ([0.0; 3], 0.0);
     let t = Instant::now();
-    for k in 1..=proposals {
-        e.step();
-        if k % every == 0 {
-            let o = snapshot(&e);
-            sum.shape_mean += o.shape_mean;
-            sum.shape_sd += o.shape_sd;
-            sum.energy_per_cell += o.energy_per_cell;
-            count += 1.0;
+    msd.push(positions(&e));
+    for _ in 0..sweeps {
+        for _ in 0..every {
+            e.step();
         }
+        let (a, b, c) = shapes_and_energy(&e);
+        for (s, v) in sum.iter_mut().zip([a, b, c]) {
+            *s += v;
+        }
+        count += 1.0;
+        msd.push(positions(&e));
     }
     let dt = t.elapsed().as_secs_f64();
     let avg = Observables {
-        shape_mean: sum.shape_mean / count,
-        shape_sd: sum.shape_sd / count,
-        energy_per_cell: sum.energy_per_cell / count,
+        shape_mean: sum[0] / count,
+        shape_sd: sum[1] / count,
+        energy_per_cell: sum[2] / count,
+        alpha: msd.alpha(),
     };
-    (avg, dt)
-}
-
-/// The equilibrated start: N random cells relaxed by `proposals` single-cell moves (seed 0).
-pub fn equilibrated_start(proposals: u64) -> Vec<Vec2> {
-    let mc = MonteCarloConfig {
-        temperature: KT,
-        scheme: MoveScheme::Single,
-        mean_step: 0.5,
-        minutes_per_acceptance: 1.5,
-    };
-    let mut e = tessera_plugins::random_box_engine(N, SIDE, MECH, mc, 0).expect("valid tissue");
-    for _ in 0..proposals {
-        e.step();
-    }
-    let t = e.tessellation();
-    t.ids()
-        .iter()
-        .map(|&id| t.position(id).unwrap_or_default())
-        .collect()
+    Ok((avg, dt))
 }
 
 /// One point of a chart: a method at a budget.
@@ -209,37 +414,82 @@ pub struct Point {
     pub method: String,
     /// Comparison family.
     pub family: &'static str,
-    /// Cell moves per replicate.
+    /// Sweeps (N cell-move attempts) per replicate.
+    pub sweeps: u64,
+    /// Cell-move attempts per replicate.
     pub moves: u64,
     /// Mean wall time of a replicate (s).
     pub wall_s: f64,
-    /// RMS deviation from the reference of (shape mean, shape sd, energy per cell).
-    pub rms: [f64; 3],
+    /// RMS deviation from the reference of (shape mean, shape sd, energy per cell, α).
+    pub rms: [f64; 4],
     /// Standard error of each RMS (sd of |deviation| / √replicates).
-    pub se: [f64; 3],
-    /// Replicates.
+    pub se: [f64; 4],
+    /// Mean signed deviation of α from the reference α (the bias).
+    pub alpha_bias: f64,
+    /// Standard error of that mean.
+    pub alpha_bias_se: f64,
+    /// Replicates with a finite value of every observable.
     pub replicates: usize,
+}
+
+/// Budgets of one measurement, in sweeps.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Budgets {
+    /// Sweeps per reference replicate.
+    pub reference: u64,
+    /// Sweeps per replicate of the incremental methods.
+    pub incremental: Vec<u64>,
+    /// Sweeps per replicate of the full-rebuild method (it costs O(N) per proposal).
+    pub full_rebuild: Vec<u64>,
+    /// Longest MSD lag (sweeps); no longer than the smallest budget.
+    pub window: u64,
+    /// Lags of the MSD fit (sweeps), geometric from 1 to `window`.
+    pub lags: Vec<u64>,
+}
+
+impl Budgets {
+    /// The budgets of the full run or of `--quick`.
+    pub fn new(quick: bool) -> Budgets {
+        let (reference, incremental, full_rebuild, window) = if quick {
+            (100, vec![10, 30], vec![2], 2)
+        } else {
+            (6_000, vec![40, 120, 400, 1200], vec![40], 20)
+        };
+        Budgets {
+            reference,
+            incremental,
+            full_rebuild,
+            window,
+            lags: lag_schedule(1, window, 8),
+        }
+    }
 }
 
 /// The whole measurement.
 #[derive(Clone, Debug, Serialize)]
 pub struct Report {
+    /// Scenario file.
+    pub scenario: PathBuf,
+    /// Scenario name.
+    pub scenario_name: String,
     /// Cells.
     pub n: usize,
+    /// The reference method.
+    pub reference_method: String,
     /// Reference values (mean over the reference replicates).
     pub reference: Observables,
-    /// Cell moves per reference replicate, and replicates.
-    pub reference_moves: u64,
+    /// Standard error of the reference values over its replicates.
+    pub reference_se: Observables,
     /// Reference replicates.
     pub reference_replicates: u64,
+    /// Budgets and MSD lags.
+    pub budgets: Budgets,
     /// The chart points.
     pub points: Vec<Point>,
     /// Wall time of the same run with no observers and with all built-in observers (s).
     pub observers_cost: (f64, f64),
-}
-
-fn fields(o: &Observables) -> [f64; 3] {
-    [o.shape_mean, o.shape_sd, o.energy_per_cell]
+    /// Proposals of the observers-cost runs.
+    pub observers_proposals: u64,
 }
 
 struct Discard;
@@ -251,10 +501,13 @@ impl RunSink for Discard {
     }
 }
 
-/// Wall time of `proposals` collective proposals through the run loop, with `observers`.
-fn run_with(start: &[Vec2], observers: &mut [Box<dyn Observer>], proposals: u64) -> f64 {
-    let method = &methods()[1];
-    let mut e = engine(start, method, 5);
+/// Wall time of `proposals` proposals of the reference method through the run loop, with `observers`.
+fn run_with(
+    tpl: &Template,
+    observers: &mut [Box<dyn Observer>],
+    proposals: u64,
+) -> Result<f64, AccuracyError> {
+    let mut e = tpl.engine(&reference_method(), 5)?;
     let cfg = RunConfig {
         max_iterations: proposals,
         max_acceptances: None,
@@ -263,7 +516,7 @@ fn run_with(start: &[Vec2], observers: &mut [Box<dyn Observer>], proposals: u64)
     };
     let t = Instant::now();
     let _ = run(&mut e, observers, &cfg, &mut Discard);
-    t.elapsed().as_secs_f64()
+    Ok(t.elapsed().as_secs_f64())
 }
 
 fn all_observers() -> Vec<Box<dyn Observer>> {
@@ -278,122 +531,157 @@ fn all_observers() -> Vec<Box<dyn Observer>> {
         .collect()
 }
 
-/// Run everything (in parallel over replicates; wall times are per replicate).
-pub fn measure_all<F: Fn(usize, usize) + Sync>(a: &AccuracyArgs, progress: F) -> Report {
-    let reps = a.replicates.unwrap_or(if a.quick { 2 } else { 4 });
-    let (relax, ref_moves, budgets, rebuild_budgets): (u64, u64, Vec<u64>, Vec<u64>) = if a.quick {
-        (20_000, 200_000, vec![4_000, 12_000], vec![4_000])
-    } else {
-        (
-            400_000,
-            4_000_000,
-            vec![20_000, 60_000, 200_000, 600_000],
-            vec![20_000, 60_000],
-        )
-    };
-    let start = equilibrated_start(relax);
-    let single = methods()[0].clone();
-    let mut tasks: Vec<(Option<usize>, u64, u64)> = (0..reps).map(|s| (None, ref_moves, 1000 + s)).collect();
-    for (k, m) in methods().iter().enumerate() {
-        let b = if m.full_rebuild {
-            &rebuild_budgets
+/// Mean and standard error of the finite values.
+fn mean_se(v: &[f64]) -> (f64, f64) {
+    let v: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return (f64::NAN, f64::NAN);
+    }
+    let n = v.len() as f64;
+    let mean = v.iter().sum::<f64>() / n;
+    let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+    (mean, (var / n).sqrt())
+}
+
+/// Error statistics of one group of replicates against the reference values.
+fn point(
+    method: &Method,
+    sweeps: u64,
+    n: usize,
+    group: &[(Observables, f64)],
+    reference: &[f64; 4],
+) -> Point {
+    let (mut rms, mut se) = ([0.0; 4], [0.0; 4]);
+    for i in 0..4 {
+        let dev: Vec<f64> = group
+            .iter()
+            .map(|r| (r.0.fields()[i] - reference[i]).abs())
+            .filter(|d| d.is_finite())
+            .collect();
+        rms[i] = if dev.is_empty() {
+            f64::NAN
         } else {
-            &budgets
+            (dev.iter().map(|d| d * d).sum::<f64>() / dev.len() as f64).sqrt()
         };
-        for &moves in b {
-            for s in 0..reps {
-                tasks.push((Some(k), moves, 1 + s));
-            }
+        se[i] = mean_se(&dev).1;
+    }
+    let signed: Vec<f64> = group.iter().map(|r| r.0.alpha - reference[3]).collect();
+    let (alpha_bias, alpha_bias_se) = mean_se(&signed);
+    Point {
+        method: method.label.clone(),
+        family: method.family,
+        sweeps,
+        moves: sweeps * n as u64,
+        wall_s: group.iter().map(|r| r.1).sum::<f64>() / group.len().max(1) as f64,
+        rms,
+        se,
+        alpha_bias,
+        alpha_bias_se,
+        replicates: group
+            .iter()
+            .filter(|r| r.0.fields().iter().all(|x| x.is_finite()))
+            .count(),
+    }
+}
+
+/// Run everything (in parallel over replicates; wall times are per replicate).
+pub fn measure_all<F: Fn(usize, usize) + Sync>(
+    a: &AccuracyArgs,
+    progress: F,
+) -> Result<Report, AccuracyError> {
+    let tpl = Template::read(&a.scenario)?;
+    let reps = a.replicates.unwrap_or(if a.quick { 2 } else { 4 }).max(1);
+    let budgets = Budgets::new(a.quick);
+    let all = methods();
+    let reference_method = reference_method();
+    // (method index or None for the reference, sweeps, seed)
+    let mut tasks: Vec<(Option<usize>, u64, u64)> =
+        (0..reps).map(|s| (None, budgets.reference, 1000 + s)).collect();
+    for (k, m) in all.iter().enumerate() {
+        let b = if m.full_rebuild {
+            &budgets.full_rebuild
+        } else {
+            &budgets.incremental
+        };
+        for &sweeps in b {
+            tasks.extend((0..reps).map(|s| (Some(k), sweeps, 1 + s)));
         }
     }
     let done = std::sync::atomic::AtomicUsize::new(0);
-    let all = methods();
     let results: Vec<(Option<usize>, u64, Observables, f64)> = tasks
         .par_iter()
-        .map(|&(k, moves, seed)| {
-            let m = k.map_or(&single, |k| &all[k]);
-            let (o, dt) = measure(&start, m, moves, seed);
+        .map(|&(k, sweeps, seed)| {
+            let m = k.map_or(&reference_method, |k| &all[k]);
+            let (o, dt) = measure(&tpl, m, sweeps, &budgets.lags, seed)?;
             progress(
                 done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
                 tasks.len(),
             );
-            (k, moves, o, dt)
+            Ok((k, sweeps, o, dt))
         })
-        .collect();
-    let refs: Vec<[f64; 3]> = results
-        .iter()
-        .filter(|r| r.0.is_none())
-        .map(|r| fields(&r.2))
-        .collect();
-    let mut reference = [0.0; 3];
-    for r in &refs {
-        for i in 0..3 {
-            reference[i] += r[i] / refs.len() as f64;
-        }
+        .collect::<Result<_, AccuracyError>>()?;
+    let mut reference = [0.0; 4];
+    let mut reference_se = [0.0; 4];
+    for i in 0..4 {
+        let v: Vec<f64> = results
+            .iter()
+            .filter(|r| r.0.is_none())
+            .map(|r| r.2.fields()[i])
+            .collect();
+        (reference[i], reference_se[i]) = mean_se(&v);
     }
     let mut points = Vec::new();
     for (k, m) in all.iter().enumerate() {
         let b = if m.full_rebuild {
-            &rebuild_budgets
+            &budgets.full_rebuild
         } else {
-            &budgets
+            &budgets.incremental
         };
-        for &moves in b {
-            let group: Vec<&(Option<usize>, u64, Observables, f64)> = results
+        for &sweeps in b {
+            let group: Vec<(Observables, f64)> = results
                 .iter()
-                .filter(|r| r.0 == Some(k) && r.1 == moves)
+                .filter(|r| r.0 == Some(k) && r.1 == sweeps)
+                .map(|r| (r.2, r.3))
                 .collect();
-            let n = group.len() as f64;
-            let mut rms = [0.0; 3];
-            let mut se = [0.0; 3];
-            for i in 0..3 {
-                let dev: Vec<f64> = group
-                    .iter()
-                    .map(|r| (fields(&r.2)[i] - reference[i]).abs())
-                    .collect();
-                rms[i] = (dev.iter().map(|d| d * d).sum::<f64>() / n).sqrt();
-                let mean = dev.iter().sum::<f64>() / n;
-                let var = dev.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
-                se[i] = (var / n).sqrt();
-            }
-            points.push(Point {
-                method: m.label.clone(),
-                family: m.family,
-                moves,
-                wall_s: group.iter().map(|r| r.3).sum::<f64>() / n,
-                rms,
-                se,
-                replicates: group.len(),
-            });
+            points.push(point(m, sweeps, tpl.n, &group, &reference));
         }
     }
-    let proposals = if a.quick { 2_000 } else { 20_000 };
-    let none = run_with(&start, &mut [], proposals);
-    let all_obs = run_with(&start, &mut all_observers(), proposals);
-    Report {
-        n: N,
-        reference: Observables {
-            shape_mean: reference[0],
-            shape_sd: reference[1],
-            energy_per_cell: reference[2],
-        },
-        reference_moves: ref_moves,
+    let proposals = if a.quick { 1_000 } else { 20_000 };
+    let none = run_with(&tpl, &mut [], proposals)?;
+    let all_obs = run_with(&tpl, &mut all_observers(), proposals)?;
+    let obs = |v: [f64; 4]| Observables {
+        shape_mean: v[0],
+        shape_sd: v[1],
+        energy_per_cell: v[2],
+        alpha: v[3],
+    };
+    Ok(Report {
+        scenario: a.scenario.clone(),
+        scenario_name: tpl.name.clone(),
+        n: tpl.n,
+        reference_method: reference_method.label.clone(),
+        reference: obs(reference),
+        reference_se: obs(reference_se),
         reference_replicates: reps,
+        budgets,
         points,
         observers_cost: (none, all_obs),
-    }
+        observers_proposals: proposals,
+    })
 }
 
-const NAMES: [(&str, &str); 3] = [
+/// Chart files and what they show, in the order of [`Point::rms`].
+pub const CHARTS: [(&str, &str); 4] = [
     ("accuracy_shape_mean.svg", "mean shape index"),
     ("accuracy_shape_sd.svg", "sd of the shape index"),
     ("accuracy_energy.svg", "energy per cell (ε)"),
+    ("accuracy_alpha.svg", "α of the MSD"),
 ];
 
-/// The three charts: (file, SVG), wall time against RMS error, one line per method.
+/// The four charts: (file, SVG), wall time against RMS error, one line per method.
 pub fn charts(r: &Report) -> Vec<(&'static str, String)> {
     use crate::plots::{Chart, Series, PALETTE};
-    NAMES
+    CHARTS
         .iter()
         .enumerate()
         .map(|(i, &(file, what))| {
@@ -404,7 +692,7 @@ pub fn charts(r: &Report) -> Vec<(&'static str, String)> {
                     let pts = r
                         .points
                         .iter()
-                        .filter(|p| p.method == m.label && p.rms[i] > 0.0)
+                        .filter(|p| p.method == m.label && p.rms[i] > 0.0 && p.rms[i].is_finite())
                         .map(|p| (p.wall_s, p.rms[i]))
                         .collect();
                     let s = Series::line(m.label.clone(), PALETTE[k % PALETTE.len()], pts).with_markers();
@@ -415,11 +703,21 @@ pub fn charts(r: &Report) -> Vec<(&'static str, String)> {
                     }
                 })
                 .collect();
+            let window = if i == 3 {
+                format!(", lags 1–{} sweeps", r.budgets.window)
+            } else {
+                String::new()
+            };
             let chart = Chart::log_log(
                 format!("Speed against accuracy: {what}"),
                 format!(
-                    "N = {}; RMS deviation of {} replicate averages from a {:.0e}-move reference",
-                    r.n, r.reference_replicates, r.reference_moves as f64
+                    "{}, N = {}; RMS deviation of {} replicates from {} × {} sweeps of {}{window}",
+                    r.scenario_name,
+                    r.n,
+                    r.reference_replicates,
+                    r.reference_replicates,
+                    r.budgets.reference,
+                    r.reference_method
                 ),
                 "wall time per replicate (s)",
                 format!("RMS error of the {what}"),
@@ -433,32 +731,50 @@ pub fn charts(r: &Report) -> Vec<(&'static str, String)> {
 /// The table as Markdown.
 pub fn table(r: &Report) -> String {
     use crate::plots::fmt_sig;
+    // Not finite: α could not be fitted (no accepted move in the window).
+    let pm = |v: f64, e: f64, d: usize| {
+        if v.is_finite() {
+            format!("{} ± {}", fmt_sig(v, d), fmt_sig(e, 1))
+        } else {
+            "–".to_string()
+        }
+    };
+    let lags: Vec<String> = r.budgets.lags.iter().map(u64::to_string).collect();
     let mut s = format!(
-        "Reference (single-cell moves, 0.5 µm, {} × {:.0e} cell moves): shape mean {}, shape sd {}, energy/cell {} ε\n\n",
+        "Scenario `{}` ({}, N = {}). One sweep = N cell-move attempts. MSD lags (sweeps): {}.\n\n\
+         Reference ({}, {} × {} sweeps): shape mean {}, shape sd {}, energy/cell {} ε, α {}\n\n",
+        r.scenario.display(),
+        r.scenario_name,
+        r.n,
+        lags.join(", "),
+        r.reference_method,
         r.reference_replicates,
-        r.reference_moves as f64,
-        fmt_sig(r.reference.shape_mean, 5),
-        fmt_sig(r.reference.shape_sd, 4),
-        fmt_sig(r.reference.energy_per_cell, 5)
+        r.budgets.reference,
+        pm(r.reference.shape_mean, r.reference_se.shape_mean, 5),
+        pm(r.reference.shape_sd, r.reference_se.shape_sd, 4),
+        pm(r.reference.energy_per_cell, r.reference_se.energy_per_cell, 5),
+        pm(r.reference.alpha, r.reference_se.alpha, 4),
     );
-    s.push_str("| method | cell moves | wall s | RMS err shape mean | RMS err shape sd | RMS err energy/cell (ε) |\n");
-    s.push_str("|---|---:|---:|---:|---:|---:|\n");
+    s.push_str(
+        "| method | sweeps | wall s | RMS err shape mean | RMS err shape sd | RMS err energy/cell (ε) | RMS err α | α − α_ref |\n",
+    );
+    s.push_str("|---|---:|---:|---:|---:|---:|---:|---:|\n");
     for p in &r.points {
         s.push_str(&format!(
-            "| {} | {} | {} | {} ± {} | {} ± {} | {} ± {} |\n",
+            "| {} | {} | {} | {} | {} | {} | {} | {} |\n",
             p.method,
-            p.moves,
+            p.sweeps,
             fmt_sig(p.wall_s, 3),
-            fmt_sig(p.rms[0], 2),
-            fmt_sig(p.se[0], 1),
-            fmt_sig(p.rms[1], 2),
-            fmt_sig(p.se[1], 1),
-            fmt_sig(p.rms[2], 2),
-            fmt_sig(p.se[2], 1)
+            pm(p.rms[0], p.se[0], 2),
+            pm(p.rms[1], p.se[1], 2),
+            pm(p.rms[2], p.se[2], 2),
+            pm(p.rms[3], p.se[3], 2),
+            pm(p.alpha_bias, p.alpha_bias_se, 2),
         ));
     }
     s.push_str(&format!(
-        "\nObservers: the same 1 % collective run with none took {} s, with all five built-in observers {} s ({}×).\n",
+        "\nObservers: {} proposals of the reference method with none took {} s, with all five built-in observers {} s ({}×).\n",
+        r.observers_proposals,
         fmt_sig(r.observers_cost.0, 3),
         fmt_sig(r.observers_cost.1, 3),
         fmt_sig(r.observers_cost.1 / r.observers_cost.0, 3)
@@ -479,6 +795,62 @@ mod tests {
         // Step means span 0.1–2 µm, the issue's range.
         let steps: Vec<f64> = m.iter().map(|x| x.mean_step).collect();
         assert!(steps.contains(&0.1) && steps.contains(&2.0));
-        assert_eq!(m[1].scheme(), MoveScheme::Collective { fraction: 0.01 });
+        // The reference is the paper's move: 9 of 900 cells, 0.5 µm.
+        let r = reference_method();
+        assert_eq!(r.scheme(), Scheme::Collective { fraction: 0.01 });
+        assert_eq!(r.mean_step, 0.5);
+        assert_eq!(r.cells_per_proposal(900), 9);
+        assert_eq!(m[2].cells_per_proposal(900), 180);
+        assert_eq!(m[3].cells_per_proposal(900), 1);
+    }
+
+    #[test]
+    fn the_msd_window_fits_in_the_smallest_budget() {
+        for quick in [false, true] {
+            let b = Budgets::new(quick);
+            let smallest = b
+                .incremental
+                .iter()
+                .chain(&b.full_rebuild)
+                .min()
+                .copied()
+                .unwrap();
+            assert!(b.window <= smallest, "{b:?}");
+            assert_eq!(b.lags.first(), Some(&1));
+            assert_eq!(b.lags.last(), Some(&b.window));
+        }
+    }
+
+    fn walk(points: &[(CellId, [f64; 2])]) -> Vec<(CellId, Vec2)> {
+        points.iter().map(|&(id, [x, y])| (id, Vec2::new(x, y))).collect()
+    }
+
+    #[test]
+    fn ballistic_motion_gives_alpha_two_and_lags_average_over_origins() {
+        // Cell 0 moves 1 µm in x per snapshot: MSD(lag) = lag², α = 2.
+        let mut m = LagMsd::new(vec![1, 2, 4]);
+        for k in 0..10 {
+            m.push(walk(&[(0, [k as f64, 0.0])]));
+        }
+        let c = m.curve();
+        assert_eq!(c, vec![(1.0, 1.0), (2.0, 4.0), (4.0, 16.0)]);
+        assert!((m.alpha() - 2.0).abs() < 1e-12);
+        // Origins per lag: 10 − lag (the ring buffer keeps only 4 + 1 snapshots).
+        assert_eq!(m.counts, vec![9, 8, 6]);
+        assert_eq!(m.ring.len(), 4);
+    }
+
+    #[test]
+    fn cells_that_appear_or_vanish_are_left_out_of_the_displacements() {
+        // Cell 1 vanishes, cell 2 is born far away: only cell 0 (moved by 3, 4) counts.
+        let a = walk(&[(0, [0.0, 0.0]), (1, [5.0, 5.0])]);
+        let b = walk(&[(0, [3.0, 4.0]), (2, [100.0, 100.0])]);
+        assert_eq!(mean_sq_displacement(&a, &b), Some(25.0));
+        assert_eq!(mean_sq_displacement(&a, &walk(&[(7, [0.0, 0.0])])), None);
+        let mut m = LagMsd::new(vec![1]);
+        m.push(a);
+        m.push(walk(&[(9, [0.0, 0.0])]));
+        assert!(m.curve().is_empty());
+        assert!(m.alpha().is_nan());
     }
 }

@@ -251,8 +251,8 @@ pub fn accuracy(a: &tessera::accuracy::AccuracyArgs) -> ExitCode {
         return ExitCode::from(1);
     }
     eprintln!(
-        "speed against accuracy on {} cells; several minutes (--quick: seconds)",
-        accuracy::N
+        "speed against accuracy on {}; several minutes (--quick: seconds)",
+        a.scenario.display()
     );
     let bar = progress_bar(0, RUNS);
     let started = std::time::Instant::now();
@@ -261,6 +261,13 @@ pub fn accuracy(a: &tessera::accuracy::AccuracyArgs) -> ExitCode {
         bar.set_position(done as u64)
     });
     bar.finish_and_clear();
+    let report = match report {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(if e.is_bad_input() { BAD_INPUT } else { 1 });
+        }
+    };
     let md = format!(
         "# Speed against accuracy\n\nTotal wall time {:.0} s{}.\n\n{}",
         started.elapsed().as_secs_f64(),

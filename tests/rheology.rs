@@ -202,7 +202,41 @@ fn bench_accuracy_quick_writes_its_table_and_charts_into_a_new_directory() {
         "accuracy_shape_mean.svg",
         "accuracy_shape_sd.svg",
         "accuracy_energy.svg",
+        "accuracy_alpha.svg",
     ] {
         assert!(std::fs::read_to_string(out.join(f)).unwrap().starts_with("<svg"));
+    }
+    // The tissue is the shipped scenario's (900 cells), and α is measured.
+    assert!(md.contains("homeostasis_none, N = 900"), "{md}");
+    assert!(md.contains("RMS err α"), "{md}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("accuracy.json")).unwrap()).unwrap();
+    let alpha = json["reference"]["alpha"].as_f64().unwrap();
+    // Generators of a caged tissue: sub-ballistic, and they do move.
+    assert!(alpha > 0.0 && alpha < 2.0, "{alpha}");
+}
+
+#[test]
+fn bench_accuracy_rejects_a_missing_or_invalid_scenario_without_panicking() {
+    let tmp = tempfile::tempdir().unwrap();
+    let bad = tmp.path().join("bad.ron");
+    std::fs::write(&bad, "Scenario(name: \"x\")").unwrap();
+    for scenario in [tmp.path().join("missing.ron"), bad] {
+        let r = tessera(&[
+            "bench",
+            "accuracy",
+            "--quick",
+            "--scenario",
+            scenario.to_str().unwrap(),
+            "--out",
+            tmp.path().join("out").to_str().unwrap(),
+            "--force",
+        ]);
+        assert_eq!(r.status.code(), Some(2), "{}", show(&r));
+        assert!(
+            String::from_utf8_lossy(&r.stderr).contains("error:"),
+            "{}",
+            show(&r)
+        );
     }
 }
