@@ -184,6 +184,10 @@ pub struct Observables {
     pub energy_per_cell: f64,
     /// Exponent of the time-averaged MSD over the lag window (NaN if it cannot be fitted).
     pub alpha: f64,
+    /// Time-averaged MSD at the shortest lag, 1 sweep (µm²; reported, not scored).
+    pub msd_first: f64,
+    /// Time-averaged MSD at the longest lag, the window (µm²; reported, not scored).
+    pub msd_last: f64,
 }
 
 impl Observables {
@@ -398,11 +402,14 @@ fn measure(
         msd.push(positions(&e));
     }
     let dt = t.elapsed().as_secs_f64();
+    let curve = msd.curve();
     let avg = Observables {
         shape_mean: sum[0] / count,
         shape_sd: sum[1] / count,
         energy_per_cell: sum[2] / count,
         alpha: msd.alpha(),
+        msd_first: curve.first().map_or(f64::NAN, |p| p.1),
+        msd_last: curve.last().map_or(f64::NAN, |p| p.1),
     };
     Ok((avg, dt))
 }
@@ -428,6 +435,8 @@ pub struct Point {
     pub alpha_bias: f64,
     /// Standard error of that mean.
     pub alpha_bias_se: f64,
+    /// Mean over replicates of the MSD at 1 sweep and at the window, over the reference's.
+    pub msd_ratio: [f64; 2],
     /// Replicates with a finite value of every observable.
     pub replicates: usize,
 }
@@ -549,8 +558,14 @@ fn point(
     sweeps: u64,
     n: usize,
     group: &[(Observables, f64)],
-    reference: &[f64; 4],
+    reference: &Observables,
 ) -> Point {
+    let mean_of = |f: fn(&Observables) -> f64| mean_se(&group.iter().map(|r| f(&r.0)).collect::<Vec<_>>()).0;
+    let msd_ratio = [
+        mean_of(|o| o.msd_first) / reference.msd_first,
+        mean_of(|o| o.msd_last) / reference.msd_last,
+    ];
+    let reference = &reference.fields();
     let (mut rms, mut se) = ([0.0; 4], [0.0; 4]);
     for i in 0..4 {
         let dev: Vec<f64> = group
@@ -577,6 +592,7 @@ fn point(
         se,
         alpha_bias,
         alpha_bias_se,
+        msd_ratio,
         replicates: group
             .iter()
             .filter(|r| r.0.fields().iter().all(|x| x.is_finite()))
@@ -620,16 +636,35 @@ pub fn measure_all<F: Fn(usize, usize) + Sync>(
             Ok((k, sweeps, o, dt))
         })
         .collect::<Result<_, AccuracyError>>()?;
-    let mut reference = [0.0; 4];
-    let mut reference_se = [0.0; 4];
-    for i in 0..4 {
+    let mut reference = [0.0; 6];
+    let mut reference_se = [0.0; 6];
+    for i in 0..6 {
         let v: Vec<f64> = results
             .iter()
             .filter(|r| r.0.is_none())
-            .map(|r| r.2.fields()[i])
+            .map(|r| {
+                let o = &r.2;
+                [
+                    o.shape_mean,
+                    o.shape_sd,
+                    o.energy_per_cell,
+                    o.alpha,
+                    o.msd_first,
+                    o.msd_last,
+                ][i]
+            })
             .collect();
         (reference[i], reference_se[i]) = mean_se(&v);
     }
+    let obs = |v: [f64; 6]| Observables {
+        shape_mean: v[0],
+        shape_sd: v[1],
+        energy_per_cell: v[2],
+        alpha: v[3],
+        msd_first: v[4],
+        msd_last: v[5],
+    };
+    let (reference, reference_se) = (obs(reference), obs(reference_se));
     let mut points = Vec::new();
     for (k, m) in all.iter().enumerate() {
         let b = if m.full_rebuild {
@@ -649,19 +684,13 @@ pub fn measure_all<F: Fn(usize, usize) + Sync>(
     let proposals = if a.quick { 1_000 } else { 20_000 };
     let none = run_with(&tpl, &mut [], proposals)?;
     let all_obs = run_with(&tpl, &mut all_observers(), proposals)?;
-    let obs = |v: [f64; 4]| Observables {
-        shape_mean: v[0],
-        shape_sd: v[1],
-        energy_per_cell: v[2],
-        alpha: v[3],
-    };
     Ok(Report {
         scenario: a.scenario.clone(),
         scenario_name: tpl.name.clone(),
         n: tpl.n,
         reference_method: reference_method.label.clone(),
-        reference: obs(reference),
-        reference_se: obs(reference_se),
+        reference,
+        reference_se,
         reference_replicates: reps,
         budgets,
         points,
@@ -742,7 +771,8 @@ pub fn table(r: &Report) -> String {
     let lags: Vec<String> = r.budgets.lags.iter().map(u64::to_string).collect();
     let mut s = format!(
         "Scenario `{}` ({}, N = {}). One sweep = N cell-move attempts. MSD lags (sweeps): {}.\n\n\
-         Reference ({}, {} × {} sweeps): shape mean {}, shape sd {}, energy/cell {} ε, α {}\n\n",
+         Reference ({}, {} × {} sweeps): shape mean {}, shape sd {}, energy/cell {} ε, α {}; \
+         MSD {} µm² at 1 sweep, {} µm² at {} sweeps\n\n",
         r.scenario.display(),
         r.scenario_name,
         r.n,
@@ -754,14 +784,17 @@ pub fn table(r: &Report) -> String {
         pm(r.reference.shape_sd, r.reference_se.shape_sd, 4),
         pm(r.reference.energy_per_cell, r.reference_se.energy_per_cell, 5),
         pm(r.reference.alpha, r.reference_se.alpha, 4),
+        pm(r.reference.msd_first, r.reference_se.msd_first, 4),
+        pm(r.reference.msd_last, r.reference_se.msd_last, 4),
+        r.budgets.window,
     );
     s.push_str(
-        "| method | sweeps | wall s | RMS err shape mean | RMS err shape sd | RMS err energy/cell (ε) | RMS err α | α − α_ref |\n",
+        "| method | sweeps | wall s | RMS err shape mean | RMS err shape sd | RMS err energy/cell (ε) | RMS err α | α − α_ref | MSD/ref at 1, W sweeps |\n",
     );
-    s.push_str("|---|---:|---:|---:|---:|---:|---:|---:|\n");
+    s.push_str("|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for p in &r.points {
         s.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {} | {} | {} |\n",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {}, {} |\n",
             p.method,
             p.sweeps,
             fmt_sig(p.wall_s, 3),
@@ -770,6 +803,8 @@ pub fn table(r: &Report) -> String {
             pm(p.rms[2], p.se[2], 2),
             pm(p.rms[3], p.se[3], 2),
             pm(p.alpha_bias, p.alpha_bias_se, 2),
+            fmt_sig(p.msd_ratio[0], 3),
+            fmt_sig(p.msd_ratio[1], 3),
         ));
     }
     s.push_str(&format!(
