@@ -714,7 +714,8 @@ pub fn charts(r: &Report) -> Vec<(&'static str, String)> {
         .iter()
         .enumerate()
         .map(|(i, &(file, what))| {
-            let series = methods()
+            let all = methods();
+            let series = all
                 .iter()
                 .enumerate()
                 .map(|(k, m)| {
@@ -724,8 +725,19 @@ pub fn charts(r: &Report) -> Vec<(&'static str, String)> {
                         .filter(|p| p.method == m.label && p.rms[i] > 0.0 && p.rms[i].is_finite())
                         .map(|p| (p.wall_s, p.rms[i]))
                         .collect();
-                    let s = Series::line(m.label.clone(), PALETTE[k % PALETTE.len()], pts).with_markers();
-                    if m.family == "step" {
+                    // The full rebuild is the single 0.5 µm chain: its colour, dashed.
+                    let colour = if m.full_rebuild {
+                        all.iter()
+                            .position(|x| {
+                                !x.full_rebuild && x.fraction.is_none() && x.mean_step == m.mean_step
+                            })
+                            .unwrap_or(k)
+                    } else {
+                        k
+                    };
+                    let s =
+                        Series::line(m.label.clone(), PALETTE[colour % PALETTE.len()], pts).with_markers();
+                    if m.family != "scheme" {
                         s.dashed()
                     } else {
                         s
@@ -733,14 +745,14 @@ pub fn charts(r: &Report) -> Vec<(&'static str, String)> {
                 })
                 .collect();
             let window = if i == 3 {
-                format!(", lags 1–{} sweeps", r.budgets.window)
+                format!("; lags 1–{}", r.budgets.window)
             } else {
                 String::new()
             };
             let chart = Chart::log_log(
                 format!("Speed against accuracy: {what}"),
                 format!(
-                    "{}, N = {}; RMS deviation of {} replicates from {} × {} sweeps of {}{window}",
+                    "{}, N = {}; {} replicates vs {} × {} sweeps of {}{window}",
                     r.scenario_name,
                     r.n,
                     r.reference_replicates,
