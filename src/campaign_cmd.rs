@@ -246,10 +246,6 @@ pub fn accuracy(a: &tessera::accuracy::AccuracyArgs) -> ExitCode {
         eprintln!("error: {e}");
         return ExitCode::from(if e.is_bad_input() { BAD_INPUT } else { 1 });
     }
-    if let Err(e) = std::fs::create_dir_all(&a.out) {
-        eprintln!("error: cannot create {}: {e}", a.out.display());
-        return ExitCode::from(1);
-    }
     eprintln!(
         "speed against accuracy on {}; several minutes (--quick: seconds)",
         a.scenario.display()
@@ -268,6 +264,11 @@ pub fn accuracy(a: &tessera::accuracy::AccuracyArgs) -> ExitCode {
             return ExitCode::from(if e.is_bad_input() { BAD_INPUT } else { 1 });
         }
     };
+    // Only now: a bad scenario leaves no empty directory behind.
+    if let Err(e) = std::fs::create_dir_all(&a.out) {
+        eprintln!("error: cannot create {}: {e}", a.out.display());
+        return ExitCode::from(1);
+    }
     let md = format!(
         "# Speed against accuracy\n\nTotal wall time {:.0} s{}.\n\n{}",
         started.elapsed().as_secs_f64(),
