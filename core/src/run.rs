@@ -21,7 +21,7 @@ pub struct Convergence {
 /// When to stop and how often to sample.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RunConfig {
-    /// Hard cap on iterations (proposals) in this call.
+    /// Hard cap on iterations (proposals) of the run loop, counted from its start (a resumed run counts what it made before).
     pub max_iterations: u64,
     /// Stop once this many configurations have been accepted in total (the paper's time axis).
     pub max_acceptances: Option<u64>,
@@ -186,7 +186,7 @@ pub fn restore_checkpoint(
 pub struct RunReport {
     /// Why it stopped.
     pub reason: StopReason,
-    /// Iterations made in this call.
+    /// Iterations made by the run loop since the run started (across resumes, see [`run_from`]).
     pub iterations: u64,
     /// What failed, when `reason` is [`StopReason::PluginFailed`].
     pub failure: Option<String>,
