@@ -786,6 +786,10 @@ impl Scenario {
             };
             observers.extend(o);
         }
+        let term_names: Vec<String> = self.energy.iter().map(|r| r.name.clone()).collect();
+        for o in &mut observers {
+            o.prepare(&tessera_core::observer::RunDescription::new(&term_names));
+        }
 
         // Cell types.
         if self.cell_types.is_empty() {

@@ -2,6 +2,7 @@
 
 use crate::checkpoint::PluginState;
 use crate::geometry::{Polygon, Vec2};
+use crate::quantity::Quantities;
 
 /// Read-only view given to a boundary after each accepted configuration.
 #[non_exhaustive]
@@ -60,5 +61,11 @@ pub trait Boundary: Send + Sync {
     /// Continue from what [`Boundary::save_state`] returned.
     fn restore_state(&mut self, _state: &PluginState) -> Result<(), String> {
         Ok(())
+    }
+
+    /// The per-cell quantities this boundary reads ([`crate::quantity`]).
+    /// Default: none (a boundary sees the domain and generator positions).
+    fn needs(&self) -> Quantities {
+        Quantities::NONE
     }
 }

@@ -6,6 +6,7 @@
 
 use crate::cell::Mechanics;
 use crate::geometry::{CellGeometry, CellId};
+use crate::quantity::Quantities;
 
 /// Everything an energy term may read about one cell.
 ///
@@ -57,5 +58,12 @@ pub trait EnergyTerm: Send + Sync {
     /// run stops with `StopReason::PluginFailed`. Built-in terms never fail.
     fn failure(&self) -> Option<String> {
         None
+    }
+
+    /// The per-cell quantities this term reads ([`crate::quantity`]).
+    /// Default: none declared. A term reading the polygon declares
+    /// [`Quantities::GEOMETRY`] (always maintained; documentation only).
+    fn needs(&self) -> Quantities {
+        Quantities::NONE
     }
 }

@@ -20,6 +20,7 @@ use crate::boundary::{Boundary, BoundaryContext};
 use crate::cell::{CellRecord, CellType, Mechanics};
 use crate::energy::{EnergyContext, EnergyTerm};
 use crate::geometry::{CellId, MoveError, Polygon, Tessellation, Vec2};
+use crate::quantity::{self, Quantities, QuantityCounts};
 use crate::SimRng;
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
@@ -196,11 +197,20 @@ pub struct Engine {
     fate: Option<fate_cycle::FateState>,
     /// First failure found by the engine itself (invalid fate probabilities).
     failure: Option<String>,
+    /// What the plugins declared (always including `GEOMETRY`); see [`crate::quantity`].
+    maintained: Quantities,
+    /// Polygon centroids (µm), indexed by cell id; empty unless `CENTROID` is maintained.
+    centroids: Vec<Vec2>,
+    /// Per-term cell energies (ε), `terms.len()` per cell id; empty unless `TERM_ENERGIES` is maintained.
+    term_e: Vec<f64>,
+    qcounts: QuantityCounts,
     // Scratch buffers, reused on every proposal.
     stamp: Vec<u64>,
     picked: Vec<usize>,
     moves: Vec<(CellId, Vec2)>,
     saved: Vec<(CellId, f64)>,
+    saved_centroids: Vec<Vec2>,
+    saved_terms: Vec<f64>,
 }
 
 impl Engine {
@@ -258,11 +268,23 @@ impl Engine {
             full_rebuild: false,
             fate: None,
             failure: None,
+            maintained: Quantities::GEOMETRY,
+            centroids: Vec::new(),
+            term_e: Vec::new(),
+            qcounts: QuantityCounts::default(),
             stamp: Vec::new(),
             picked: Vec::new(),
             moves: Vec::new(),
             saved: Vec::new(),
+            saved_centroids: Vec::new(),
+            saved_terms: Vec::new(),
         };
+        let declared = engine
+            .terms
+            .iter()
+            .fold(engine.boundary.needs(), |q, t| q | t.needs());
+        engine.maintained = engine.maintained | declared;
+        engine.size_quantities();
         engine.refresh_all_energies();
         if let Some(msg) = engine.failure() {
             return Err(EngineError::PluginFailed(msg));
@@ -347,7 +369,134 @@ impl Engine {
         self.stats = snap.stats;
         self.full_rebuild = snap.full_rebuild;
         self.failure = snap.failure;
+        // The optional quantities are not saved: recompute them from the
+        // restored geometry (bit for bit what the saved run held).
+        self.size_quantities();
+        self.recompute_quantities(self.maintained);
         Ok(())
+    }
+
+    /// Maintain `q` from now on, in addition to what the plugins the engine
+    /// was built with declared (the run loop calls it with its observers'
+    /// needs before the first step). Quantities newly required are computed
+    /// for every live cell at once; asking again is free.
+    pub fn require(&mut self, q: Quantities) {
+        let new = q.difference(self.maintained);
+        if new.is_empty() {
+            return;
+        }
+        self.maintained |= new;
+        self.size_quantities();
+        self.recompute_quantities(new);
+        tracing::debug!(
+            maintained = %self.maintained,
+            optional = %self.maintained.intersection(Quantities::OPTIONAL),
+            "per-cell quantities"
+        );
+    }
+
+    /// The per-cell quantities this engine maintains ([`crate::quantity`]).
+    pub fn maintained(&self) -> Quantities {
+        self.maintained
+    }
+
+    /// How often optional quantities were recomputed so far (in this process).
+    pub fn quantity_counts(&self) -> QuantityCounts {
+        self.qcounts
+    }
+
+    /// Centroid of a live cell's polygon (µm); `None` if [`Quantities::CENTROID`]
+    /// is not maintained or `id` is not alive.
+    pub fn centroid(&self, id: CellId) -> Option<Vec2> {
+        if !self.maintained.contains(Quantities::CENTROID) || !self.is_alive(id) {
+            return None;
+        }
+        self.centroids.get(id as usize).copied()
+    }
+
+    /// Each energy term's contribution to a live cell's energy (ε), in the
+    /// order of the energy terms; `None` if [`Quantities::TERM_ENERGIES`] is
+    /// not maintained or `id` is not alive. The cell's energy is their sum.
+    pub fn term_energies(&self, id: CellId) -> Option<&[f64]> {
+        if !self.maintained.contains(Quantities::TERM_ENERGIES) || !self.is_alive(id) {
+            return None;
+        }
+        let n = self.terms.len();
+        let start = id as usize * n;
+        self.term_e.get(start..start + n)
+    }
+
+    /// Number of energy terms.
+    pub fn term_count(&self) -> usize {
+        self.terms.len()
+    }
+
+    fn is_alive(&self, id: CellId) -> bool {
+        self.records.get(id as usize).is_some_and(|r| r.is_some())
+    }
+
+    fn keeps_centroids(&self) -> bool {
+        self.maintained.contains(Quantities::CENTROID)
+    }
+
+    fn keeps_term_energies(&self) -> bool {
+        self.maintained.contains(Quantities::TERM_ENERGIES)
+    }
+
+    /// Size the optional per-id tables to the id range (empty when not maintained).
+    fn size_quantities(&mut self) {
+        let slots = self.records.len();
+        if self.keeps_centroids() {
+            self.centroids.resize(slots, Vec2::default());
+        }
+        if self.keeps_term_energies() {
+            self.term_e.resize(slots * self.terms.len(), 0.0);
+        }
+    }
+
+    /// Recompute the optional quantities in `q` for every live cell (the
+    /// cached cell energies, already up to date, are not touched).
+    fn recompute_quantities(&mut self, q: Quantities) {
+        for i in 0..self.tess.ids().len() {
+            let id = self.tess.ids()[i];
+            if q.contains(Quantities::CENTROID) {
+                self.update_centroid(id);
+            }
+            if q.contains(Quantities::TERM_ENERGIES) {
+                self.update_term_energies(id);
+            }
+        }
+    }
+
+    fn update_centroid(&mut self, id: CellId) {
+        self.centroids[id as usize] = quantity::centroid(self.tess.geometry(id));
+        self.qcounts.centroids += 1;
+    }
+
+    /// Compute every term's energy of `id` into its slots; returns their sum,
+    /// bit for bit [`Engine::cell_energy_now`] (the same values added in the same order).
+    fn update_term_energies(&mut self, id: CellId) -> f64 {
+        let ctx = EnergyContext::new(id, self.tess.geometry(id), &self.mechanics, self.reference_area);
+        let n = self.terms.len();
+        let slot = &mut self.term_e[id as usize * n..(id as usize + 1) * n];
+        for (v, t) in slot.iter_mut().zip(&self.terms) {
+            *v = t.cell_energy(&ctx);
+        }
+        self.qcounts.term_energies += 1;
+        slot.iter().copied().sum()
+    }
+
+    /// The energy of `id` now (ε), updating the optional quantities that
+    /// depend on it: the centroid if `geometry_changed`, the term energies always.
+    fn update_cell(&mut self, id: CellId, geometry_changed: bool) -> f64 {
+        if geometry_changed && self.keeps_centroids() {
+            self.update_centroid(id);
+        }
+        if self.keeps_term_energies() {
+            self.update_term_energies(id)
+        } else {
+            self.cell_energy_now(id)
+        }
     }
 
     /// The first failure of a plugin, if any: invalid probabilities of the
@@ -384,7 +533,7 @@ impl Engine {
         let mut total = 0.0;
         for i in 0..self.tess.ids().len() {
             let id = self.tess.ids()[i];
-            let e = self.cell_energy_now(id);
+            let e = self.update_cell(id, true);
             self.energies[id as usize] = e;
             total += e;
         }
@@ -581,12 +730,26 @@ impl Engine {
             self.tess.rebuild();
         }
         self.saved.clear();
+        self.saved_centroids.clear();
+        self.saved_terms.clear();
+        let (keep_c, keep_t, nt) = (
+            self.keeps_centroids(),
+            self.keeps_term_energies(),
+            self.terms.len(),
+        );
         let mut delta = 0.0;
         for k in 0..self.tess.affected().len() {
             let id = self.tess.affected()[k];
-            let new_e = self.cell_energy_now(id);
             let old_e = self.energies[id as usize];
             self.saved.push((id, old_e));
+            if keep_c {
+                self.saved_centroids.push(self.centroids[id as usize]);
+            }
+            if keep_t {
+                let s = id as usize * nt;
+                self.saved_terms.extend_from_slice(&self.term_e[s..s + nt]);
+            }
+            let new_e = self.update_cell(id, true);
             self.energies[id as usize] = new_e;
             delta += new_e - old_e;
         }
@@ -604,8 +767,15 @@ impl Engine {
             Outcome::Accepted
         } else {
             self.tess.revert();
-            for &(id, e) in &self.saved {
+            for (j, &(id, e)) in self.saved.iter().enumerate() {
                 self.energies[id as usize] = e;
+                if keep_c {
+                    self.centroids[id as usize] = self.saved_centroids[j];
+                }
+                if keep_t {
+                    let s = id as usize * nt;
+                    self.term_e[s..s + nt].copy_from_slice(&self.saved_terms[j * nt..(j + 1) * nt]);
+                }
             }
             if accept.is_none() {
                 self.check_terms();

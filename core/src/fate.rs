@@ -5,7 +5,8 @@
 //! numbers, marks cells, runs the transition and edits the tessellation.
 
 use crate::cell::{CellRecord, Mechanics};
-use crate::geometry::CellGeometry;
+use crate::geometry::{CellGeometry, Vec2};
+use crate::quantity::Quantities;
 
 /// What a rule decides for one cell in one cycle.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -43,6 +44,12 @@ pub struct FateContext<'a> {
     pub means: &'a ReferenceMeans,
     /// `A_0 = domain area / N` (µm²).
     pub reference_area: f64,
+    /// The polygon's centroid (µm) if the engine maintains
+    /// [`Quantities::CENTROID`] (declare it in [`FateRule::needs`]), else `None`.
+    pub centroid: Option<Vec2>,
+    /// Each energy term's contribution to the cell's energy (ε) if the engine
+    /// maintains [`Quantities::TERM_ENERGIES`], else `None`.
+    pub term_energies: Option<&'a [f64]>,
 }
 
 impl<'a> FateContext<'a> {
@@ -62,7 +69,16 @@ impl<'a> FateContext<'a> {
             now,
             means,
             reference_area,
+            centroid: None,
+            term_energies: None,
         }
+    }
+
+    /// The same context with the optional quantities filled in.
+    pub fn with_quantities(mut self, centroid: Option<Vec2>, term_energies: Option<&'a [f64]>) -> Self {
+        self.centroid = centroid;
+        self.term_energies = term_energies;
+        self
     }
 }
 
@@ -92,6 +108,13 @@ pub trait FateRule: Send + Sync {
     /// `NaN`). The engine asks for it when the probabilities are invalid.
     fn failure(&self) -> Option<String> {
         None
+    }
+
+    /// The per-cell quantities this rule reads ([`crate::quantity`]).
+    /// Default: none. A rule reading the polygon declares
+    /// [`Quantities::GEOMETRY`] (always maintained; documentation only).
+    fn needs(&self) -> Quantities {
+        Quantities::NONE
     }
 }
 

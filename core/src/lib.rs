@@ -19,6 +19,7 @@ pub mod fate;
 pub mod geometry;
 pub mod observer;
 pub mod placement;
+pub mod quantity;
 pub mod registry;
 pub mod run;
 pub mod state;

@@ -6,7 +6,8 @@
 use crate::cell::{CellRecord, Mechanics};
 use crate::checkpoint::PluginState;
 use crate::engine::Engine;
-use crate::geometry::{CellId, Tessellation};
+use crate::geometry::{CellId, Tessellation, Vec2};
+use crate::quantity::Quantities;
 
 /// Read-only view of the running simulation.
 pub struct ObserverContext<'a> {
@@ -34,6 +35,17 @@ impl<'a> ObserverContext<'a> {
     pub fn cell_energy(&self, id: CellId) -> f64 {
         self.engine.cell_energy(id)
     }
+    /// Centroid of a live cell's polygon (µm), if the engine maintains
+    /// [`Quantities::CENTROID`] (`None` otherwise, or for an id not alive).
+    pub fn centroid(&self, id: CellId) -> Option<Vec2> {
+        self.engine.centroid(id)
+    }
+    /// Each energy term's contribution to a live cell's energy (ε), in the
+    /// order of the scenario's energy terms, if the engine maintains
+    /// [`Quantities::TERM_ENERGIES`] (`None` otherwise, or for an id not alive).
+    pub fn term_energies(&self, id: CellId) -> Option<&'a [f64]> {
+        self.engine.term_energies(id)
+    }
     /// Running total energy (ε).
     pub fn total_energy(&self) -> f64 {
         self.engine.total_energy()
@@ -56,8 +68,27 @@ impl<'a> ObserverContext<'a> {
     }
 }
 
+/// What a run is made of, told to each observer once before its columns are
+/// asked for ([`Observer::prepare`]). New fields may be added.
+#[non_exhaustive]
+pub struct RunDescription<'a> {
+    /// Names of the energy terms, in the order the engine sums them (a scenario's
+    /// `energy` list: registered names, or model names of a plugin library).
+    pub energy_terms: &'a [String],
+}
+
+impl<'a> RunDescription<'a> {
+    /// Describe a run with these energy terms.
+    pub fn new(energy_terms: &'a [String]) -> Self {
+        RunDescription { energy_terms }
+    }
+}
+
 /// A measurement plugin. All hooks have no-op defaults.
 pub trait Observer: Send {
+    /// Learn what the run is made of; called once, before [`Observer::columns`],
+    /// by whoever builds the observers with the engine (the scenario loader).
+    fn prepare(&mut self, _run: &RunDescription<'_>) {}
     /// Names of the time-series columns this observer contributes.
     fn columns(&self) -> Vec<String> {
         Vec::new()
@@ -88,5 +119,13 @@ pub trait Observer: Send {
     /// Continue from what [`Observer::save_state`] returned.
     fn restore_state(&mut self, _state: &PluginState) -> Result<(), String> {
         Ok(())
+    }
+    /// The per-cell quantities this observer reads ([`crate::quantity`]).
+    /// Default: none. The run loop asks the engine to maintain the union of
+    /// its observers' needs before the run starts
+    /// ([`crate::engine::Engine::require`]); an optional quantity an observer
+    /// does not declare is `None` in its context.
+    fn needs(&self) -> Quantities {
+        Quantities::NONE
     }
 }

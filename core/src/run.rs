@@ -172,6 +172,7 @@ pub fn restore_checkpoint(
             observers.len()
         )));
     }
+    engine.require(observer_needs(observers));
     engine.restore(checkpoint.engine)?;
     for (o, st) in observers.iter_mut().zip(&checkpoint.observers) {
         if let Some(st) = st {
@@ -194,6 +195,13 @@ pub struct RunReport {
 
 fn observer_failure(observers: &[Box<dyn Observer>]) -> Option<String> {
     observers.iter().find_map(|o| o.failure())
+}
+
+/// The union of the per-cell quantities the observers declare ([`Observer::needs`]).
+pub fn observer_needs(observers: &[Box<dyn Observer>]) -> crate::quantity::Quantities {
+    observers
+        .iter()
+        .fold(crate::quantity::Quantities::NONE, |q, o| q | o.needs())
 }
 
 /// Column names contributed by the observers, in order.
@@ -251,6 +259,8 @@ pub fn run_from<S: RunSink>(
     sink: &mut S,
     resume: Option<LoopState>,
 ) -> Result<RunReport, S::Error> {
+    // Before the first sample: the observers' quantities must be maintained.
+    engine.require(observer_needs(observers));
     let every = config.sample_every.max(1);
     let checkpoint_every = sink.checkpoint_every().filter(|&n| n > 0);
     let mut buf = Vec::new();

@@ -64,6 +64,7 @@ impl Engine {
         }
         let slots = self.records.len();
         let next_id = slots as CellId;
+        self.require(setup.rule.needs());
         self.fate = Some(FateState {
             rule: setup.rule,
             config: setup.config,
@@ -163,7 +164,8 @@ impl Engine {
         cells.push(id);
         cells.sort_unstable();
         for c in cells {
-            let e = self.cell_energy_now(c);
+            // Mechanics changed, the geometry did not: the centroid stays.
+            let e = self.update_cell(c, false);
             self.total += e - self.energies[c as usize];
             self.energies[c as usize] = e;
         }
@@ -179,6 +181,7 @@ impl Engine {
             self.records.resize(need, None);
             self.mechanics.resize(need, self.mechanics[0]);
             self.energies.resize(need, 0.0);
+            self.size_quantities();
         }
         if let Some(f) = self.fate.as_mut() {
             if f.status.len() < need {
@@ -222,7 +225,8 @@ impl Engine {
                 now,
                 &f.means,
                 self.reference_area,
-            );
+            )
+            .with_quantities(self.centroid(id), self.term_energies(id));
             let p = f.rule.probabilities(&ctx);
             if let Some(problem) = p.problem() {
                 // Mark nothing in this cycle: the tissue stays as it was.

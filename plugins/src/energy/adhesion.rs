@@ -24,6 +24,11 @@ pub const INFO: PluginInfo = PluginInfo {
 pub struct Adhesion;
 
 impl EnergyTerm for Adhesion {
+    /// Reads the cell polygons.
+    fn needs(&self) -> tessera_core::quantity::Quantities {
+        tessera_core::quantity::Quantities::GEOMETRY
+    }
+
     fn cell_energy(&self, ctx: &EnergyContext<'_>) -> f64 {
         let gi = ctx.mechanics.adhesion;
         let mut sum = 0.0;

@@ -22,6 +22,11 @@ pub const INFO: PluginInfo = PluginInfo {
 pub struct PerimeterElasticity;
 
 impl EnergyTerm for PerimeterElasticity {
+    /// Reads the cell polygons.
+    fn needs(&self) -> tessera_core::quantity::Quantities {
+        tessera_core::quantity::Quantities::GEOMETRY
+    }
+
     fn cell_energy(&self, ctx: &EnergyContext<'_>) -> f64 {
         let g = ctx.geometry;
         let p0 = 2.0 * (std::f64::consts::PI * g.area.max(0.0)).sqrt();

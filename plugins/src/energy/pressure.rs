@@ -24,6 +24,11 @@ pub const INFO: PluginInfo = PluginInfo {
 pub struct Pressure;
 
 impl EnergyTerm for Pressure {
+    /// Reads the cell polygons.
+    fn needs(&self) -> tessera_core::quantity::Quantities {
+        tessera_core::quantity::Quantities::GEOMETRY
+    }
+
     fn cell_energy(&self, ctx: &EnergyContext<'_>) -> f64 {
         let lambda = ctx.mechanics.pressure;
         if lambda == 0.0 {

@@ -71,6 +71,11 @@ pub fn build(params: &Params) -> Result<Box<dyn FateRule>, Vec<String>> {
 }
 
 impl FateRule for PerimeterFate {
+    /// Reads the cell polygons.
+    fn needs(&self) -> tessera_core::quantity::Quantities {
+        tessera_core::quantity::Quantities::GEOMETRY
+    }
+
     fn probabilities(&self, ctx: &FateContext<'_>) -> FateProbabilities {
         self.probabilities_of(&RuleInputs::from_context(ctx))
     }

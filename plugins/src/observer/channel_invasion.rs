@@ -128,6 +128,11 @@ impl ChannelInvasion {
 }
 
 impl Observer for ChannelInvasion {
+    /// Reads the cell polygons.
+    fn needs(&self) -> tessera_core::quantity::Quantities {
+        tessera_core::quantity::Quantities::GEOMETRY
+    }
+
     crate::checkpoint::whole_struct_state!();
     fn columns(&self) -> Vec<String> {
         ["lead_distance", "invaded_area", "invading_cells"]

@@ -2,6 +2,7 @@
 
 pub mod channel_invasion;
 pub mod compression;
+pub mod energy_terms;
 pub mod msd;
 pub mod population;
 pub mod shape_statistics;
@@ -24,6 +25,9 @@ pub fn register(reg: &mut Registry) -> Result<(), RegistryError> {
         Ok(Box::new(compression::Compression::default()))
     })?;
     reg.register_observer(channel_invasion::INFO, channel_invasion::build)?;
+    reg.register_observer(energy_terms::INFO, |_| {
+        Ok(Box::new(energy_terms::EnergyTerms::default()))
+    })?;
     reg.register_observer(sorting::INFO, sorting::build)
 }
 
@@ -43,6 +47,7 @@ mod tests {
             "channel_invasion",
             "sorting",
             "compression",
+            "energy_terms",
         ] {
             let entry = reg.observer(name).unwrap_or_else(|e| panic!("{e}"));
             let params = Params::resolve(&entry.info, &BTreeMap::new()).unwrap();

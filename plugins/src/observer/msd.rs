@@ -21,8 +21,12 @@
 //! `curve.w<k>.i<i>.t_hours`, `.msd` and `.cells`; the CLI moves them from the
 //! summary into `msd.csv`.
 
-use super::speed::{collect_cells, integer_param, CellSample, Snapshot};
+use super::speed::{
+    collect_cells, integer_param, position_param, CellSample, Position, Snapshot, NO_CENTROIDS,
+    POSITION_PARAM,
+};
 use tessera_core::observer::{Observer, ObserverContext};
+use tessera_core::quantity::Quantities;
 use tessera_core::registry::{ParamSpec, Params, PluginInfo};
 
 /// Registry entry.
@@ -40,6 +44,7 @@ pub const INFO: PluginInfo = PluginInfo {
         .range(1.0, 1e12),
         ParamSpec::new("lags", 20.0, "1", "logarithmically spaced lags per window").range(1.0, 1000.0),
         ParamSpec::new("interval", 100.0, "acceptances", "smallest lag").range(1.0, 1e12),
+        POSITION_PARAM,
     ],
 };
 
@@ -50,13 +55,11 @@ pub fn build(p: &Params) -> Result<Box<dyn Observer>, Vec<String>> {
     let window_length = integer_param(p, INFO.name, "window_length", &mut errors);
     let lags = integer_param(p, INFO.name, "lags", &mut errors);
     let interval = integer_param(p, INFO.name, "interval", &mut errors);
+    let position = position_param(p, INFO.name, &mut errors);
     if errors.is_empty() {
-        Ok(Box::new(Msd::new(
-            windows as usize,
-            window_length,
-            lags as usize,
-            interval,
-        )))
+        Ok(Box::new(
+            Msd::new(windows as usize, window_length, lags as usize, interval).with_position(position),
+        ))
     } else {
         Err(errors)
     }
@@ -183,6 +186,10 @@ impl MsdWindow {
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Msd {
     windows: usize,
+    position: Position,
+    /// Set when the centroids were asked for and missing.
+    #[serde(skip)]
+    missing: bool,
     window_length: u64,
     lags: Vec<u64>,
     snap: Snapshot,
@@ -197,6 +204,8 @@ impl Msd {
     pub fn new(windows: usize, window_length: u64, lags: usize, interval: u64) -> Msd {
         Msd {
             windows: windows.max(1),
+            position: Position::Generator,
+            missing: false,
             window_length: window_length.max(1),
             lags: lag_schedule(interval, window_length, lags),
             snap: Snapshot::default(),
@@ -204,6 +213,12 @@ impl Msd {
             next_lag: 0,
             curves: Vec::new(),
         }
+    }
+
+    /// Take `position` as a cell's position (default: the generator).
+    pub fn with_position(mut self, position: Position) -> Msd {
+        self.position = position;
+        self
     }
 
     /// The lag schedule (acceptances).
@@ -281,9 +296,17 @@ impl Msd {
 
 impl Observer for Msd {
     crate::checkpoint::whole_struct_state!();
+    fn needs(&self) -> Quantities {
+        self.position.needs()
+    }
+
+    fn failure(&self) -> Option<String> {
+        self.missing.then(|| format!("msd: {NO_CENTROIDS}"))
+    }
+
     fn sample(&mut self, ctx: &ObserverContext<'_>, _row: &mut Vec<f64>) {
         if self.curves.is_empty() {
-            collect_cells(ctx, &mut self.buf);
+            self.missing |= !collect_cells(ctx, self.position, &mut self.buf);
             let buf = std::mem::take(&mut self.buf);
             self.advance(
                 ctx.acceptances(),
@@ -303,7 +326,7 @@ impl Observer for Msd {
             return;
         }
         let mut buf = std::mem::take(&mut self.buf);
-        collect_cells(ctx, &mut buf);
+        self.missing |= !collect_cells(ctx, self.position, &mut buf);
         self.advance(now, ctx.engine().config().minutes_per_acceptance, &buf);
         self.buf = buf;
     }

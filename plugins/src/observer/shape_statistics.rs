@@ -53,6 +53,11 @@ pub fn distributions(ctx: &ObserverContext<'_>) -> (Distributions, Distributions
 }
 
 impl Observer for ShapeStatistics {
+    /// Reads the cell polygons.
+    fn needs(&self) -> tessera_core::quantity::Quantities {
+        tessera_core::quantity::Quantities::GEOMETRY
+    }
+
     fn columns(&self) -> Vec<String> {
         [
             "interior_mean_area",

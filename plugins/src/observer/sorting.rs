@@ -162,6 +162,11 @@ impl Sorting {
 }
 
 impl Observer for Sorting {
+    /// Reads the cell polygons.
+    fn needs(&self) -> tessera_core::quantity::Quantities {
+        tessera_core::quantity::Quantities::GEOMETRY
+    }
+
     crate::checkpoint::whole_struct_state!();
     fn columns(&self) -> Vec<String> {
         [

@@ -19,24 +19,78 @@
 //! row, NaN if none). Summary: `mean`, `sd`, `intervals`, `cells` (mean
 //! tracked cells per interval), `interval_hours` and per cell type
 //! `mean.<type>`.
+//!
+//! A cell's position `r_i` is its generator (`position: 0`, the default and
+//! the paper's) or its polygon's centroid (`position: 1`; the observer then
+//! declares [`Quantities::CENTROID`] and the engine maintains it).
 
 use tessera_core::cell::CellTypeId;
 use tessera_core::geometry::{CellId, Vec2};
 use tessera_core::observer::{Observer, ObserverContext};
+use tessera_core::quantity::Quantities;
 use tessera_core::registry::{ParamSpec, Params, PluginInfo};
 
 /// Registry entry.
 pub const INFO: PluginInfo = PluginInfo {
     name: "speed",
     description: "mean cell speed (µm/h) over intervals of acceptances, dying/dividing/new cells excluded",
-    params: &[ParamSpec::new(
-        "interval",
-        100.0,
-        "acceptances",
-        "length of one speed measurement (paper: 100)",
-    )
-    .range(1.0, 1e9)],
+    params: &[
+        ParamSpec::new(
+            "interval",
+            100.0,
+            "acceptances",
+            "length of one speed measurement (paper: 100)",
+        )
+        .range(1.0, 1e9),
+        POSITION_PARAM,
+    ],
 };
+
+/// The `position` parameter of the displacement observers (`speed`, `msd`).
+pub(crate) const POSITION_PARAM: ParamSpec = ParamSpec::new(
+    "position",
+    0.0,
+    "1",
+    "a cell's position: 0 = its generator (the paper's), 1 = its polygon's centroid",
+);
+
+/// What a displacement observer takes as a cell's position.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Position {
+    /// The generator (the Voronoi seed the Monte Carlo moves).
+    #[default]
+    Generator,
+    /// The centroid of the clipped polygon ([`tessera_core::quantity::centroid`]).
+    Centroid,
+}
+
+impl Position {
+    /// What reading this position needs from the engine.
+    pub fn needs(self) -> Quantities {
+        match self {
+            Position::Generator => Quantities::NONE,
+            Position::Centroid => Quantities::CENTROID,
+        }
+    }
+}
+
+/// Read the `position` parameter: 0 (generator) or 1 (centroid).
+pub(crate) fn position_param(p: &Params, plugin: &str, errors: &mut Vec<String>) -> Position {
+    match p.get("position") {
+        v if v == 0.0 => Position::Generator,
+        v if v == 1.0 => Position::Centroid,
+        v => {
+            errors.push(format!(
+                "`{plugin}.position` must be 0 (generator) or 1 (centroid), got {v}"
+            ));
+            Position::Generator
+        }
+    }
+}
+
+/// The message of a displacement observer whose engine does not maintain centroids.
+pub(crate) const NO_CENTROIDS: &str =
+    "position 1 (centroid) needs the engine to maintain centroids; run it through the run loop or call Engine::require";
 
 /// Read an integer-valued parameter (declared with a range ≥ 1).
 pub(crate) fn integer_param(p: &Params, plugin: &str, name: &str, errors: &mut Vec<String>) -> u64 {
@@ -52,8 +106,9 @@ pub(crate) fn integer_param(p: &Params, plugin: &str, name: &str, errors: &mut V
 pub fn build(p: &Params) -> Result<Box<dyn Observer>, Vec<String>> {
     let mut errors = Vec::new();
     let interval = integer_param(p, INFO.name, "interval", &mut errors);
+    let position = position_param(p, INFO.name, &mut errors);
     if errors.is_empty() {
-        Ok(Box::new(Speed::new(interval)))
+        Ok(Box::new(Speed::new(interval).with_position(position)))
     } else {
         Err(errors)
     }
@@ -68,16 +123,26 @@ pub struct CellSample {
     pub cell_type: CellTypeId,
     /// Birth (acceptances).
     pub birth: u64,
-    /// Generator position (µm).
+    /// Position (µm): the generator or the centroid, see [`Position`].
     pub pos: Vec2,
 }
 
-/// Write the live cells of `ctx` into `buf` (cleared first), ascending id.
-pub fn collect_cells(ctx: &ObserverContext<'_>, buf: &mut Vec<CellSample>) {
+/// Write the live cells of `ctx` into `buf` (cleared first), ascending id,
+/// at their `position`. Returns `false` (and leaves out the cells) when the
+/// centroids are asked for and the engine does not maintain them.
+pub fn collect_cells(ctx: &ObserverContext<'_>, position: Position, buf: &mut Vec<CellSample>) -> bool {
     buf.clear();
     let tess = ctx.tessellation();
+    let mut complete = true;
     for &id in tess.ids() {
-        let Some(pos) = tess.position(id) else { continue };
+        let pos = match position {
+            Position::Generator => tess.position(id),
+            Position::Centroid => ctx.centroid(id),
+        };
+        let Some(pos) = pos else {
+            complete = false;
+            continue;
+        };
         let r = ctx.cell(id);
         buf.push(CellSample {
             id,
@@ -86,6 +151,7 @@ pub fn collect_cells(ctx: &ObserverContext<'_>, buf: &mut Vec<CellSample>) {
             pos,
         });
     }
+    complete
 }
 
 /// Reference positions of the cells alive at one acceptance count, indexed
@@ -175,6 +241,10 @@ impl Acc {
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Speed {
     interval: u64,
+    position: Position,
+    /// Set when the centroids were asked for and missing.
+    #[serde(skip)]
+    missing: bool,
     snap: Snapshot,
     buf: Vec<CellSample>,
     /// Per type: (sum of |Δr|, count) in the current interval.
@@ -193,6 +263,8 @@ impl Speed {
     pub fn new(interval: u64) -> Speed {
         Speed {
             interval: interval.max(1),
+            position: Position::Generator,
+            missing: false,
             snap: Snapshot::default(),
             buf: Vec::new(),
             per_type_now: Vec::new(),
@@ -203,6 +275,12 @@ impl Speed {
             cells: Acc::default(),
             per_type: Vec::new(),
         }
+    }
+
+    /// Take `position` as a cell's position (default: the generator).
+    pub fn with_position(mut self, position: Position) -> Speed {
+        self.position = position;
+        self
     }
 
     /// Interval length (acceptances).
@@ -295,9 +373,17 @@ impl Observer for Speed {
         vec!["speed".to_string(), "speed_mean".to_string()]
     }
 
+    fn needs(&self) -> Quantities {
+        self.position.needs()
+    }
+
+    fn failure(&self) -> Option<String> {
+        self.missing.then(|| format!("speed: {NO_CENTROIDS}"))
+    }
+
     fn sample(&mut self, ctx: &ObserverContext<'_>, row: &mut Vec<f64>) {
         if self.snap.at().is_none() {
-            collect_cells(ctx, &mut self.buf);
+            self.missing |= !collect_cells(ctx, self.position, &mut self.buf);
             self.snap.take(ctx.acceptances(), &self.buf);
         }
         row.push(self.last);
@@ -311,7 +397,7 @@ impl Observer for Speed {
             Some(at) if now < at.saturating_add(self.interval) => {}
             _ => {
                 let mut buf = std::mem::take(&mut self.buf);
-                collect_cells(ctx, &mut buf);
+                self.missing |= !collect_cells(ctx, self.position, &mut buf);
                 self.end_interval(now, ctx.engine().config().minutes_per_acceptance, &buf);
                 self.buf = buf;
             }
