@@ -194,8 +194,18 @@ fn box_scenario(extra_observers: &str) -> String {
 fn every_builtin_observer_and_boundary_resumes_bit_for_bit() {
     let dir = tmp("inproc");
     let mut covered = BTreeSet::new();
-    // Box walls, fate events (deaths, divisions), MSD, speed, population, shapes.
-    covered.extend(round_trip(&box_scenario(""), &dir, 400, 4));
+    // Box walls, fate events (deaths, divisions), MSD, speed, population,
+    // shapes; per-term energies and centroid MSD and speed (recomputed on restore).
+    covered.extend(round_trip(
+        &box_scenario(
+            r#", (name: "energy_terms"),
+                (name: "msd", params: (window_length: 2000, interval: 50, lags: 6, position: 1)),
+                (name: "speed", params: (interval: 50, position: 1))"#,
+        ),
+        &dir,
+        400,
+        4,
+    ));
 
     // A state to start the channel and sorting tissues from.
     let mut b = build(&box_scenario(""), &dir);
