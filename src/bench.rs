@@ -49,6 +49,8 @@ pub struct BenchArgs {
 pub enum BenchCommand {
     /// Speed against accuracy: move scheme, step size, incremental vs full geometry (SVG charts + table).
     Accuracy(crate::accuracy::AccuracyArgs),
+    /// Cost of the optional per-cell quantities (centroids, per-term energies): proposals/s with and without.
+    Quantities(crate::quantities_bench::QuantitiesArgs),
 }
 
 /// Cost of one fate-probability call.

@@ -23,6 +23,7 @@ pub mod initial;
 pub mod locate;
 pub mod output;
 pub mod plots;
+pub mod quantities_bench;
 pub mod reproduce;
 pub mod rheology;
 pub mod scenario;

@@ -116,8 +116,10 @@ fn main() -> ExitCode {
 }
 
 fn cmd_bench(args: &tessera::bench::BenchArgs) -> ExitCode {
-    if let Some(tessera::bench::BenchCommand::Accuracy(a)) = &args.what {
-        return campaign_cmd::accuracy(a);
+    match &args.what {
+        Some(tessera::bench::BenchCommand::Accuracy(a)) => return campaign_cmd::accuracy(a),
+        Some(tessera::bench::BenchCommand::Quantities(a)) => return bench_quantities(a),
+        None => {}
     }
     eprintln!("benchmarking on one core; this takes a minute or two (--quick for a smoke test)");
     let rows = if args.fate_calls_only {
@@ -144,6 +146,26 @@ fn cmd_bench(args: &tessera::bench::BenchArgs) -> ExitCode {
         }
     }
     ExitCode::SUCCESS
+}
+
+fn bench_quantities(a: &tessera::quantities_bench::QuantitiesArgs) -> ExitCode {
+    use tessera::quantities_bench::{measure, table, QuantitiesBenchError};
+    eprintln!(
+        "timing the optional per-cell quantities on {}",
+        a.scenario.display()
+    );
+    match measure(a, |done, total| eprint!("\r{done}/{total} runs")) {
+        Ok((n, rows)) => {
+            eprintln!();
+            print!("{}", table(a, n, &rows));
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            let bad = matches!(e, QuantitiesBenchError::Scenario(_) | QuantitiesBenchError::Empty);
+            ExitCode::from(if bad { BAD_INPUT } else { 1 })
+        }
+    }
 }
 
 fn cmd_fit(args: &tessera::fit_cmd::FitArgs) -> ExitCode {

@@ -23,7 +23,7 @@ use tessera_core::registry::PluginInfo;
 /// Registry entry.
 pub const INFO: PluginInfo = PluginInfo {
     name: "energy_terms",
-    description: "energy of each energy term summed over the cells (ε): columns energy_<term>",
+    description: "energy of each energy term summed over the cells (ε), one column energy_NAME per term",
     params: &[],
 };
 
