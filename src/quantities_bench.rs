@@ -52,6 +52,8 @@ pub struct QuantitiesRow {
     pub optional: String,
     /// Median proposals per second over the rounds.
     pub proposals_per_s: f64,
+    /// Slowest and fastest round (proposals per second).
+    pub range: (f64, f64),
     /// `proposals_per_s` over that of the case with nothing optional.
     pub ratio: f64,
     /// Centroid recomputations per proposal (cells).
@@ -112,12 +114,15 @@ pub fn measure(
         }
     }
     let medians: Vec<f64> = rates.iter_mut().map(|r| median(r)).collect();
+    // `median` sorted each case's rates.
+    let ranges: Vec<(f64, f64)> = rates.iter().map(|r| (r[0], r[r.len() - 1])).collect();
     let rows = CASES
         .iter()
         .enumerate()
         .map(|(k, q)| QuantitiesRow {
             optional: q.to_string(),
             proposals_per_s: medians[k],
+            range: ranges[k],
             ratio: medians[k] / medians[0],
             centroids_per_proposal: last[k].1,
             term_energies_per_proposal: last[k].2,
@@ -145,13 +150,15 @@ pub fn table(a: &QuantitiesArgs, n: usize, rows: &[QuantitiesRow]) -> String {
         a.proposals,
         a.rounds
     );
-    s.push_str("| optional quantities | proposals/s | ratio to none | centroids/proposal | term energies/proposal | same chain |\n");
-    s.push_str("|---|---:|---:|---:|---:|---|\n");
+    s.push_str("| optional quantities | proposals/s (median) | slowest–fastest round | ratio to none | centroids/proposal | term energies/proposal | same chain |\n");
+    s.push_str("|---|---:|---:|---:|---:|---:|---|\n");
     for r in rows {
         s.push_str(&format!(
-            "| {} | {:.0} | {:.3} | {:.2} | {:.2} | {} |\n",
+            "| {} | {:.0} | {:.0}–{:.0} | {:.3} | {:.2} | {:.2} | {} |\n",
             r.optional,
             r.proposals_per_s,
+            r.range.0,
+            r.range.1,
             r.ratio,
             r.centroids_per_proposal,
             r.term_energies_per_proposal,
