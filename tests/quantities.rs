@@ -304,16 +304,16 @@ fn a_centroid_observer_without_centroids_fails_instead_of_guessing() {
 fn a_bad_position_lists_the_valid_ones() {
     for bad in ["2", "0.5", "-1"] {
         let text = scenario(&format!(r#"(name: "msd", params: (position: {bad}))"#));
-        let err = load_str(
+        let err = match load_str(
             &text,
             Path::new("quantities-test.ron"),
             Path::new("."),
             &Overrides::default(),
             &tessera_plugins::builtin_registry(),
-        )
-        .err()
-        .expect("refused")
-        .to_string();
+        ) {
+            Ok(_) => panic!("position {bad} was accepted"),
+            Err(e) => e.to_string(),
+        };
         assert!(
             err.contains("0 (generator) or 1 (centroid)"),
             "position {bad}: {err}"

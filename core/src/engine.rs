@@ -283,7 +283,7 @@ impl Engine {
             .terms
             .iter()
             .fold(engine.boundary.needs(), |q, t| q | t.needs());
-        engine.maintained = engine.maintained | declared;
+        engine.maintained |= declared;
         engine.size_quantities();
         engine.refresh_all_energies();
         if let Some(msg) = engine.failure() {

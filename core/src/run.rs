@@ -261,6 +261,10 @@ pub fn run_from<S: RunSink>(
 ) -> Result<RunReport, S::Error> {
     // Before the first sample: the observers' quantities must be maintained.
     engine.require(observer_needs(observers));
+    tracing::debug!(
+        optional = %engine.maintained().intersection(crate::quantity::Quantities::OPTIONAL),
+        "optional per-cell quantities maintained in this run"
+    );
     let every = config.sample_every.max(1);
     let checkpoint_every = sink.checkpoint_every().filter(|&n| n > 0);
     let mut buf = Vec::new();

@@ -76,15 +76,16 @@ impl Position {
 
 /// Read the `position` parameter: 0 (generator) or 1 (centroid).
 pub(crate) fn position_param(p: &Params, plugin: &str, errors: &mut Vec<String>) -> Position {
-    match p.get("position") {
-        v if v == 0.0 => Position::Generator,
-        v if v == 1.0 => Position::Centroid,
-        v => {
-            errors.push(format!(
-                "`{plugin}.position` must be 0 (generator) or 1 (centroid), got {v}"
-            ));
-            Position::Generator
-        }
+    let v = p.get("position");
+    if v == 0.0 {
+        Position::Generator
+    } else if v == 1.0 {
+        Position::Centroid
+    } else {
+        errors.push(format!(
+            "`{plugin}.position` must be 0 (generator) or 1 (centroid), got {v}"
+        ));
+        Position::Generator
     }
 }
 
