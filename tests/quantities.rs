@@ -411,3 +411,54 @@ fn a_restored_engine_recomputes_the_optional_quantities_bit_for_bit() {
     }
     assert_eq!(bits(&a), bits(&b));
 }
+
+/// What each built-in reads, stated here from the models (not from their
+/// code): the polygon for the Eq. 1 terms, the geometric rules and the
+/// observers of shapes, neighbours and areas; nothing for the rest.
+#[test]
+fn every_builtin_declares_what_it_reads() {
+    use tessera_core::registry::PluginKind;
+    let g = Quantities::GEOMETRY;
+    let expected: BTreeMap<&str, Quantities> = [
+        ("perimeter_elasticity", g),
+        ("adhesion", g),
+        ("pressure", g),
+        ("none", Quantities::NONE),
+        ("random", Quantities::NONE),
+        ("area", g),
+        ("perimeter", g),
+        ("shape", g),
+        ("clock", Quantities::NONE),
+        ("box_walls", Quantities::NONE),
+        ("compressing_wall", Quantities::NONE),
+        ("channel", Quantities::NONE),
+        ("shape_statistics", g),
+        ("population", Quantities::NONE),
+        ("speed", Quantities::NONE),
+        ("msd", Quantities::NONE),
+        ("compression", Quantities::NONE),
+        ("channel_invasion", g),
+        ("sorting", g),
+        ("energy_terms", Quantities::TERM_ENERGIES),
+    ]
+    .into();
+    let reg = tessera_plugins::builtin_registry();
+    let none = BTreeMap::new();
+    for (kind, info) in reg.all() {
+        let params = Params::resolve(&info, &none).unwrap();
+        let needs = match kind {
+            PluginKind::Energy => (reg.energy(info.name).unwrap().factory)(&params).unwrap().needs(),
+            PluginKind::Fate => (reg.fate(info.name).unwrap().factory)(&params).unwrap().needs(),
+            PluginKind::Boundary => (reg.boundary(info.name).unwrap().factory)(&params)
+                .unwrap()
+                .needs(),
+            PluginKind::Observer => (reg.observer(info.name).unwrap().factory)(&params)
+                .unwrap()
+                .needs(),
+        };
+        let want = expected
+            .get(info.name)
+            .unwrap_or_else(|| panic!("{}: add it to this table", info.name));
+        assert_eq!(needs, *want, "{} `{}`", kind.as_str(), info.name);
+    }
+}
