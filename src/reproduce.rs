@@ -1652,7 +1652,7 @@ mod tests {
         sc.observers.retain(|o| o.name == "msd");
         reduce(&mut sc, 0.04);
         assert_eq!(sc.stop.max_acceptances, Some(20_000));
-        assert_eq!(sc.fate_cycle.cycle, 1000);
+        assert_eq!(sc.fate_cycle.cycle, 2500);
         assert_eq!(sc.output.sample_every, 400);
         assert_eq!(sc.observers[0].params.0["window_length"], 5000.0);
         assert_eq!(sc.observers[0].params.0["interval"], 100.0);
