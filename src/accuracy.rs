@@ -5,8 +5,8 @@
 //! shipped scenario.
 //!
 //! The tissue, mechanics, energy terms, kT, boundary and fate rule all come
-//! from the scenario file (default `scenarios/homeostasis_none.ron`: 900
-//! cells from the equilibrated state in box walls, Eq. 1, fate `none`),
+//! from the scenario file (default `scenarios/homeostasis_equilibrated_none.ron`:
+//! 900 cells from the equilibrated state in box walls, Eq. 1, fate `none`),
 //! loaded through [`crate::scenario::load_str_edited`]; only the method is
 //! varied (`monte_carlo.scheme`, `monte_carlo.mean_step`, and
 //! [`Engine::set_full_rebuild`]). Every replicate starts from the scenario's
@@ -56,7 +56,7 @@ use tessera_core::run::{run, RunConfig, RunSink, Sample};
 use tessera_plugins::observer::msd::{fit_power_law, lag_schedule};
 
 /// The scenario measured when `--scenario` is not given.
-pub const DEFAULT_SCENARIO: &str = "scenarios/homeostasis_none.ron";
+pub const DEFAULT_SCENARIO: &str = "scenarios/homeostasis_equilibrated_none.ron";
 
 /// Options of `tessera bench accuracy`.
 #[derive(Clone, Debug, clap::Args)]

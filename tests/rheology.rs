@@ -207,7 +207,7 @@ fn bench_accuracy_quick_writes_its_table_and_charts_into_a_new_directory() {
         assert!(std::fs::read_to_string(out.join(f)).unwrap().starts_with("<svg"));
     }
     // The tissue is the shipped scenario's (900 cells), and α is measured.
-    assert!(md.contains("homeostasis_none, N = 900"), "{md}");
+    assert!(md.contains("homeostasis_equilibrated_none, N = 900"), "{md}");
     assert!(md.contains("RMS err α"), "{md}");
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("accuracy.json")).unwrap()).unwrap();
