@@ -740,9 +740,10 @@ impl Aggregate<'_> {
     fn mean(&self, stage: Stage, rule: &str, key: &str) -> f64 {
         self.stat(stage, rule, key).0
     }
-    /// The mean over the four MSD windows of `window<k>.<q>`.
+    /// The mean over the four MSD windows of `window<k>.<q>` (`k` = 1 … 4, as the
+    /// `msd` observer numbers them).
     fn msd_mean(&self, rule: &str, q: &str) -> f64 {
-        let v: Vec<f64> = (0..4)
+        let v: Vec<f64> = (1..=4)
             .map(|k| self.mean(Stage::Homeostasis, rule, &format!("msd.window{k}.{q}")))
             .filter(|v| v.is_finite())
             .collect();
@@ -923,7 +924,7 @@ fn compare_homeostasis(a: &Aggregate, rules: &[&str]) -> Vec<Comparison> {
     });
     let alphas: Vec<f64> = rules
         .iter()
-        .flat_map(|r| (0..4).map(move |k| (r, k)))
+        .flat_map(|r| (1..=4).map(move |k| (r, k)))
         .map(|(r, k)| a.mean(s, r, &format!("msd.window{k}.alpha")))
         .filter(|v| v.is_finite())
         .collect();
@@ -1474,7 +1475,7 @@ fn report_markdown(cfg: &Config, report: &Report, figures: &[(Stage, String)], w
                     .iter()
                     .map(|r| {
                         let w = |q: &str| {
-                            (0..4)
+                            (1..=4)
                                 .map(|k| num(a.mean(stage, r, &format!("msd.window{k}.{q}"))))
                                 .collect::<Vec<_>>()
                                 .join(", ")

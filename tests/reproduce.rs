@@ -63,6 +63,34 @@ fn tiny_reproduction_writes_every_stage_and_is_deterministic() {
     assert_eq!(initial.len(), 6);
     assert!(initial.iter().all(|c| c.verdict != Verdict::NotMeasured));
     assert!(initial.iter().any(|c| c.paper == "105.7"));
+    // The α comparison counts every MSD window the homeostasis runs fitted:
+    // the `msd` observer numbers its windows from 1, so an off-by-one in
+    // the report (windows 0–3) would drop the last one and count fewer.
+    let fitted: usize = ["area", "none"]
+        .iter()
+        .map(|r| {
+            let s: serde_json::Value = serde_json::from_str(
+                &std::fs::read_to_string(a.join(format!("homeostasis/homeostasis_{r}_s1/summary.json")))
+                    .unwrap(),
+            )
+            .unwrap();
+            (1..=4)
+                .filter(|k| s["observers"]["msd"][format!("window{k}.alpha")].is_number())
+                .count()
+        })
+        .sum();
+    assert!(fitted > 0, "the tiny homeostasis runs fit no MSD window");
+    let alpha = first
+        .report
+        .comparisons
+        .iter()
+        .find(|c| c.stage == Stage::Homeostasis && c.claim.contains("α < 1"))
+        .expect("an α comparison");
+    assert!(
+        alpha.ours.ends_with(&format!("({fitted} fits)")),
+        "{} (expected {fitted} fits)",
+        alpha.ours
+    );
     // Every ordinary run succeeded and left its run directory.
     for r in first
         .report
