@@ -64,7 +64,7 @@ pub struct SweepArgs {
     out: PathBuf,
 }
 
-const BAD_INPUT: u8 = 2;
+use crate::BAD_INPUT;
 
 pub fn run(cmd: RheologyCommand) -> ExitCode {
     match cmd {
@@ -75,8 +75,7 @@ pub fn run(cmd: RheologyCommand) -> ExitCode {
 
 fn prepare(c: &Common, out: &Path) -> Result<(), ExitCode> {
     if let Err(e) = check_out_dir(out, c.force) {
-        eprintln!("error: {e}");
-        return Err(ExitCode::from(if e.is_bad_input() { BAD_INPUT } else { 1 }));
+        return Err(crate::fail(&e, e.is_bad_input()));
     }
     if let Err(e) = std::fs::create_dir_all(out) {
         eprintln!("error: cannot create {}: {e}", out.display());
@@ -129,10 +128,7 @@ fn execute(specs: &[RunSpec], force: bool, reuse: bool) -> Vec<RunFit> {
 }
 
 fn write(out: &Path, name: &str, text: &str) -> Result<(), ExitCode> {
-    write_atomic(&out.join(name), text.as_bytes()).map_err(|e| {
-        eprintln!("error: {e}");
-        ExitCode::from(1)
-    })
+    write_atomic(&out.join(name), text.as_bytes()).map_err(|e| crate::fail(&e, false))
 }
 
 fn table(a: TableArgs) -> ExitCode {
@@ -243,8 +239,7 @@ fn sweep(a: SweepArgs) -> ExitCode {
 pub fn accuracy(a: &tessera::accuracy::AccuracyArgs) -> ExitCode {
     use tessera::accuracy;
     if let Err(e) = check_out_dir(&a.out, a.force) {
-        eprintln!("error: {e}");
-        return ExitCode::from(if e.is_bad_input() { BAD_INPUT } else { 1 });
+        return crate::fail(&e, e.is_bad_input());
     }
     eprintln!(
         "speed against accuracy on {}; several minutes (--quick: seconds)",
@@ -260,8 +255,7 @@ pub fn accuracy(a: &tessera::accuracy::AccuracyArgs) -> ExitCode {
     let report = match report {
         Ok(r) => r,
         Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(if e.is_bad_input() { BAD_INPUT } else { 1 });
+            return crate::fail(&e, e.is_bad_input());
         }
     };
     // Only now: a bad scenario leaves no empty directory behind.
@@ -390,9 +384,6 @@ pub fn reproduce(a: &ReproduceArgs) -> ExitCode {
                 ExitCode::SUCCESS
             }
         }
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::from(if e.is_bad_input() { BAD_INPUT } else { 1 })
-        }
+        Err(e) => crate::fail(&e, e.is_bad_input()),
     }
 }

@@ -68,6 +68,13 @@ struct RunArgs {
 /// Exit code for bad input (scenario, arguments, existing output directory).
 const BAD_INPUT: u8 = 2;
 
+/// Print `e` as an error and return the exit code: [`BAD_INPUT`] for bad
+/// input, 1 for any other failure.
+fn fail(e: &dyn std::fmt::Display, bad_input: bool) -> ExitCode {
+    eprintln!("error: {e}");
+    ExitCode::from(if bad_input { BAD_INPUT } else { 1 })
+}
+
 fn init_tracing(verbose: u8) {
     use tracing_subscriber::EnvFilter;
     let default = match verbose {
@@ -134,8 +141,7 @@ fn cmd_bench(args: &tessera::bench::BenchArgs) -> ExitCode {
         None => println!("\n(pass --plugin target/release/libclock_fate.so to time a dylib fate rule)"),
         Some(Ok(calls)) => print!("\n{}", tessera::bench::fate_table(&calls)),
         Some(Err(e)) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(BAD_INPUT);
+            return fail(&e, true);
         }
     }
     if let Some(path) = &args.json {
@@ -161,9 +167,8 @@ fn bench_quantities(a: &tessera::quantities_bench::QuantitiesArgs) -> ExitCode {
             ExitCode::SUCCESS
         }
         Err(e) => {
-            eprintln!("error: {e}");
             let bad = matches!(e, QuantitiesBenchError::Scenario(_) | QuantitiesBenchError::Empty);
-            ExitCode::from(if bad { BAD_INPUT } else { 1 })
+            fail(&e, bad)
         }
     }
 }
@@ -186,10 +191,7 @@ fn cmd_fit(args: &tessera::fit_cmd::FitArgs) -> ExitCode {
             }
             ExitCode::SUCCESS
         }
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::from(if e.is_bad_input() { BAD_INPUT } else { 1 })
-        }
+        Err(e) => fail(&e, e.is_bad_input()),
     }
 }
 
@@ -217,10 +219,7 @@ fn cmd_validate(path: &Path) -> ExitCode {
             );
             ExitCode::SUCCESS
         }
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::from(BAD_INPUT)
-        }
+        Err(e) => fail(&e, true),
     }
 }
 
@@ -232,8 +231,7 @@ fn cmd_run(args: RunArgs) -> ExitCode {
     let loaded = match scenario::load_with(&args.scenario, &overrides, &tessera_plugins::builtin_registry()) {
         Ok(l) => l,
         Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(BAD_INPUT);
+            return fail(&e, true);
         }
     };
     let out = args
@@ -242,8 +240,7 @@ fn cmd_run(args: RunArgs) -> ExitCode {
         .unwrap_or_else(|| Path::new("runs").join(&loaded.resolved.name));
     // Refuse early, before any work.
     if let Err(e) = tessera::output::check_out_dir(&out, args.force) {
-        eprintln!("error: {e}");
-        return ExitCode::from(if e.is_bad_input() { BAD_INPUT } else { 1 });
+        return fail(&e, e.is_bad_input());
     }
 
     let bar = run_progress_bar(loaded.run_config.max_iterations);
@@ -321,9 +318,6 @@ fn report_run(result: Result<tessera::output::RunOutcome, tessera::output::RunEr
                 ExitCode::SUCCESS
             }
         }
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::from(if e.is_bad_input() { BAD_INPUT } else { 1 })
-        }
+        Err(e) => fail(&e, e.is_bad_input()),
     }
 }

@@ -288,6 +288,19 @@ impl Verdict {
             Verdict::Disagree
         }
     }
+    /// For "every rule …": agree if all `total` cases hold, partly if some
+    /// do, disagree if none; not measured unless `measured`.
+    fn of_share(measured: bool, holds: usize, total: usize) -> Verdict {
+        if !measured {
+            Verdict::NotMeasured
+        } else if holds == total {
+            Verdict::Agree
+        } else if holds > 0 {
+            Verdict::Partly
+        } else {
+            Verdict::Disagree
+        }
+    }
 }
 
 /// One of the paper's values or claims beside ours.
@@ -804,6 +817,30 @@ fn present(paper: &[&str], rules: &[&str]) -> Vec<String> {
         .collect()
 }
 
+/// "`leader` comes first": `ours` is the rules in decreasing order of the
+/// measured value; not measured if nothing was measured or `leader` did not run.
+/// `paper` is (the expected leader, the paper's statement as shown).
+fn leader_comparison(
+    stage: Stage,
+    claim: &str,
+    paper: (&str, &str),
+    ours: Option<Vec<String>>,
+    rules: &[&str],
+) -> Comparison {
+    let (leader, statement) = paper;
+    let verdict = match ours.as_ref().and_then(|o| o.first()) {
+        Some(t) if rules.contains(&leader) => Verdict::of(t == leader),
+        _ => Verdict::NotMeasured,
+    };
+    Comparison {
+        stage,
+        claim: claim.into(),
+        paper: statement.into(),
+        ours: ours.map_or("—".into(), |o| o.join(" > ")),
+        verdict,
+    }
+}
+
 fn order_comparison(
     stage: Stage,
     claim: &str,
@@ -909,19 +946,13 @@ fn compare_homeostasis(a: &Aggregate, rules: &[&str]) -> Vec<Comparison> {
         order(rules, |r| a.mean(s, r, "speed.mean")),
         rules,
     ));
-    let k = order(rules, |r| a.msd_mean(r, "K_alpha"));
-    let top = k.as_ref().and_then(|o| o.first().cloned());
-    out.push(Comparison {
-        stage: s,
-        claim: "highest diffusivity K_α (mean over the windows)".into(),
-        paper: "random".into(),
-        ours: k.map_or("—".into(), |o| o.join(" > ")),
-        verdict: match top {
-            None => Verdict::NotMeasured,
-            Some(_) if !rules.contains(&"random") => Verdict::NotMeasured,
-            Some(t) => Verdict::of(t == "random"),
-        },
-    });
+    out.push(leader_comparison(
+        s,
+        "highest diffusivity K_α (mean over the windows)",
+        ("random", "random"),
+        order(rules, |r| a.msd_mean(r, "K_alpha")),
+        rules,
+    ));
     let alphas: Vec<f64> = rules
         .iter()
         .flat_map(|r| (1..=4).map(move |k| (r, k)))
@@ -1028,15 +1059,7 @@ fn compare_table3(entries: &[rheology::Table3Entry]) -> Vec<Comparison> {
         }
         .into(),
         ours: format!("{lower} of {} rules", softer.len()),
-        verdict: if softer.is_empty() {
-            Verdict::NotMeasured
-        } else if lower == softer.len() {
-            Verdict::Agree
-        } else if lower > 0 {
-            Verdict::Partly
-        } else {
-            Verdict::Disagree
-        },
+        verdict: Verdict::of_share(!softer.is_empty(), lower, softer.len()),
     });
     out
 }
@@ -1092,15 +1115,7 @@ fn compare_sweep(points: &[rheology::SweepPoint]) -> Vec<Comparison> {
             } else {
                 format!("slopes: {}", text.join(", "))
             },
-            verdict: if slopes.is_empty() {
-                Verdict::NotMeasured
-            } else if rising == slopes.len() {
-                Verdict::Agree
-            } else if rising > 0 {
-                Verdict::Partly
-            } else {
-                Verdict::Disagree
-            },
+            verdict: Verdict::of_share(!slopes.is_empty(), rising, slopes.len()),
         });
     }
     out
@@ -1179,27 +1194,15 @@ fn compare_sorting(a: &Aggregate, rules: &[&str]) -> Vec<Comparison> {
             .map(|(r, v)| format!("{r} {}", num(*v)))
             .collect::<Vec<_>>()
             .join(", "),
-        verdict: if !measured {
-            Verdict::NotMeasured
-        } else if n_below == below.len() {
-            Verdict::Agree
-        } else if n_below > 0 {
-            Verdict::Partly
-        } else {
-            Verdict::Disagree
-        },
+        verdict: Verdict::of_share(measured, n_below, below.len()),
     });
-    let least = order(&with_rule, |r| a.mean(d, r, "sorting.segregation"));
-    out.push(Comparison {
-        stage: d,
-        claim: "among the rules, shape segregates least (highest S)".into(),
-        paper: "shape; area ≈ perimeter ≈ random".into(),
-        ours: least.clone().map_or("—".into(), |o| o.join(" > ")),
-        verdict: match least.and_then(|o| o.first().cloned()) {
-            Some(t) if with_rule.contains(&"shape") => Verdict::of(t == "shape"),
-            _ => Verdict::NotMeasured,
-        },
-    });
+    out.push(leader_comparison(
+        d,
+        "among the rules, shape segregates least (highest S)",
+        ("shape", "shape; area ≈ perimeter ≈ random"),
+        order(&with_rule, |r| a.mean(d, r, "sorting.segregation")),
+        &with_rule,
+    ));
     let i_none = a.mean(m, "none", "sorting.interface_length");
     let grown: Vec<(&str, f64)> = with_rule
         .iter()
@@ -1220,27 +1223,15 @@ fn compare_sorting(a: &Aggregate, rules: &[&str]) -> Vec<Comparison> {
                 .collect::<Vec<_>>()
                 .join(", ")
         ),
-        verdict: if !measured {
-            Verdict::NotMeasured
-        } else if n_more == grown.len() {
-            Verdict::Agree
-        } else if n_more > 0 {
-            Verdict::Partly
-        } else {
-            Verdict::Disagree
-        },
+        verdict: Verdict::of_share(measured, n_more, grown.len()),
     });
-    let most = order(&with_rule, |r| a.mean(m, r, "sorting.interface_length"));
-    out.push(Comparison {
-        stage: m,
-        claim: "the perimeter rule interpenetrates most".into(),
-        paper: "perimeter".into(),
-        ours: most.clone().map_or("—".into(), |o| o.join(" > ")),
-        verdict: match most.and_then(|o| o.first().cloned()) {
-            Some(t) if with_rule.contains(&"perimeter") => Verdict::of(t == "perimeter"),
-            _ => Verdict::NotMeasured,
-        },
-    });
+    out.push(leader_comparison(
+        m,
+        "the perimeter rule interpenetrates most",
+        ("perimeter", "perimeter"),
+        order(&with_rule, |r| a.mean(m, r, "sorting.interface_length")),
+        &with_rule,
+    ));
     for (stage, name) in [(d, "de-mixing"), (m, "mixing")] {
         let faster: Vec<(&str, f64, f64)> = rules
             .iter()
@@ -1259,15 +1250,7 @@ fn compare_sorting(a: &Aggregate, rules: &[&str]) -> Vec<Comparison> {
             claim: format!("{name}: soft cells move faster than stiff ones"),
             paper: "yes".into(),
             ours: format!("soft faster in {n} of {} rules", faster.len()),
-            verdict: if faster.is_empty() {
-                Verdict::NotMeasured
-            } else if n == faster.len() {
-                Verdict::Agree
-            } else if n > 0 {
-                Verdict::Partly
-            } else {
-                Verdict::Disagree
-            },
+            verdict: Verdict::of_share(!faster.is_empty(), n, faster.len()),
         });
     }
     out

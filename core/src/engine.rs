@@ -738,32 +738,20 @@ impl Engine {
             self.terms.len(),
         );
         let mut delta = 0.0;
-        if keep_c || keep_t {
-            for k in 0..self.tess.affected().len() {
-                let id = self.tess.affected()[k];
-                let old_e = self.energies[id as usize];
-                self.saved.push((id, old_e));
-                if keep_c {
-                    self.saved_centroids.push(self.centroids[id as usize]);
-                }
-                if keep_t {
-                    let s = id as usize * nt;
-                    self.saved_terms.extend_from_slice(&self.term_e[s..s + nt]);
-                }
-                let new_e = self.update_cell(id, true);
-                self.energies[id as usize] = new_e;
-                delta += new_e - old_e;
+        for k in 0..self.tess.affected().len() {
+            let id = self.tess.affected()[k];
+            let old_e = self.energies[id as usize];
+            self.saved.push((id, old_e));
+            if keep_c {
+                self.saved_centroids.push(self.centroids[id as usize]);
             }
-        } else {
-            // Nothing optional declared: the energies alone, nothing else journaled.
-            for k in 0..self.tess.affected().len() {
-                let id = self.tess.affected()[k];
-                let new_e = self.cell_energy_now(id);
-                let old_e = self.energies[id as usize];
-                self.saved.push((id, old_e));
-                self.energies[id as usize] = new_e;
-                delta += new_e - old_e;
+            if keep_t {
+                let s = id as usize * nt;
+                self.saved_terms.extend_from_slice(&self.term_e[s..s + nt]);
             }
+            let new_e = self.update_cell(id, true);
+            self.energies[id as usize] = new_e;
+            delta += new_e - old_e;
         }
         let accept = if !delta.is_finite() {
             None
