@@ -638,6 +638,12 @@ impl Engine {
     fn pick(&mut self, m: usize) {
         let n = self.tess.len();
         self.picked.clear();
+        if m == 1 {
+            // Floyd's loop for m = 1: one draw, nothing to dedupe (the same
+            // draw as below, without touching the stamp array).
+            self.picked.push(self.rng.random_range(0..=n - 1));
+            return;
+        }
         if self.stamp.len() < n {
             self.stamp.resize(n, 0);
         }
@@ -737,6 +743,14 @@ impl Engine {
             self.keeps_term_energies(),
             self.terms.len(),
         );
+        // Load the affected cells' cached energies and mechanics in one loop
+        // first, so that at large N their cache misses overlap instead of
+        // coming one per cell between the energy evaluations below.
+        let mut touch = 0.0;
+        for &id in self.tess.affected() {
+            touch += self.energies[id as usize] + self.mechanics[id as usize].adhesion;
+        }
+        std::hint::black_box(touch);
         let mut delta = 0.0;
         for k in 0..self.tess.affected().len() {
             let id = self.tess.affected()[k];

@@ -155,6 +155,9 @@ pub struct Tessellation {
     star: Vec<(CellId, Vec2)>,
     #[serde(skip)]
     cbuf: Vec<Vec2>,
+    /// The star of a move being tested (see `star_stays_delaunay`).
+    #[serde(skip)]
+    links: Vec<Link>,
     /// spade removals/insertions since the triangulation was last laid out
     /// in id order (see [`Tessellation::commit`]).
     churn: usize,
@@ -207,6 +210,7 @@ impl Tessellation {
             nbuf: Vec::new(),
             star: Vec::new(),
             cbuf: Vec::new(),
+            links: Vec::new(),
             churn: 0,
         };
         let max_id = t.ids.last().copied();
@@ -627,52 +631,28 @@ impl Tessellation {
     /// Uses floating-point predicates with Shewchuk's static error bounds, so
     /// `true` is certain; uncertain (e.g. cocircular) cases return `false` and
     /// the caller re-triangulates.
-    fn star_stays_delaunay(&self, h: FixedVertexHandle, q: Point2<f64>) -> bool {
+    fn star_stays_delaunay(&mut self, h: FixedVertexHandle, q: Point2<f64>) -> bool {
+        // First gather the link (a_k, b_k) of each star triangle and the apex
+        // across its link edge, then test: the gathering loop has no branch
+        // on the positions, so at large N its cache misses (the apexes are
+        // second-ring vertices) overlap. The result is the conjunction of
+        // the same predicates either way.
+        let mut links = std::mem::take(&mut self.links);
+        links.clear();
         let v = self.dt.vertex(h);
-        let mut prev_apex: Option<Point2<f64>> = None;
-        let mut count = 0usize;
         for e in v.out_edges() {
             if e.face().is_outer() {
+                self.links = links;
                 return false; // hull vertex
             }
             let link = e.next();
-            let a = link.from().position();
-            let b = link.to().position();
-            if !orient_ccw_certain(q, a, b) {
-                return false;
-            }
-            // Link edge: apex of the triangle across must stay outside.
             let twin = link.rev();
-            if twin.face().as_inner().is_some() {
-                let apex = twin.next().to().position();
-                if !outside_certain(q, a, b, apex) {
-                    return false;
-                }
-            }
-            // Spoke edge (q, a): the previous triangle's far vertex must lie
-            // outside the circle of (q, a, b).
-            if let Some(pa) = prev_apex {
-                if !outside_certain(q, a, b, pa) {
-                    return false;
-                }
-            }
-            // For the next spoke: the vertex before `a` seen from the next
-            // triangle is `a`.
-            prev_apex = Some(a);
-            count += 1;
+            let apex = twin.face().as_inner().map(|_| twin.next().to().position());
+            links.push((link.from().position(), link.to().position(), apex));
         }
-        // Close the cycle: spoke of the first triangle against the last one.
-        if count < 3 {
-            return false;
-        }
-        let Some(pa) = prev_apex else {
-            return false;
-        };
-        let e0 = v.out_edges().next().map(|e| e.next());
-        match e0 {
-            Some(link) => outside_certain(q, link.from().position(), link.to().position(), pa),
-            None => false,
-        }
+        let ok = links_stay_delaunay(q, &links);
+        self.links = links;
+        ok
     }
 
     /// Inserts a new cell (id free, position validated); errs only on
@@ -852,6 +832,7 @@ impl Tessellation {
             if !(3..=64).contains(&d) {
                 return false;
             }
+            touch_geometry(&self.index_of, &self.cells, star);
             cbuf.clear();
             for m in 0..d {
                 let Some(c) = circumcentre(site, star[m].1, star[if m + 1 == d { 0 } else { m + 1 }].1)
@@ -945,6 +926,37 @@ impl Tessellation {
         pending.clear();
         self.pending = pending;
     }
+}
+
+/// One star triangle's link edge `(a, b)` and the vertex across it, if any.
+type Link = (Point2<f64>, Point2<f64>, Option<Point2<f64>>);
+
+/// The test of [`Tessellation::star_stays_delaunay`] on the gathered star:
+/// `links[k] = (a_k, b_k, apex_k)`, the link edge of the k-th triangle
+/// `(q, a_k, b_k)` (counter-clockwise, `a_{k+1} = b_k`) and the vertex across
+/// it. Every triangle stays counter-clockwise, every link edge keeps its
+/// apex outside, and every spoke `(q, a_k)` keeps the previous triangle's far
+/// vertex `a_{k-1}` outside.
+fn links_stay_delaunay(q: Point2<f64>, links: &[Link]) -> bool {
+    let d = links.len();
+    if d < 3 {
+        return false;
+    }
+    for (k, &(a, b, apex)) in links.iter().enumerate() {
+        if !orient_ccw_certain(q, a, b) {
+            return false;
+        }
+        if let Some(apex) = apex {
+            if !outside_certain(q, a, b, apex) {
+                return false;
+            }
+        }
+        let pa = links[if k == 0 { d - 1 } else { k - 1 }].0;
+        if !outside_certain(q, a, b, pa) {
+            return false;
+        }
+    }
+    true
 }
 
 /// `true` only if `(a, b, c)` is certainly counter-clockwise
@@ -1058,6 +1070,23 @@ impl Patch {
     }
 }
 
+/// Reads the first edge of each neighbour's cached polygon, all in one
+/// loop, so that their cache misses overlap instead of coming one after
+/// another in the patch loop (at 10⁵ cells each is a miss to DRAM: the cell
+/// record, then its edge list on the heap). No value is used.
+#[inline]
+fn touch_geometry(index_of: &[u32], cells: &[CellData], star: &[(CellId, Vec2)]) {
+    let mut acc = 0.0;
+    for &(j, _) in star {
+        if let Some(k) = slot_of(index_of, j) {
+            if let Some(e) = cells[k].geom.edges.first() {
+                acc += e.length;
+            }
+        }
+    }
+    std::hint::black_box(acc);
+}
+
 #[inline]
 fn slot_of(index_of: &[u32], id: CellId) -> Option<usize> {
     match index_of.get(id as usize) {
@@ -1070,6 +1099,51 @@ fn slot_of(index_of: &[u32], id: CellId) -> Option<usize> {
 mod tests {
     use super::*;
     use rand::{RngExt, SeedableRng};
+
+    /// The in-place test on a hand-made star: a regular hexagon link around
+    /// the origin, each link edge with an apex far outside. The centre and
+    /// small moves keep every triangle and circle valid; a move past a link
+    /// edge, or one that puts an apex on a circle (cocircular, uncertain),
+    /// must re-triangulate.
+    #[test]
+    fn links_stay_delaunay_on_a_hexagon_star() {
+        let p = |x: f64, y: f64| Point2::new(x, y);
+        let ring: Vec<Point2<f64>> = (0..6)
+            .map(|k| {
+                let t = k as f64 * std::f64::consts::FRAC_PI_3;
+                p(t.cos(), t.sin())
+            })
+            .collect();
+        let star = |apex_r: f64| -> Vec<Link> {
+            (0..6)
+                .map(|k| {
+                    let t = (k as f64 + 0.5) * std::f64::consts::FRAC_PI_3;
+                    (
+                        ring[k],
+                        ring[(k + 1) % 6],
+                        Some(p(apex_r * t.cos(), apex_r * t.sin())),
+                    )
+                })
+                .collect()
+        };
+        let far = star(3.0);
+        assert!(links_stay_delaunay(p(0.0, 0.0), &far));
+        assert!(links_stay_delaunay(p(0.05, -0.03), &far));
+        // Across the link edge between ring[0] and ring[1]: a triangle flips.
+        assert!(!links_stay_delaunay(p(0.95, 0.6), &far));
+        // Apexes just outside the centre's circles (far point at 2/√3 ≈ 1.155):
+        // valid at the centre; 0.3 toward a link edge, that edge's circle
+        // reaches out to 1.308 and swallows its apex at 1.2.
+        let near = star(1.2);
+        assert!(links_stay_delaunay(p(0.0, 0.0), &near));
+        let u = std::f64::consts::FRAC_PI_6;
+        assert!(!links_stay_delaunay(p(0.3 * u.cos(), 0.3 * u.sin()), &near));
+        // Apexes on the circles (up to rounding): uncertain, so re-triangulate.
+        let on_circle = star(2.0 / 3f64.sqrt());
+        assert!(!links_stay_delaunay(p(0.0, 0.0), &on_circle));
+        // Fewer than three triangles is never an interior star.
+        assert!(!links_stay_delaunay(p(0.0, 0.0), &far[..2]));
+    }
 
     /// A large tessellation re-lays out its triangulation on commit after
     /// enough churn; geometry is untouched and later moves stay correct.
