@@ -162,23 +162,53 @@ pub struct BenchRow {
     pub acceptance: f64,
     /// Resident memory added by building the engine, per cell (bytes), where measured.
     pub bytes_per_cell: Option<f64>,
+    /// Peak resident memory while building and running this row, above the
+    /// resident memory before it, per cell (bytes); `None` where the kernel
+    /// cannot reset the peak (not Linux).
+    pub peak_bytes_per_cell: Option<f64>,
 }
 
-fn rss_bytes() -> Option<f64> {
+/// Resident memory of this process (bytes), from `/proc/self/statm`.
+pub fn rss_bytes() -> Option<f64> {
     let s = std::fs::read_to_string("/proc/self/statm").ok()?;
     let pages: f64 = s.split_whitespace().nth(1)?.parse().ok()?;
     Some(pages * 4096.0)
 }
 
+/// Resets the kernel's peak-resident-memory mark of this process (Linux:
+/// writing 5 to `clear_refs` sets `VmHWM` to the current resident size).
+fn reset_peak_rss() -> bool {
+    std::fs::write("/proc/self/clear_refs", "5").is_ok()
+}
+
+/// Peak resident memory since the last reset (bytes), from `VmHWM`.
+fn peak_rss_bytes() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    vm_hwm_bytes(&s)
+}
+
+fn vm_hwm_bytes(status: &str) -> Option<f64> {
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let mut parts = line.split_whitespace().skip(1);
+    let value: f64 = parts.next()?.parse().ok()?;
+    (parts.next()? == "kB").then_some(value * 1024.0)
+}
+
 fn build(n: usize, scheme: MoveScheme, a: &BenchArgs) -> Engine {
+    benchmark_engine(n, scheme, mech(a), a.temperature)
+}
+
+/// The benchmark tissue: `n` cells placed at random (seed 42) in a square
+/// box of 100 µm² per cell, 0.5 µm mean steps.
+pub fn benchmark_engine(n: usize, scheme: MoveScheme, mechanics: Mechanics, temperature: f64) -> Engine {
     let side = (n as f64 * 100.0).sqrt();
     let mc = MonteCarloConfig {
-        temperature: a.temperature,
+        temperature,
         scheme,
         mean_step: 0.5,
         minutes_per_acceptance: 1.5,
     };
-    tessera_plugins::random_box_engine(n, side, mech(a), mc, 42).expect("benchmark tissue")
+    tessera_plugins::random_box_engine(n, side, mechanics, mc, 42).expect("benchmark tissue")
 }
 
 fn mech(a: &BenchArgs) -> Mechanics {
@@ -200,6 +230,7 @@ fn time_engine(
     full_rebuild: bool,
     a: &BenchArgs,
 ) -> BenchRow {
+    let peak_reset = reset_peak_rss();
     let before = rss_bytes();
     let mut e = build(n, scheme, a);
     let after = rss_bytes();
@@ -214,6 +245,7 @@ fn time_engine(
         e.step();
     }
     let dt = t.elapsed().as_secs_f64();
+    let peak = if peak_reset { peak_rss_bytes() } else { None };
     let per = match scheme {
         MoveScheme::Single => 1.0,
         MoveScheme::Collective { fraction } => (fraction * n as f64).round().max(1.0),
@@ -227,6 +259,7 @@ fn time_engine(
         us_per_proposal: dt / count as f64 * 1e6,
         acceptance: (e.stats().accepted - acc0) as f64 / count as f64,
         bytes_per_cell: before.zip(after).map(|(b, a)| (a - b) / n as f64),
+        peak_bytes_per_cell: before.zip(peak).map(|(b, p)| (p - b) / n as f64),
     }
 }
 
@@ -266,15 +299,19 @@ pub fn run(a: &BenchArgs) -> Vec<BenchRow> {
     rows
 }
 
+fn bytes(b: Option<f64>) -> String {
+    b.map(|b| format!("{b:.0}")).unwrap_or_else(|| "–".into())
+}
+
 /// Markdown table of the rows, with the ratio of per-proposal cost at the
 /// largest N to N = 10³ and the speed-up over the full rebuild.
 pub fn table(rows: &[BenchRow]) -> String {
     let mut s = String::from(
-        "| case | N | proposals | proposals/s | cell moves/s | µs/proposal | acceptance | RSS/cell (B) |\n|---|---:|---:|---:|---:|---:|---:|---:|\n",
+        "| case | N | proposals | proposals/s | cell moves/s | µs/proposal | acceptance | RSS/cell (B) | peak RSS/cell (B) |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     for r in rows {
         s.push_str(&format!(
-            "| {} | {} | {} | {:.0} | {:.0} | {:.3} | {:.3} | {} |\n",
+            "| {} | {} | {} | {:.0} | {:.0} | {:.3} | {:.3} | {} | {} |\n",
             r.case,
             r.n,
             r.proposals,
@@ -282,9 +319,8 @@ pub fn table(rows: &[BenchRow]) -> String {
             r.moves_per_s,
             r.us_per_proposal,
             r.acceptance,
-            r.bytes_per_cell
-                .map(|b| format!("{b:.0}"))
-                .unwrap_or_else(|| "–".into())
+            bytes(r.bytes_per_cell),
+            bytes(r.peak_bytes_per_cell),
         ));
     }
     let single: Vec<&BenchRow> = rows
@@ -307,4 +343,42 @@ pub fn table(rows: &[BenchRow]) -> String {
         ));
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The `VmHWM` line as proc(5) documents it: a value in kB.
+    #[test]
+    fn reads_the_peak_from_a_status_text() {
+        let status = "Name:\ttessera\nVmPeak:\t  20000 kB\nVmHWM:\t    1536 kB\nVmRSS:\t    1024 kB\n";
+        assert_eq!(vm_hwm_bytes(status), Some(1536.0 * 1024.0));
+        assert_eq!(vm_hwm_bytes("VmRSS:\t 1024 kB\n"), None);
+        assert_eq!(vm_hwm_bytes("VmHWM:\t 1024 pages\n"), None);
+    }
+
+    /// On Linux the peak follows a 128 MiB allocation up, and the reset
+    /// brings it back down after the allocation is freed (glibc returns
+    /// blocks this large to the kernel at once). The margins, 100 and
+    /// 50 MiB, leave room for whatever the other tests allocate meanwhile.
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn the_peak_rises_with_an_allocation_and_resets() {
+        const MIB: f64 = 1024.0 * 1024.0;
+        assert!(reset_peak_rss());
+        let base = peak_rss_bytes().unwrap();
+        let big = vec![1u8; 128 << 20];
+        let high = peak_rss_bytes().unwrap();
+        assert!(
+            high - base > 100.0 * MIB,
+            "peak rose by {} MiB",
+            (high - base) / MIB
+        );
+        std::hint::black_box(&big);
+        drop(big);
+        assert!(reset_peak_rss());
+        let after = peak_rss_bytes().unwrap();
+        assert!(high - after > 50.0 * MIB, "peak after reset {} MiB", after / MIB);
+    }
 }
