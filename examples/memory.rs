@@ -12,7 +12,7 @@
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
-use tessera::bench::{benchmark_engine, rss_bytes};
+use tessera::bench::{benchmark_engine, rss_bytes, MECHANICS, TEMPERATURE};
 
 /// The system allocator, counting the bytes currently allocated.
 struct Counting;
@@ -38,7 +38,6 @@ static GLOBAL: Counting = Counting;
 fn live_mib() -> f64 {
     LIVE.load(Ordering::Relaxed) as f64 / 1048576.0
 }
-use tessera_core::cell::Mechanics;
 use tessera_core::engine::MoveScheme;
 
 fn main() -> std::process::ExitCode {
@@ -52,12 +51,7 @@ fn main() -> std::process::ExitCode {
     };
     let mib = |b: Option<f64>| b.map_or("?".to_string(), |b| format!("{:.1} MiB", b / 1048576.0));
     println!("before building: {}", mib(rss_bytes()));
-    let mechanics = Mechanics {
-        stiffness: 1.0,
-        adhesion: 24.0,
-        pressure: 1.0,
-    };
-    let mut e = benchmark_engine(n as usize, MoveScheme::Single, mechanics, 10.0);
+    let mut e = benchmark_engine(n as usize, MoveScheme::Single, MECHANICS, TEMPERATURE);
     println!(
         "built, {n} cells: {} resident, {:.1} MiB held",
         mib(rss_bytes()),

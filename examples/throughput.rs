@@ -8,9 +8,7 @@
 //!
 //! It warms up with PROPOSALS / 5 proposals, then times PROPOSALS.
 
-use std::time::Instant;
-use tessera::bench::benchmark_engine;
-use tessera_core::cell::Mechanics;
+use tessera::bench::{benchmark_engine, warm_up_and_time, MECHANICS, TEMPERATURE};
 use tessera_core::engine::MoveScheme;
 
 fn main() -> std::process::ExitCode {
@@ -22,25 +20,11 @@ fn main() -> std::process::ExitCode {
             return std::process::ExitCode::from(2);
         }
     };
-    let mechanics = Mechanics {
-        stiffness: 1.0,
-        adhesion: 24.0,
-        pressure: 1.0,
-    };
-    let mut e = benchmark_engine(n, MoveScheme::Single, mechanics, 10.0);
-    for _ in 0..count / 5 {
-        e.step();
-    }
-    let accepted = e.stats().accepted;
-    let t = Instant::now();
-    for _ in 0..count {
-        e.step();
-    }
-    let dt = t.elapsed().as_secs_f64();
+    let mut e = benchmark_engine(n, MoveScheme::Single, MECHANICS, TEMPERATURE);
+    let (dt, acceptance) = warm_up_and_time(&mut e, count);
     println!(
-        "n={n} {:.0} proposals/s acceptance={:.3} total_energy={:.17e} bits={:016x}",
+        "n={n} {:.0} proposals/s acceptance={acceptance:.3} total_energy={:.17e} bits={:016x}",
         count as f64 / dt,
-        (e.stats().accepted - accepted) as f64 / count as f64,
         e.total_energy(),
         e.total_energy().to_bits()
     );

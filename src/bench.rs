@@ -11,6 +11,17 @@ use std::time::Instant;
 use tessera_core::cell::Mechanics;
 use tessera_core::engine::{Engine, MonteCarloConfig, MoveScheme};
 
+/// The benchmark's default mechanics (the shipped scenarios' calibrated
+/// k : γ : λ = 1 ε/µm² : 24 ε/µm : 1 ε).
+pub const MECHANICS: Mechanics = Mechanics {
+    stiffness: 1.0,
+    adhesion: 24.0,
+    pressure: 1.0,
+};
+
+/// The benchmark's default temperature kT (ε).
+pub const TEMPERATURE: f64 = 10.0;
+
 /// Options of `tessera bench`.
 #[derive(Clone, Debug, clap::Args)]
 pub struct BenchArgs {
@@ -18,16 +29,16 @@ pub struct BenchArgs {
     #[arg(long)]
     pub quick: bool,
     /// Mechanics used for the benchmark tissue: stiffness (ε/µm²).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = MECHANICS.stiffness)]
     pub stiffness: f64,
     /// Adhesion (ε/µm).
-    #[arg(long, default_value_t = 24.0)]
+    #[arg(long, default_value_t = MECHANICS.adhesion)]
     pub adhesion: f64,
     /// Pressure (ε).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = MECHANICS.pressure)]
     pub pressure: f64,
     /// Temperature kT (ε).
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = TEMPERATURE)]
     pub temperature: f64,
     /// Also write the rows as JSON to this file.
     #[arg(long)]
@@ -219,6 +230,22 @@ fn mech(a: &BenchArgs) -> Mechanics {
     }
 }
 
+/// Makes `count / 5` proposals to relax the random start a little (so that
+/// acceptance is typical), then times `count` more: (seconds, acceptance
+/// ratio of the timed ones).
+pub fn warm_up_and_time(e: &mut Engine, count: u64) -> (f64, f64) {
+    for _ in 0..count / 5 {
+        e.step();
+    }
+    let accepted = e.stats().accepted;
+    let t = Instant::now();
+    for _ in 0..count {
+        e.step();
+    }
+    let dt = t.elapsed().as_secs_f64();
+    (dt, (e.stats().accepted - accepted) as f64 / count as f64)
+}
+
 /// Time `count` proposals of the engine; with `full_rebuild` it re-triangulates
 /// all N generators and recomputes every cell on every proposal (the baseline:
 /// the same Markov chain, [`Engine::set_full_rebuild`]).
@@ -235,16 +262,7 @@ fn time_engine(
     let mut e = build(n, scheme, a);
     let after = rss_bytes();
     e.set_full_rebuild(full_rebuild);
-    // Warm up: relax the random start a little so acceptance is typical.
-    for _ in 0..count / 5 {
-        e.step();
-    }
-    let acc0 = e.stats().accepted;
-    let t = Instant::now();
-    for _ in 0..count {
-        e.step();
-    }
-    let dt = t.elapsed().as_secs_f64();
+    let (dt, acceptance) = warm_up_and_time(&mut e, count);
     let peak = if peak_reset { peak_rss_bytes() } else { None };
     let per = match scheme {
         MoveScheme::Single => 1.0,
@@ -257,7 +275,7 @@ fn time_engine(
         proposals_per_s: count as f64 / dt,
         moves_per_s: count as f64 * per / dt,
         us_per_proposal: dt / count as f64 * 1e6,
-        acceptance: (e.stats().accepted - acc0) as f64 / count as f64,
+        acceptance,
         bytes_per_cell: before.zip(after).map(|(b, a)| (a - b) / n as f64),
         peak_bytes_per_cell: before.zip(peak).map(|(b, p)| (p - b) / n as f64),
     }

@@ -820,6 +820,29 @@ fn present(paper: &[&str], rules: &[&str]) -> Vec<String> {
 /// "`leader` comes first": `ours` is the rules in decreasing order of the
 /// measured value; not measured if nothing was measured or `leader` did not run.
 /// `paper` is (the expected leader, the paper's statement as shown).
+/// "Every rule … more than none": `(claim, paper)`, each rule's value
+/// against none's by `beats(value, none)`, agreeing by share; `ours` lists
+/// the values after `prefix`.
+fn every_rule_beats_none(
+    stage: Stage,
+    (claim, paper): (&str, &str),
+    prefix: String,
+    none: f64,
+    values: &[(&str, f64)],
+    beats: impl Fn(f64, f64) -> bool,
+) -> Comparison {
+    let holds = values.iter().filter(|(_, v)| beats(*v, none)).count();
+    let measured = !none.is_nan() && !values.is_empty() && values.iter().all(|(_, v)| v.is_finite());
+    let list: Vec<String> = values.iter().map(|(r, v)| format!("{r} {}", num(*v))).collect();
+    Comparison {
+        stage,
+        claim: claim.into(),
+        paper: paper.into(),
+        ours: format!("{prefix}{}", list.join(", ")),
+        verdict: Verdict::of_share(measured, holds, values.len()),
+    }
+}
+
 fn leader_comparison(
     stage: Stage,
     claim: &str,
@@ -1179,23 +1202,20 @@ fn compare_sorting(a: &Aggregate, rules: &[&str]) -> Vec<Comparison> {
         },
     });
     let with_rule: Vec<&str> = rules.iter().copied().filter(|r| *r != "none").collect();
-    let below: Vec<(&str, f64)> = with_rule
-        .iter()
-        .map(|r| (*r, a.mean(d, r, "sorting.segregation")))
-        .collect();
-    let n_below = below.iter().filter(|(_, v)| *v < s_none).count();
-    let measured = !s_none.is_nan() && !below.is_empty() && below.iter().all(|(_, v)| v.is_finite());
-    out.push(Comparison {
-        stage: d,
-        claim: "every rule segregates more than none (lower S)".into(),
-        paper: "yes, irrespective of the rule".into(),
-        ours: below
+    out.push(every_rule_beats_none(
+        d,
+        (
+            "every rule segregates more than none (lower S)",
+            "yes, irrespective of the rule",
+        ),
+        String::new(),
+        s_none,
+        &with_rule
             .iter()
-            .map(|(r, v)| format!("{r} {}", num(*v)))
-            .collect::<Vec<_>>()
-            .join(", "),
-        verdict: Verdict::of_share(measured, n_below, below.len()),
-    });
+            .map(|r| (*r, a.mean(d, r, "sorting.segregation")))
+            .collect::<Vec<_>>(),
+        |v, none| v < none,
+    ));
     out.push(leader_comparison(
         d,
         "among the rules, shape segregates least (highest S)",
@@ -1204,27 +1224,20 @@ fn compare_sorting(a: &Aggregate, rules: &[&str]) -> Vec<Comparison> {
         &with_rule,
     ));
     let i_none = a.mean(m, "none", "sorting.interface_length");
-    let grown: Vec<(&str, f64)> = with_rule
-        .iter()
-        .map(|r| (*r, a.mean(m, r, "sorting.interface_length")))
-        .collect();
-    let n_more = grown.iter().filter(|(_, v)| *v > i_none).count();
-    let measured = !i_none.is_nan() && !grown.is_empty() && grown.iter().all(|(_, v)| v.is_finite());
-    out.push(Comparison {
-        stage: m,
-        claim: "every rule interpenetrates more than none (longer interface)".into(),
-        paper: "yes".into(),
-        ours: format!(
-            "none {} µm; {}",
-            num(i_none),
-            grown
-                .iter()
-                .map(|(r, v)| format!("{r} {}", num(*v)))
-                .collect::<Vec<_>>()
-                .join(", ")
+    out.push(every_rule_beats_none(
+        m,
+        (
+            "every rule interpenetrates more than none (longer interface)",
+            "yes",
         ),
-        verdict: Verdict::of_share(measured, n_more, grown.len()),
-    });
+        format!("none {} µm; ", num(i_none)),
+        i_none,
+        &with_rule
+            .iter()
+            .map(|r| (*r, a.mean(m, r, "sorting.interface_length")))
+            .collect::<Vec<_>>(),
+        |v, none| v > none,
+    ));
     out.push(leader_comparison(
         m,
         "the perimeter rule interpenetrates most",
