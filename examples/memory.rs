@@ -12,7 +12,7 @@
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
-use tessera::bench::{benchmark_engine, rss_bytes, MECHANICS, TEMPERATURE};
+use tessera::bench::{benchmark_engine, rss_bytes, MEAN_STEP, MECHANICS, TEMPERATURE};
 
 /// The system allocator, counting the bytes currently allocated.
 struct Counting;
@@ -51,7 +51,7 @@ fn main() -> std::process::ExitCode {
     };
     let mib = |b: Option<f64>| b.map_or("?".to_string(), |b| format!("{:.1} MiB", b / 1048576.0));
     println!("before building: {}", mib(rss_bytes()));
-    let mut e = benchmark_engine(n as usize, MoveScheme::Single, MECHANICS, TEMPERATURE);
+    let mut e = benchmark_engine(n as usize, MoveScheme::Single, MECHANICS, TEMPERATURE, MEAN_STEP);
     println!(
         "built, {n} cells: {} resident, {:.1} MiB held",
         mib(rss_bytes()),

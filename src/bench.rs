@@ -10,6 +10,7 @@
 use std::time::Instant;
 use tessera_core::cell::Mechanics;
 use tessera_core::engine::{Engine, MonteCarloConfig, MoveScheme};
+use tessera_core::geometry::MoveCounts;
 
 /// The benchmark's default mechanics (the shipped scenarios' calibrated
 /// k : γ : λ = 1 ε/µm² : 24 ε/µm : 1 ε).
@@ -21,6 +22,9 @@ pub const MECHANICS: Mechanics = Mechanics {
 
 /// The benchmark's default temperature kT (ε).
 pub const TEMPERATURE: f64 = 10.0;
+
+/// The benchmark's default mean step (µm): the paper's 0.5 µm.
+pub const MEAN_STEP: f64 = 0.5;
 
 /// Options of `tessera bench`.
 #[derive(Clone, Debug, clap::Args)]
@@ -40,9 +44,17 @@ pub struct BenchArgs {
     /// Temperature kT (ε).
     #[arg(long, default_value_t = TEMPERATURE)]
     pub temperature: f64,
-    /// Also write the rows as JSON to this file.
+    /// Mean step of a move (µm); smaller steps change the Delaunay
+    /// connectivity less often (see the "in place" column).
+    #[arg(long, default_value_t = MEAN_STEP)]
+    pub mean_step: f64,
+    /// Also write the rows as JSON to this file (refused if it exists,
+    /// unless `--force`).
     #[arg(long)]
     pub json: Option<std::path::PathBuf>,
+    /// Overwrite an existing `--json` file.
+    #[arg(long)]
+    pub force: bool,
     /// The `clock_fate` plugin library (e.g. target/release/libclock_fate.so):
     /// time its `clock` rule per call against the built-in `clock`.
     #[arg(long)]
@@ -53,6 +65,42 @@ pub struct BenchArgs {
     /// Other benchmarks.
     #[command(subcommand)]
     pub what: Option<BenchCommand>,
+}
+
+impl BenchArgs {
+    /// Every problem with the values given: the mechanics flags checked by
+    /// [`Mechanics::problems`] (as `--flag: what is wrong`), kT and the step
+    /// by [`MonteCarloConfig::problems`] (as `monte carlo: …`), the same
+    /// checks a scenario gets; and an existing `--json` file without
+    /// `--force`.
+    pub fn problems(&self) -> Vec<String> {
+        let flag = |field: &str| format!("--{}", field.replace('_', "-"));
+        let mut p: Vec<String> = mech(self)
+            .problems()
+            .into_iter()
+            .map(|(field, what)| format!("{}: {what}", flag(field)))
+            .collect();
+        let mc = MonteCarloConfig {
+            temperature: self.temperature,
+            scheme: MoveScheme::Single,
+            mean_step: self.mean_step,
+            minutes_per_acceptance: 1.5,
+        };
+        p.extend(
+            mc.problems()
+                .into_iter()
+                .map(|what| format!("monte carlo: {what}")),
+        );
+        if let Some(path) = &self.json {
+            if path.exists() && !self.force {
+                p.push(format!(
+                    "--json: {} exists (an earlier benchmark's output?); pass --force to overwrite it",
+                    path.display()
+                ));
+            }
+        }
+        p
+    }
 }
 
 /// `tessera bench <what>`.
@@ -171,6 +219,9 @@ pub struct BenchRow {
     pub us_per_proposal: f64,
     /// Acceptance ratio during the timed window.
     pub acceptance: f64,
+    /// Share of the cell moves in the timed window that kept the Delaunay
+    /// connectivity (the cheap path); `None` if no move was made.
+    pub in_place: Option<f64>,
     /// Resident memory added by building the engine, per cell (bytes), where measured.
     pub bytes_per_cell: Option<f64>,
     /// Peak resident memory while building and running this row, above the
@@ -206,17 +257,29 @@ fn vm_hwm_bytes(status: &str) -> Option<f64> {
 }
 
 fn build(n: usize, scheme: MoveScheme, a: &BenchArgs) -> Engine {
-    benchmark_engine(n, scheme, mech(a), a.temperature)
+    benchmark_engine(n, scheme, mech(a), a.temperature, a.mean_step)
 }
 
 /// The benchmark tissue: `n` cells placed at random (seed 42) in a square
-/// box of 100 µm² per cell, 0.5 µm mean steps.
-pub fn benchmark_engine(n: usize, scheme: MoveScheme, mechanics: Mechanics, temperature: f64) -> Engine {
+/// box of 100 µm² per cell, moves of mean `mean_step` µm
+/// ([`MEAN_STEP`] by default).
+///
+/// # Panics
+/// On values [`BenchArgs::problems`] rejects (negative stiffness or
+/// adhesion, kT or step not > 0, non-finite values); `tessera bench`
+/// checks them first.
+pub fn benchmark_engine(
+    n: usize,
+    scheme: MoveScheme,
+    mechanics: Mechanics,
+    temperature: f64,
+    mean_step: f64,
+) -> Engine {
     let side = (n as f64 * 100.0).sqrt();
     let mc = MonteCarloConfig {
         temperature,
         scheme,
-        mean_step: 0.5,
+        mean_step,
         minutes_per_acceptance: 1.5,
     };
     tessera_plugins::random_box_engine(n, side, mechanics, mc, 42).expect("benchmark tissue")
@@ -232,18 +295,40 @@ fn mech(a: &BenchArgs) -> Mechanics {
 
 /// Makes `count / 5` proposals to relax the random start a little (so that
 /// acceptance is typical), then times `count` more: (seconds, acceptance
-/// ratio of the timed ones).
-pub fn warm_up_and_time(e: &mut Engine, count: u64) -> (f64, f64) {
+/// ratio and share of in-place moves of the timed ones).
+pub fn warm_up_and_time(e: &mut Engine, count: u64) -> Timing {
     for _ in 0..count / 5 {
         e.step();
     }
     let accepted = e.stats().accepted;
+    let moves = e.tessellation().move_counts();
     let t = Instant::now();
     for _ in 0..count {
         e.step();
     }
-    let dt = t.elapsed().as_secs_f64();
-    (dt, (e.stats().accepted - accepted) as f64 / count as f64)
+    let seconds = t.elapsed().as_secs_f64();
+    let after = e.tessellation().move_counts();
+    let window = MoveCounts {
+        in_place: after.in_place - moves.in_place,
+        retriangulated: after.retriangulated - moves.retriangulated,
+    };
+    Timing {
+        seconds,
+        acceptance: (e.stats().accepted - accepted) as f64 / count as f64,
+        in_place: window.in_place_share(),
+    }
+}
+
+/// What [`warm_up_and_time`] measured over the timed proposals.
+#[derive(Clone, Copy, Debug)]
+pub struct Timing {
+    /// Wall time (s).
+    pub seconds: f64,
+    /// Acceptance ratio.
+    pub acceptance: f64,
+    /// Share of the cell moves made in place (see [`MoveCounts`]); `None`
+    /// if no move was made (every proposal left the domain).
+    pub in_place: Option<f64>,
 }
 
 /// Time `count` proposals of the engine; with `full_rebuild` it re-triangulates
@@ -262,7 +347,11 @@ fn time_engine(
     let mut e = build(n, scheme, a);
     let after = rss_bytes();
     e.set_full_rebuild(full_rebuild);
-    let (dt, acceptance) = warm_up_and_time(&mut e, count);
+    let Timing {
+        seconds: dt,
+        acceptance,
+        in_place,
+    } = warm_up_and_time(&mut e, count);
     let peak = if peak_reset { peak_rss_bytes() } else { None };
     let per = match scheme {
         MoveScheme::Single => 1.0,
@@ -276,6 +365,7 @@ fn time_engine(
         moves_per_s: count as f64 * per / dt,
         us_per_proposal: dt / count as f64 * 1e6,
         acceptance,
+        in_place,
         bytes_per_cell: before.zip(after).map(|(b, a)| (a - b) / n as f64),
         peak_bytes_per_cell: before.zip(peak).map(|(b, p)| (p - b) / n as f64),
     }
@@ -325,11 +415,11 @@ fn bytes(b: Option<f64>) -> String {
 /// largest N to N = 10³ and the speed-up over the full rebuild.
 pub fn table(rows: &[BenchRow]) -> String {
     let mut s = String::from(
-        "| case | N | proposals | proposals/s | cell moves/s | µs/proposal | acceptance | RSS/cell (B) | peak RSS/cell (B) |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+        "| case | N | proposals | proposals/s | cell moves/s | µs/proposal | acceptance | in place | RSS/cell (B) | peak RSS/cell (B) |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     for r in rows {
         s.push_str(&format!(
-            "| {} | {} | {} | {:.0} | {:.0} | {:.3} | {:.3} | {} | {} |\n",
+            "| {} | {} | {} | {:.0} | {:.0} | {:.3} | {:.3} | {} | {} | {} |\n",
             r.case,
             r.n,
             r.proposals,
@@ -337,6 +427,9 @@ pub fn table(rows: &[BenchRow]) -> String {
             r.moves_per_s,
             r.us_per_proposal,
             r.acceptance,
+            r.in_place
+                .map(|x| format!("{x:.3}"))
+                .unwrap_or_else(|| "–".into()),
             bytes(r.bytes_per_cell),
             bytes(r.peak_bytes_per_cell),
         ));

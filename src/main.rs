@@ -128,6 +128,13 @@ fn cmd_bench(args: &tessera::bench::BenchArgs) -> ExitCode {
         Some(tessera::bench::BenchCommand::Quantities(a)) => return bench_quantities(a),
         None => {}
     }
+    let problems = args.problems();
+    if !problems.is_empty() {
+        for p in &problems {
+            eprintln!("error: {p}");
+        }
+        return ExitCode::from(2);
+    }
     eprintln!("benchmarking on one core; this takes a minute or two (--quick for a smoke test)");
     let rows = if args.fate_calls_only {
         Vec::new()

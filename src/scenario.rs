@@ -811,20 +811,8 @@ impl Scenario {
             if name.is_empty() {
                 push("cell_types".into(), "a cell type name must not be empty".into());
             }
-            if !(m.stiffness >= 0.0 && m.stiffness.is_finite()) {
-                push(
-                    f("stiffness"),
-                    format!("must be ≥ 0 and finite (ε/µm²), got {}", m.stiffness),
-                );
-            }
-            if !(m.adhesion >= 0.0 && m.adhesion.is_finite()) {
-                push(
-                    f("adhesion"),
-                    format!("must be ≥ 0 and finite (ε/µm), got {}", m.adhesion),
-                );
-            }
-            if !m.pressure.is_finite() {
-                push(f("pressure"), format!("must be finite (ε), got {}", m.pressure));
+            for (field, what) in m.problems() {
+                push(f(field), what);
             }
             cell_types.push(CellType {
                 name: name.clone(),

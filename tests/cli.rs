@@ -208,6 +208,42 @@ fn validate_reports_problems_with_exit_code_2() {
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
 }
 
+/// `tessera bench` checks its numeric flags before building anything: all
+/// bad values are reported together, with exit code 2 and no panic.
+#[test]
+fn bench_reports_every_bad_value_with_exit_code_2() {
+    let o = tessera(&[
+        "bench",
+        "--quick",
+        "--temperature=-1",
+        "--mean-step=0",
+        "--stiffness=-1",
+        "--pressure=NaN",
+    ]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{t}");
+    for what in [
+        "error: monte carlo: temperature must be > 0",
+        "error: monte carlo: mean_step must be > 0",
+        "error: --stiffness: must be ≥ 0",
+        "error: --pressure: must be finite",
+    ] {
+        assert!(t.contains(what), "{what:?} not reported:\n{t}");
+    }
+    assert!(!t.contains("panicked"), "{t}");
+    assert!(!t.contains("benchmarking"), "started anyway:\n{t}");
+
+    // An earlier benchmark's JSON is kept unless --force.
+    let tmp = tempfile::tempdir().unwrap();
+    let json = tmp.path().join("bench.json");
+    std::fs::write(&json, "earlier").unwrap();
+    let o = tessera(&["bench", "--quick", "--json", json.to_str().unwrap()]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{t}");
+    assert!(t.contains("--force"), "{t}");
+    assert_eq!(std::fs::read_to_string(&json).unwrap(), "earlier");
+}
+
 #[test]
 fn plugins_lists_builtins_with_descriptions() {
     let o = tessera(&["plugins"]);

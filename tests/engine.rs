@@ -103,6 +103,70 @@ fn moves_out_of_the_domain_are_rejected_and_counted() {
     }
 }
 
+/// Every single-cell move that reaches the tessellation is counted once,
+/// as made in place or re-triangulated; tiny steps keep the connectivity far
+/// more often than large ones. (In the benchmark tissue the shares are
+/// about 0.96 at 0.02 µm and 0.62 at 0.5 µm; the bounds below leave wide
+/// room for the smaller tissue and shorter run here.)
+#[test]
+fn moves_are_counted_as_in_place_or_retriangulated() {
+    let share = |step: f64| {
+        let mut e = engine(400, 200.0, MECH, mc(MoveScheme::Single, 10.0, step), 4);
+        let mut reached = 0;
+        for _ in 0..4000 {
+            if e.step() != Outcome::RejectedOutside {
+                reached += 1;
+            }
+        }
+        let c = e.tessellation().move_counts();
+        assert_eq!(c.in_place + c.retriangulated, reached, "step {step}");
+        c.in_place_share().unwrap()
+    };
+    let (tiny, large) = (share(0.01), share(2.0));
+    assert!(tiny > 0.9, "in place at 0.01 µm: {tiny}");
+    assert!(large < 0.5, "in place at 2 µm: {large}");
+}
+
+/// The identity behind the book's argument that no parameter choice puts
+/// the interior mean area above 100 µm² (Calibration, "What does not
+/// match"): with one cell type, adhesion lost on wall edges sums to the
+/// constant ½γ × (domain perimeter), so Eq. 1 is a sum of the same function
+/// of (P, A) for wall and interior cells plus that constant. Checked on a
+/// partly relaxed tissue to 1e-9 relative; it fails if a wall edge adhered
+/// or if the cells did not cover the whole wall.
+#[test]
+fn wall_adhesion_is_a_constant_of_the_tissue() {
+    let mut e = engine(400, 200.0, MECH, mc(MoveScheme::Single, 10.0, 0.5), 5);
+    for _ in 0..5000 {
+        e.step();
+    }
+    let (k, gamma, lambda) = (MECH.stiffness, MECH.adhesion, MECH.pressure);
+    let a0 = e.reference_area();
+    let t = e.tessellation();
+    let mut sum = 0.0;
+    let mut wall = 0.0;
+    for &id in t.ids() {
+        let g = t.geometry(id);
+        let (p, a) = (g.perimeter, g.area);
+        sum += 0.5 * k * (p - 2.0 * (std::f64::consts::PI * a).sqrt()).powi(2)
+            - 0.5 * gamma * p
+            - lambda * (a / a0).ln();
+        wall += g
+            .edges
+            .iter()
+            .filter(|x| matches!(x.neighbor, tessera_core::geometry::Neighbor::Wall(_)))
+            .map(|x| x.length)
+            .sum::<f64>();
+    }
+    assert!((wall - 800.0).abs() < 1e-9 * 800.0, "wall length covered: {wall}");
+    let total = e.recompute_total_energy();
+    let identity = sum + 0.5 * gamma * 800.0;
+    assert!(
+        (total - identity).abs() <= 1e-9 * total.abs(),
+        "Eq. 1 total {total} against Σ f(P, A) + ½γL = {identity}"
+    );
+}
+
 // ---------------------------------------------------------------------------
 // Stationary distribution
 // ---------------------------------------------------------------------------

@@ -22,6 +22,31 @@ pub struct Mechanics {
     pub pressure: f64,
 }
 
+impl Mechanics {
+    /// Every problem with these values, as (field, what is wrong): `k` and
+    /// `γ` must be ≥ 0, and all three finite (`λ` may be negative, as for
+    /// phantom cells).
+    pub fn problems(&self) -> Vec<(&'static str, String)> {
+        let mut p = Vec::new();
+        if !(self.stiffness >= 0.0 && self.stiffness.is_finite()) {
+            p.push((
+                "stiffness",
+                format!("must be ≥ 0 and finite (ε/µm²), got {}", self.stiffness),
+            ));
+        }
+        if !(self.adhesion >= 0.0 && self.adhesion.is_finite()) {
+            p.push((
+                "adhesion",
+                format!("must be ≥ 0 and finite (ε/µm), got {}", self.adhesion),
+            ));
+        }
+        if !self.pressure.is_finite() {
+            p.push(("pressure", format!("must be finite (ε), got {}", self.pressure)));
+        }
+        p
+    }
+}
+
 /// A named cell type.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CellType {

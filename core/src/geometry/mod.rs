@@ -10,7 +10,7 @@ mod vec2;
 
 pub use clip::{clip_cell, BRIDGE_TOL, EDGE_TOL};
 pub use polygon::{Polygon, PolygonError, BOUNDARY_TOL};
-pub use tessellation::{MoveError, Tessellation};
+pub use tessellation::{MoveCounts, MoveError, Tessellation};
 pub use vec2::Vec2;
 
 use serde::{Deserialize, Serialize};

@@ -161,6 +161,29 @@ pub struct Tessellation {
     /// spade removals/insertions since the triangulation was last laid out
     /// in id order (see [`Tessellation::commit`]).
     churn: usize,
+    /// How the moves of [`Tessellation::move_cells`] went (diagnostics; not
+    /// part of the state, so not saved).
+    #[serde(skip)]
+    move_counts: MoveCounts,
+}
+
+/// How the generator moves made through [`Tessellation::move_cells`] went,
+/// counted since the tessellation was built: rejected proposals count too
+/// (their cost was paid), undo moves do not.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct MoveCounts {
+    /// Moves that kept the Delaunay connectivity: the vertex moved in place.
+    pub in_place: u64,
+    /// Moves that changed it: the vertex was removed and re-inserted.
+    pub retriangulated: u64,
+}
+
+impl MoveCounts {
+    /// The share of moves made in place, in [0, 1]; `None` before any move.
+    pub fn in_place_share(&self) -> Option<f64> {
+        let all = self.in_place + self.retriangulated;
+        (all > 0).then(|| self.in_place as f64 / all as f64)
+    }
 }
 
 impl Tessellation {
@@ -212,6 +235,7 @@ impl Tessellation {
             cbuf: Vec::new(),
             links: Vec::new(),
             churn: 0,
+            move_counts: MoveCounts::default(),
         };
         let max_id = t.ids.last().copied();
         if let Some(m) = max_id {
@@ -391,7 +415,14 @@ impl Tessellation {
         for &(id, p) in moves {
             let old = self.cells[self.index_of[id as usize] as usize].pos;
             match self.raw_move(id, p, true) {
-                Ok(same) => in_place = same,
+                Ok(same) => {
+                    in_place = same;
+                    if same {
+                        self.move_counts.in_place += 1;
+                    } else {
+                        self.move_counts.retriangulated += 1;
+                    }
+                }
                 Err(e) => {
                     while self.journal.len() > mark {
                         if let Some(u) = self.journal.pop() {
@@ -409,6 +440,11 @@ impl Tessellation {
         }
         self.recompute_pending();
         Ok(())
+    }
+
+    /// How the moves made so far went (see [`MoveCounts`]).
+    pub fn move_counts(&self) -> MoveCounts {
+        self.move_counts
     }
 
     /// Adds a cell with generator at `pos` (µm). Affected: the new cell and its
