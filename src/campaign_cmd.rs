@@ -73,7 +73,42 @@ pub fn run(cmd: RheologyCommand) -> ExitCode {
     }
 }
 
-fn prepare(c: &Common, out: &Path) -> Result<(), ExitCode> {
+/// Every problem with a campaign's flags, rates and scenarios, found before
+/// anything runs or is created, so that they are reported together.
+fn problems(c: &Common, rates: &[f64], specs: &[RunSpec]) -> Vec<String> {
+    let mut p = Vec::new();
+    if c.replicates == Some(0) {
+        p.push("--replicates must be at least 1".to_string());
+    }
+    if c.jobs == Some(0) {
+        p.push("--jobs must be at least 1".to_string());
+    }
+    for r in rates.iter().filter(|r| !(r.is_finite() && **r > 0.0)) {
+        p.push(format!(
+            "--rates: {r} is not a strain rate (expected a finite number > 0, nm/Iter)"
+        ));
+    }
+    if c.scenarios.is_dir() {
+        p.extend(rheology::check_specs(specs).iter().map(|e| e.to_string()));
+    } else {
+        p.push(format!(
+            "--scenarios: {} is not a directory",
+            c.scenarios.display()
+        ));
+    }
+    p
+}
+
+/// Checks everything ([`problems`]), then the output directory, creates it
+/// and sizes the thread pool.
+fn prepare(c: &Common, rates: &[f64], specs: &[RunSpec], out: &Path) -> Result<(), ExitCode> {
+    let problems = problems(c, rates, specs);
+    if !problems.is_empty() {
+        for p in &problems {
+            eprintln!("error: {p}");
+        }
+        return Err(ExitCode::from(BAD_INPUT));
+    }
     if let Err(e) = check_out_dir(out, c.force) {
         return Err(crate::fail(&e, e.is_bad_input()));
     }
@@ -82,10 +117,6 @@ fn prepare(c: &Common, out: &Path) -> Result<(), ExitCode> {
         return Err(ExitCode::from(1));
     }
     if let Some(j) = c.jobs {
-        if j == 0 {
-            eprintln!("error: --jobs must be at least 1");
-            return Err(ExitCode::from(BAD_INPUT));
-        }
         // Only fails if a global pool exists already, which it does not here.
         let _ = rayon::ThreadPoolBuilder::new().num_threads(j).build_global();
     }
@@ -132,12 +163,12 @@ fn write(out: &Path, name: &str, text: &str) -> Result<(), ExitCode> {
 }
 
 fn table(a: TableArgs) -> ExitCode {
-    if let Err(code) = prepare(&a.common, &a.out) {
-        return code;
-    }
     let replicates = a.common.replicates.unwrap_or(if a.common.quick { 1 } else { 3 });
     let acceptances = a.common.quick.then_some(5000);
     let specs = rheology::table3_specs(&a.common.scenarios, &a.out, replicates, acceptances);
+    if let Err(code) = prepare(&a.common, &[], &specs, &a.out) {
+        return code;
+    }
     let started = std::time::Instant::now();
     eprintln!(
         "{} compression runs ({} replicate(s) × 10 scenarios) into {}",
@@ -176,9 +207,6 @@ fn table(a: TableArgs) -> ExitCode {
 }
 
 fn sweep(a: SweepArgs) -> ExitCode {
-    if let Err(code) = prepare(&a.common, &a.out) {
-        return code;
-    }
     let rates = if !a.rates.is_empty() {
         a.rates.clone()
     } else if a.common.quick {
@@ -186,13 +214,18 @@ fn sweep(a: SweepArgs) -> ExitCode {
     } else {
         rheology::SWEEP_RATES.to_vec()
     };
-    if let Some(bad) = rates.iter().find(|r| !(r.is_finite() && **r > 0.0)) {
-        eprintln!("error: strain rates must be positive (got {bad})");
-        return ExitCode::from(BAD_INPUT);
-    }
     let replicates = a.common.replicates.unwrap_or(1);
     let scale = if a.common.quick { 0.1 } else { 1.0 };
-    let specs = rheology::sweep_specs(&a.common.scenarios, &a.out, &rates, replicates, scale);
+    // Only valid rates make specs (a bad one is reported by `prepare`).
+    let valid: Vec<f64> = rates
+        .iter()
+        .copied()
+        .filter(|r| r.is_finite() && *r > 0.0)
+        .collect();
+    let specs = rheology::sweep_specs(&a.common.scenarios, &a.out, &valid, replicates, scale);
+    if let Err(code) = prepare(&a.common, &rates, &specs, &a.out) {
+        return code;
+    }
     let started = std::time::Instant::now();
     eprintln!(
         "{} compression runs ({} rates × 5 rules) into {}",
@@ -383,6 +416,12 @@ pub fn reproduce(a: &ReproduceArgs) -> ExitCode {
             } else {
                 ExitCode::SUCCESS
             }
+        }
+        Err(reproduce::ReproduceError::Config(problems)) => {
+            for p in &problems {
+                eprintln!("error: {p}");
+            }
+            ExitCode::from(BAD_INPUT)
         }
         Err(e) => crate::fail(&e, e.is_bad_input()),
     }

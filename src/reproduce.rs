@@ -201,9 +201,10 @@ pub enum ReproduceError {
     /// A shipped scenario is missing or invalid.
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
-    /// Bad configuration.
-    #[error("{0}")]
-    Config(String),
+    /// Bad configuration or scenarios: every problem found before the
+    /// first run, one per line.
+    #[error("{}", .0.join("\n"))]
+    Config(Vec<String>),
     /// The thread pool could not be built.
     #[error("cannot build the thread pool: {0}")]
     Pool(String),
@@ -426,14 +427,24 @@ fn rule_of_scenario(p: &Path) -> String {
         .map_or(s, |r| r.to_string())
 }
 
-fn plan(cfg: &Config) -> Result<Vec<Job>, ReproduceError> {
+/// The jobs of the whole set; or every scenario that cannot be loaded (each
+/// is read, parsed and resolved against the built-in plugins once, so that
+/// all problems are found before the first run).
+fn plan(cfg: &Config) -> Result<Vec<Job>, Vec<ScenarioError>> {
     let mode = cfg.mode;
     let rules = mode.rules();
     let mut jobs = Vec::new();
+    let mut errors = Vec::new();
     let seeds = 1..=cfg.replicates;
-    let mut plain = |stage: Stage, file: String, rule: &str| -> Result<(), ReproduceError> {
+    let mut plain = |stage: Stage, file: String, rule: &str| {
         let path = cfg.scenarios.join(format!("{file}.ron"));
-        let (_, sc) = read_scenario(&path)?;
+        let sc = match read_scenario(&path).and_then(|(_, sc)| scenario::load(&path).map(|_| sc)) {
+            Ok(sc) => sc,
+            Err(e) => {
+                errors.push(e);
+                return;
+            }
+        };
         let f = mode.fraction(stage);
         let mut reduced = sc.clone();
         reduce(&mut reduced, f);
@@ -454,16 +465,21 @@ fn plan(cfg: &Config) -> Result<Vec<Job>, ReproduceError> {
                 cost: acc as f64 * stage.cost_per_acceptance(),
             });
         }
-        Ok(())
     };
-    plain(Stage::Initial, "initial_optimization".into(), "none")?;
+    plain(Stage::Initial, "initial_optimization".into(), "none");
     for stage in [Stage::Homeostasis, Stage::Channel, Stage::Demixing, Stage::Mixing] {
         for rule in &rules {
-            plain(stage, format!("{}_{rule}", stage.key()), rule)?;
+            plain(stage, format!("{}_{rule}", stage.key()), rule);
         }
     }
     // Compression: the rheology module's run lists, filtered to the mode's rules.
-    let (_, base) = read_scenario(&rheology::compression_scenario(&cfg.scenarios, "area", false))?;
+    let base = match read_scenario(&rheology::compression_scenario(&cfg.scenarios, "area", false)) {
+        Ok((_, base)) => base,
+        Err(e) => {
+            errors.push(e);
+            return Err(errors);
+        }
+    };
     let f = mode.fraction(Stage::Table3);
     let acc = base.stop.max_acceptances.unwrap_or(50_000);
     let table_out = cfg.out.join(Stage::Table3.key());
@@ -486,6 +502,12 @@ fn plan(cfg: &Config) -> Result<Vec<Job>, ReproduceError> {
         cfg.sweep_replicates,
         mode.fraction(Stage::Sweep),
     );
+    let mine = |s: &RunSpec| rules.contains(&rule_of_scenario(&s.scenario).as_str());
+    let compression: Vec<RunSpec> = specs.iter().chain(&sweep).filter(|s| mine(s)).cloned().collect();
+    errors.extend(rheology::check_specs(&compression));
+    if !errors.is_empty() {
+        return Err(errors);
+    }
     for (stage, list) in [(Stage::Table3, specs), (Stage::Sweep, sweep)] {
         for spec in list {
             let rule = rule_of_scenario(&spec.scenario);
@@ -612,14 +634,29 @@ fn execute(cfg: &Config, job: &Job) -> Finished {
 /// `report.json` (deterministic: same configuration, same bytes),
 /// `timing.json` (wall times) and the figures (`*.svg`).
 pub fn reproduce(cfg: &Config, progress: impl Fn(&Progress) + Sync) -> Result<Outcome, ReproduceError> {
+    let mut problems = Vec::new();
     if cfg.replicates == 0 || cfg.sweep_replicates == 0 {
-        return Err(ReproduceError::Config("replicates must be at least 1".into()));
+        problems.push("replicates must be at least 1".to_string());
     }
     if cfg.jobs == Some(0) {
-        return Err(ReproduceError::Config("--jobs must be at least 1".into()));
+        problems.push("--jobs must be at least 1".to_string());
     }
+    if !cfg.scenarios.is_dir() {
+        problems.push(format!(
+            "--scenarios: {} is not a directory",
+            cfg.scenarios.display()
+        ));
+        return Err(ReproduceError::Config(problems));
+    }
+    let jobs = match plan(cfg) {
+        Ok(jobs) if problems.is_empty() => jobs,
+        Ok(_) => return Err(ReproduceError::Config(problems)),
+        Err(more) => {
+            problems.extend(more.iter().map(|e| e.to_string()));
+            return Err(ReproduceError::Config(problems));
+        }
+    };
     check_out_dir(&cfg.out, cfg.force)?;
-    let jobs = plan(cfg)?;
     std::fs::create_dir_all(&cfg.out).map_err(|source| RunError::Io {
         path: cfg.out.clone(),
         source,

@@ -156,6 +156,24 @@ fn load(spec: &RunSpec) -> Result<scenario::Loaded, ScenarioError> {
     })
 }
 
+/// Loads the scenario of every spec (once per file, with the first spec's
+/// edits) without running anything: every problem a campaign would meet
+/// at the start of its runs, found before it starts.
+pub fn check_specs(specs: &[RunSpec]) -> Vec<ScenarioError> {
+    let mut seen: Vec<&Path> = Vec::new();
+    let mut errors = Vec::new();
+    for spec in specs {
+        if seen.contains(&spec.scenario.as_path()) {
+            continue;
+        }
+        seen.push(&spec.scenario);
+        if let Err(e) = load(spec) {
+            errors.push(e);
+        }
+    }
+    errors
+}
+
 /// Fit the energy trace of a finished compression run directory.
 pub fn fit_run(spec: &RunSpec, rate: f64, opts: &FitOptions) -> Result<RunFit, RheologyError> {
     let err = |message: String| RheologyError::Trace {

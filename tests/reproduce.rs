@@ -103,6 +103,55 @@ fn tiny_reproduction_writes_every_stage_and_is_deterministic() {
     }
 }
 
+/// Every bad flag and every scenario that cannot be loaded is reported in
+/// one error, before anything is run or written.
+#[test]
+fn every_scenario_problem_is_reported_before_anything_runs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenarios = tmp.path().join("scenarios");
+    copy_dir(Path::new("scenarios"), &scenarios);
+    std::fs::remove_file(scenarios.join("mixing_none.ron")).unwrap();
+    let broken = scenarios.join("homeostasis_area.ron");
+    let text = std::fs::read_to_string(&broken)
+        .unwrap()
+        .replace("temperature", "temprature");
+    std::fs::write(&broken, text).unwrap();
+    let out = tmp.path().join("out");
+    let mut cfg = Config::new(&scenarios, &out, Mode::Tiny);
+    cfg.jobs = Some(0);
+    let err = reproduce(&cfg, |_| {}).unwrap_err();
+    let ReproduceError::Config(problems) = &err else {
+        panic!("expected the collected problems, got {err}");
+    };
+    assert!(err.is_bad_input());
+    let all = problems.join("\n");
+    assert_eq!(problems.len(), 3, "{all}");
+    assert!(all.contains("--jobs must be at least 1"), "{all}");
+    assert!(all.contains("mixing_none.ron: cannot read"), "{all}");
+    assert!(
+        all.contains("homeostasis_area.ron:") && all.contains("temprature"),
+        "{all}"
+    );
+    assert!(!out.exists(), "the output directory was created");
+
+    let missing = Config::new(tmp.path().join("nowhere"), &out, Mode::Tiny);
+    let err = reproduce(&missing, |_| {}).unwrap_err();
+    assert!(err.to_string().contains("is not a directory"), "{err}");
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let path = entry.unwrap().path();
+        let target = to.join(path.file_name().unwrap());
+        if path.is_dir() {
+            copy_dir(&path, &target);
+        } else {
+            std::fs::copy(&path, &target).unwrap();
+        }
+    }
+}
+
 #[test]
 fn a_non_empty_output_directory_is_refused_without_force() {
     let tmp = tempfile::tempdir().unwrap();

@@ -168,19 +168,33 @@ fn sweep_writes_curves_for_every_rule_and_rate() {
         let svg = std::fs::read_to_string(out.join(f)).unwrap();
         assert!(svg.starts_with("<svg") && svg.contains("strain rate"), "{f}");
     }
+    // Bad flags and a broken scenario are reported together, before any
+    // run, and nothing is created.
+    std::fs::write(tmp.path().join("compression_shape.ron"), "Scenario(").unwrap();
+    let fresh = tmp.path().join("fresh");
     let bad = tessera(&[
         "rheology",
         "sweep",
         "--scenarios",
         sc,
         "--out",
-        o,
-        "--force",
+        fresh.to_str().unwrap(),
         "--rates",
-        "0,2",
+        "0,2,NaN",
+        "--jobs",
+        "0",
     ]);
     assert_eq!(bad.status.code(), Some(2), "{}", show(&bad));
-    assert!(String::from_utf8_lossy(&bad.stderr).contains("positive"));
+    let err = String::from_utf8_lossy(&bad.stderr);
+    for what in [
+        "--rates: 0 is not a strain rate",
+        "--rates: NaN is not a strain rate",
+        "--jobs must be at least 1",
+        "compression_shape.ron:1:",
+    ] {
+        assert!(err.contains(what), "{what:?} not reported:\n{err}");
+    }
+    assert!(!fresh.exists(), "the output directory was created");
 }
 
 #[test]
