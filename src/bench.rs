@@ -80,14 +80,9 @@ impl BenchArgs {
             .into_iter()
             .map(|(field, what)| format!("{}: {what}", flag(field)))
             .collect();
-        let mc = MonteCarloConfig {
-            temperature: self.temperature,
-            scheme: MoveScheme::Single,
-            mean_step: self.mean_step,
-            minutes_per_acceptance: 1.5,
-        };
         p.extend(
-            mc.problems()
+            monte_carlo(MoveScheme::Single, self.temperature, self.mean_step)
+                .problems()
                 .into_iter()
                 .map(|what| format!("monte carlo: {what}")),
         );
@@ -276,13 +271,19 @@ pub fn benchmark_engine(
     mean_step: f64,
 ) -> Engine {
     let side = (n as f64 * 100.0).sqrt();
-    let mc = MonteCarloConfig {
+    let mc = monte_carlo(scheme, temperature, mean_step);
+    tessera_plugins::random_box_engine(n, side, mechanics, mc, 42).expect("benchmark tissue")
+}
+
+/// The benchmark's Monte Carlo settings (1.5 min per acceptance, which no
+/// rate depends on).
+fn monte_carlo(scheme: MoveScheme, temperature: f64, mean_step: f64) -> MonteCarloConfig {
+    MonteCarloConfig {
         temperature,
         scheme,
         mean_step,
         minutes_per_acceptance: 1.5,
-    };
-    tessera_plugins::random_box_engine(n, side, mechanics, mc, 42).expect("benchmark tissue")
+    }
 }
 
 fn mech(a: &BenchArgs) -> Mechanics {

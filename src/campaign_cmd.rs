@@ -64,8 +64,6 @@ pub struct SweepArgs {
     out: PathBuf,
 }
 
-use crate::BAD_INPUT;
-
 pub fn run(cmd: RheologyCommand) -> ExitCode {
     match cmd {
         RheologyCommand::Table(a) => table(a),
@@ -83,7 +81,7 @@ fn problems(c: &Common, rates: &[f64], specs: &[RunSpec]) -> Vec<String> {
     if c.jobs == Some(0) {
         p.push("--jobs must be at least 1".to_string());
     }
-    for r in rates.iter().filter(|r| !(r.is_finite() && **r > 0.0)) {
+    for r in rates.iter().filter(|r| !is_rate(**r)) {
         p.push(format!(
             "--rates: {r} is not a strain rate (expected a finite number > 0, nm/Iter)"
         ));
@@ -99,15 +97,17 @@ fn problems(c: &Common, rates: &[f64], specs: &[RunSpec]) -> Vec<String> {
     p
 }
 
+/// Whether `r` is a usable strain rate (nm/Iter).
+fn is_rate(r: f64) -> bool {
+    r.is_finite() && r > 0.0
+}
+
 /// Checks everything ([`problems`]), then the output directory, creates it
 /// and sizes the thread pool.
 fn prepare(c: &Common, rates: &[f64], specs: &[RunSpec], out: &Path) -> Result<(), ExitCode> {
     let problems = problems(c, rates, specs);
     if !problems.is_empty() {
-        for p in &problems {
-            eprintln!("error: {p}");
-        }
-        return Err(ExitCode::from(BAD_INPUT));
+        return Err(crate::fail_all(&problems));
     }
     if let Err(e) = check_out_dir(out, c.force) {
         return Err(crate::fail(&e, e.is_bad_input()));
@@ -217,11 +217,7 @@ fn sweep(a: SweepArgs) -> ExitCode {
     let replicates = a.common.replicates.unwrap_or(1);
     let scale = if a.common.quick { 0.1 } else { 1.0 };
     // Only valid rates make specs (a bad one is reported by `prepare`).
-    let valid: Vec<f64> = rates
-        .iter()
-        .copied()
-        .filter(|r| r.is_finite() && *r > 0.0)
-        .collect();
+    let valid: Vec<f64> = rates.iter().copied().filter(|&r| is_rate(r)).collect();
     let specs = rheology::sweep_specs(&a.common.scenarios, &a.out, &valid, replicates, scale);
     if let Err(code) = prepare(&a.common, &rates, &specs, &a.out) {
         return code;
@@ -417,12 +413,7 @@ pub fn reproduce(a: &ReproduceArgs) -> ExitCode {
                 ExitCode::SUCCESS
             }
         }
-        Err(reproduce::ReproduceError::Config(problems)) => {
-            for p in &problems {
-                eprintln!("error: {p}");
-            }
-            ExitCode::from(BAD_INPUT)
-        }
+        Err(reproduce::ReproduceError::Config(problems)) => crate::fail_all(&problems),
         Err(e) => crate::fail(&e, e.is_bad_input()),
     }
 }

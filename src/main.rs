@@ -75,6 +75,15 @@ fn fail(e: &dyn std::fmt::Display, bad_input: bool) -> ExitCode {
     ExitCode::from(if bad_input { BAD_INPUT } else { 1 })
 }
 
+/// Print every problem of the input, one `error:` line each, and return
+/// [`BAD_INPUT`].
+fn fail_all(problems: &[String]) -> ExitCode {
+    for p in problems {
+        eprintln!("error: {p}");
+    }
+    ExitCode::from(BAD_INPUT)
+}
+
 fn init_tracing(verbose: u8) {
     use tracing_subscriber::EnvFilter;
     let default = match verbose {
@@ -130,10 +139,7 @@ fn cmd_bench(args: &tessera::bench::BenchArgs) -> ExitCode {
     }
     let problems = args.problems();
     if !problems.is_empty() {
-        for p in &problems {
-            eprintln!("error: {p}");
-        }
-        return ExitCode::from(2);
+        return fail_all(&problems);
     }
     eprintln!("benchmarking on one core; this takes a minute or two (--quick for a smoke test)");
     let rows = if args.fate_calls_only {

@@ -198,9 +198,6 @@ pub enum ReproduceError {
     /// The output directory cannot be used.
     #[error(transparent)]
     Out(#[from] RunError),
-    /// A shipped scenario is missing or invalid.
-    #[error(transparent)]
-    Scenario(#[from] ScenarioError),
     /// Bad configuration or scenarios: every problem found before the
     /// first run, one per line.
     #[error("{}", .0.join("\n"))]
@@ -215,7 +212,7 @@ impl ReproduceError {
     pub fn is_bad_input(&self) -> bool {
         match self {
             ReproduceError::Out(e) => e.is_bad_input(),
-            ReproduceError::Scenario(_) | ReproduceError::Config(_) => true,
+            ReproduceError::Config(_) => true,
             ReproduceError::Pool(_) => false,
         }
     }
@@ -411,6 +408,17 @@ fn read_scenario(path: &Path) -> Result<(String, Scenario), ScenarioError> {
     Ok((text, sc))
 }
 
+/// Reads a scenario once, parses it, and resolves it against the built-in
+/// plugins (so that a bad plugin parameter is found before any run);
+/// returns it as parsed.
+fn checked_scenario(path: &Path) -> Result<Scenario, ScenarioError> {
+    let (text, sc) = read_scenario(path)?;
+    let base = path.parent().unwrap_or(Path::new("."));
+    let registry = tessera_plugins::builtin_registry();
+    scenario::load_str(&text, path, base, &scenario::Overrides::default(), &registry)?;
+    Ok(sc)
+}
+
 fn stem(p: &Path) -> String {
     p.file_stem().unwrap_or_default().to_string_lossy().into_owned()
 }
@@ -438,7 +446,7 @@ fn plan(cfg: &Config) -> Result<Vec<Job>, Vec<ScenarioError>> {
     let seeds = 1..=cfg.replicates;
     let mut plain = |stage: Stage, file: String, rule: &str| {
         let path = cfg.scenarios.join(format!("{file}.ron"));
-        let sc = match read_scenario(&path).and_then(|(_, sc)| scenario::load(&path).map(|_| sc)) {
+        let sc = match checked_scenario(&path) {
             Ok(sc) => sc,
             Err(e) => {
                 errors.push(e);
@@ -641,21 +649,21 @@ pub fn reproduce(cfg: &Config, progress: impl Fn(&Progress) + Sync) -> Result<Ou
     if cfg.jobs == Some(0) {
         problems.push("--jobs must be at least 1".to_string());
     }
+    let mut jobs = Vec::new();
     if !cfg.scenarios.is_dir() {
         problems.push(format!(
             "--scenarios: {} is not a directory",
             cfg.scenarios.display()
         ));
+    } else {
+        match plan(cfg) {
+            Ok(planned) => jobs = planned,
+            Err(errors) => problems.extend(errors.iter().map(|e| e.to_string())),
+        }
+    }
+    if !problems.is_empty() {
         return Err(ReproduceError::Config(problems));
     }
-    let jobs = match plan(cfg) {
-        Ok(jobs) if problems.is_empty() => jobs,
-        Ok(_) => return Err(ReproduceError::Config(problems)),
-        Err(more) => {
-            problems.extend(more.iter().map(|e| e.to_string()));
-            return Err(ReproduceError::Config(problems));
-        }
-    };
     check_out_dir(&cfg.out, cfg.force)?;
     std::fs::create_dir_all(&cfg.out).map_err(|source| RunError::Io {
         path: cfg.out.clone(),
