@@ -1,8 +1,8 @@
 //! The [`Boundary`] extension trait: the domain the cells live in.
 
-use crate::checkpoint::PluginState;
 use crate::geometry::{Polygon, Vec2};
 use crate::quantity::Quantities;
+use crate::saved::PluginState;
 
 /// Read-only view given to a boundary after each accepted configuration.
 #[non_exhaustive]

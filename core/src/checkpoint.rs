@@ -10,7 +10,7 @@
 //!
 //! The encoding is postcard (compact, exact bits for every `f64`, `NaN`
 //! included) behind a magic header and a format version. This module only
-//! turns checkpoints into bytes and back; writing them is the CLI's job.
+//! turns checkpoints into bytes and back; writing them is `tessera-runner`'s job.
 //!
 //! **Architecture invariant:** a plugin with state that a run depends on
 //! (an observer's accumulators, a moving wall's position) saves it through
@@ -19,66 +19,16 @@
 //! read-only (`&self`) and have no state to save.
 
 use crate::cell::{CellRecord, Mechanics};
-use crate::engine::Stats;
 use crate::geometry::Tessellation;
+pub use crate::saved::{CheckpointError, PluginState};
+use crate::status::Stats;
 use crate::SimRng;
-use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 /// First bytes of every checkpoint.
 pub const MAGIC: &[u8; 8] = b"TESSCKPT";
 /// Version of the checkpoint encoding; bumped whenever any saved type changes.
 pub const VERSION: u32 = 1;
-
-/// Why a checkpoint could not be made or read.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum CheckpointError {
-    /// The bytes do not start with [`MAGIC`].
-    #[error("not a Tessera checkpoint (bad magic bytes)")]
-    BadMagic,
-    /// Written by another version of the format.
-    #[error("checkpoint format version {found}, this build reads version {expected}")]
-    Version {
-        /// Version in the file.
-        found: u32,
-        /// Version this build reads.
-        expected: u32,
-    },
-    /// Encoding or decoding failed (a truncated or corrupted file).
-    #[error("checkpoint data: {0}")]
-    Codec(String),
-    /// The checkpoint does not fit the engine or plugins it is restored into.
-    #[error("checkpoint does not match this scenario: {0}")]
-    Mismatch(String),
-    /// A plugin cannot save or restore its state.
-    #[error("{0}")]
-    Plugin(String),
-}
-
-/// Opaque saved state of one plugin (postcard bytes).
-#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-pub struct PluginState(Vec<u8>);
-
-impl PluginState {
-    /// Encode any serde value.
-    pub fn encode<T: Serialize + ?Sized>(value: &T) -> Result<PluginState, CheckpointError> {
-        postcard::to_stdvec(value)
-            .map(PluginState)
-            .map_err(|e| CheckpointError::Codec(e.to_string()))
-    }
-    /// Decode what [`PluginState::encode`] wrote.
-    pub fn decode<T: DeserializeOwned>(&self) -> Result<T, CheckpointError> {
-        postcard::from_bytes(&self.0).map_err(|e| CheckpointError::Codec(e.to_string()))
-    }
-    /// Size in bytes.
-    pub fn len(&self) -> usize {
-        self.0.len()
-    }
-    /// Whether nothing was saved.
-    pub fn is_empty(&self) -> bool {
-        self.0.is_empty()
-    }
-}
 
 /// The fate cycle's state: marks and their end times, protection, the next
 /// id, the starting population and the counters. The rule itself is not
@@ -87,12 +37,12 @@ impl PluginState {
 pub struct FateSnapshot {
     pub(crate) config: crate::fate::FateConfig,
     pub(crate) means: crate::fate::ReferenceMeans,
-    pub(crate) status: Vec<crate::engine::FateStatus>,
+    pub(crate) status: Vec<crate::status::FateStatus>,
     pub(crate) protected_until: Vec<u64>,
     pub(crate) pending: Vec<(u64, crate::geometry::CellId)>,
     pub(crate) next_id: crate::geometry::CellId,
     pub(crate) initial_n: usize,
-    pub(crate) counts: crate::engine::FateCounts,
+    pub(crate) counts: crate::status::FateCounts,
 }
 
 /// The engine's whole mutable state. Built by [`crate::engine::Engine::snapshot`],
@@ -151,7 +101,7 @@ pub struct Checkpoint {
     pub engine: EngineSnapshot,
     /// Each observer's state, in scenario order (`None`: it has none).
     pub observers: Vec<Option<PluginState>>,
-    /// Anything the caller needs besides (the CLI: file lengths, the scenario digest).
+    /// Anything the caller needs besides (`tessera-runner`: file lengths, the scenario digest).
     pub extra: PluginState,
 }
 

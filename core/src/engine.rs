@@ -26,7 +26,7 @@ use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
 mod fate_cycle;
-pub use fate_cycle::{FateCounts, FateStatus};
+pub use crate::status::{FateCounts, FateStatus, Stats};
 
 /// How cells are picked for one proposal.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -52,29 +52,6 @@ pub struct MonteCarloConfig {
     pub mean_step: f64,
     /// Physical time of one accepted configuration (minutes).
     pub minutes_per_acceptance: f64,
-}
-
-/// Counters over the whole run.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Stats {
-    /// Iterations (proposals) made.
-    pub proposals: u64,
-    /// Proposals accepted.
-    pub accepted: u64,
-    /// Proposals rejected by the Metropolis test.
-    pub rejected_metropolis: u64,
-    /// Proposals rejected because a moved generator would leave the domain.
-    pub rejected_outside: u64,
-    /// Proposals rejected because a moved generator would coincide with another one.
-    pub rejected_coincident: u64,
-    /// Proposals rejected because the energy change was not finite.
-    pub rejected_degenerate: u64,
-    /// Generators moved by the boundary when it changed the domain (a wall pushing them).
-    #[serde(default)]
-    pub repositioned: u64,
-    /// Domain changes the boundary asked for that could not be applied (logged).
-    #[serde(default)]
-    pub domain_updates_refused: u64,
 }
 
 /// What happened to one proposal.

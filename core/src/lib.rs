@@ -22,8 +22,10 @@ pub mod placement;
 pub mod quantity;
 pub mod registry;
 pub mod run;
+pub mod saved;
 pub mod state;
 pub mod stats;
+pub mod status;
 
 /// The one random-number generator type used everywhere. It is seeded from
 /// the scenario and passed explicitly; there is no global RNG.

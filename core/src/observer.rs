@@ -1,13 +1,13 @@
 //! The [`Observer`] extension trait: measurements taken during a run.
 //!
 //! Observers only read. They contribute columns to the time series and
-//! key/value pairs to the run summary; the CLI writes both to disk.
+//! key/value pairs to the run summary; `tessera-runner` writes both to disk.
 
 use crate::cell::{CellRecord, Mechanics};
-use crate::checkpoint::PluginState;
 use crate::engine::Engine;
 use crate::geometry::{CellId, Tessellation, Vec2};
 use crate::quantity::Quantities;
+use crate::saved::PluginState;
 
 /// Read-only view of the running simulation.
 pub struct ObserverContext<'a> {

@@ -1,7 +1,8 @@
 //! The run loop: iterate the engine, sample observers, decide when to stop.
 //!
-//! The loop reports through a [`RunSink`]; the CLI's sink writes CSV rows
-//! and drives the progress bar, a test's sink collects rows in memory.
+//! The loop reports through a [`RunSink`]; the run directory's sink
+//! (`tessera-runner`) writes CSV rows and reports progress, a test's sink
+//! collects rows in memory.
 
 pub use crate::checkpoint::LoopState;
 use crate::checkpoint::{Checkpoint, CheckpointError, PluginState};

@@ -1,5 +1,6 @@
 //! The state file (`*.state.json`) as plain data. Reading and writing the
-//! file is the CLI's job; this module only defines the shape and converts.
+//! file is the job of `tessera-scenario` and `tessera-report`; this module
+//! only defines the shape and converts.
 //!
 //! ```text
 //! { "format": "tessera-state", "version": 1,

@@ -9,38 +9,8 @@ use super::{Engine, EngineError};
 use crate::cell::CellRecord;
 use crate::fate::{FateConfig, FateContext, FateEvent, FateRule, FateSetup, ReferenceMeans};
 use crate::geometry::{CellId, Vec2};
+use crate::status::{FateCounts, FateStatus};
 use rand::RngExt;
-use serde::{Deserialize, Serialize};
-
-/// Where a cell is in its fate.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub enum FateStatus {
-    /// Not marked.
-    Normal,
-    /// Marked for death; deleted at `ends` (acceptances).
-    Dying {
-        /// Acceptance count at which the cell is deleted.
-        ends: u64,
-    },
-    /// Marked for division; divides at `ends` (acceptances).
-    Dividing {
-        /// Acceptance count at which the cell divides.
-        ends: u64,
-    },
-}
-
-/// Event counters of the fate cycle.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-pub struct FateCounts {
-    /// Fate cycles run.
-    pub cycles: u64,
-    /// Cells deleted.
-    pub deaths: u64,
-    /// Cells replaced by two daughters.
-    pub divisions: u64,
-    /// Divisions abandoned because a daughter could not be placed (the mother stays).
-    pub failed_divisions: u64,
-}
 
 pub(crate) struct FateState {
     rule: Box<dyn FateRule>,
