@@ -12,7 +12,7 @@
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
-use tessera::bench::{benchmark_engine, rss_bytes, MEAN_STEP, MECHANICS, TEMPERATURE};
+use tessera_campaign::bench::{benchmark_engine, rss_bytes, MEAN_STEP, MECHANICS, TEMPERATURE};
 
 /// The system allocator, counting the bytes currently allocated.
 struct Counting;

@@ -10,7 +10,9 @@
 //! It warms up with PROPOSALS / 5 proposals, then times PROPOSALS. The
 //! mean step defaults to the benchmark's 0.5 µm.
 
-use tessera::bench::{benchmark_engine, warm_up_and_time, Timing, MEAN_STEP, MECHANICS, TEMPERATURE};
+use tessera_campaign::bench::{
+    benchmark_engine, warm_up_and_time, Timing, MEAN_STEP, MECHANICS, TEMPERATURE,
+};
 use tessera_core::engine::MoveScheme;
 
 fn parse(args: &[String]) -> Option<(usize, u64, f64)> {

@@ -1,11 +1,11 @@
 //! Malformed and invalid scenarios: every error is reported, nothing panics.
 
 use std::path::Path;
-use tessera::scenario::{load_str, Overrides, ScenarioError};
+use tessera_scenario::{load_str, Overrides, ScenarioError};
 
 const BASE: &str = include_str!("data/tiny.ron");
 
-fn load(text: &str, dir: &Path) -> Result<tessera::Loaded, ScenarioError> {
+fn load(text: &str, dir: &Path) -> Result<tessera_scenario::Loaded, ScenarioError> {
     load_str(
         text,
         Path::new("bad.ron"),

@@ -3,12 +3,12 @@
 //! invasion observer and the pictures.
 
 use std::path::Path;
-use tessera::scenario::{attach_fate, load_str, Loaded, Overrides};
 use tessera_core::cell::Mechanics;
 use tessera_core::engine::{Engine, MonteCarloConfig, MoveScheme};
 use tessera_core::observer::ObserverContext;
 use tessera_core::state::TissueState;
 use tessera_plugins::observer::channel_invasion;
+use tessera_scenario::{attach_fate, load_str, Loaded, Overrides};
 
 /// Box 60 × 60 µm; channel 20 µm wide (1/3 of 60), 30 µm long: 600 µm² beyond x = 60.
 const CHANNEL_AREA: f64 = 20.0 * 30.0;
@@ -193,7 +193,7 @@ fn a_channel_run_writes_invasion_columns_and_dark_phantoms() {
         r#"[(name: "population"), (name: "channel_invasion", params: (mouth_x: 60))]"#,
     );
     let dir = tmp.path().join("run");
-    tessera::run(load(&text, tmp.path()), &dir, false, |_| true).unwrap();
+    tessera_runner::run(load(&text, tmp.path()), &dir, false, |_| true).unwrap();
     let csv = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
     let header = csv.lines().next().unwrap();
     for col in ["lead_distance", "invaded_area", "invading_cells", "n_cells_rel"] {
@@ -209,7 +209,7 @@ fn a_channel_run_writes_invasion_columns_and_dark_phantoms() {
     assert_eq!(json["observers"]["population"]["n_start"].as_f64(), Some(36.0));
     // The initial picture fills exactly the 6 phantom polygons with the phantom colour.
     let svg = std::fs::read_to_string(dir.join("initial.svg")).unwrap();
-    let dark = format!("fill=\"{}\"/>", tessera::svg::PHANTOM_FILL);
+    let dark = format!("fill=\"{}\"/>", tessera_report::tissue::PHANTOM_FILL);
     let polys = svg
         .lines()
         .filter(|l| l.starts_with("<polygon") && l.ends_with(&dark))

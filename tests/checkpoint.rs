@@ -15,7 +15,6 @@ use std::convert::Infallible;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
-use tessera::scenario::{attach_fate, load_str, Loaded, Overrides};
 use tessera_core::checkpoint::{Checkpoint, PluginState};
 use tessera_core::engine::Engine;
 use tessera_core::observer::Observer;
@@ -23,6 +22,7 @@ use tessera_core::registry::PluginKind;
 use tessera_core::run::{
     make_checkpoint, restore_checkpoint, run_from, LoopState, RunConfig, RunSink, Sample,
 };
+use tessera_scenario::{attach_fate, load_str, Loaded, Overrides};
 
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("tessera-checkpoint-{}-{name}", std::process::id()));
@@ -111,7 +111,7 @@ impl RunSink for Recorder {
 }
 
 fn finished(b: &Built, name: &str) -> String {
-    let summary = tessera::output::summarize(
+    let summary = tessera_report::summarize(
         &b.engine,
         &b.observers,
         &b.names,
@@ -122,7 +122,7 @@ fn finished(b: &Built, name: &str) -> String {
     format!(
         "{}\n{}",
         serde_json::to_string(&summary).unwrap(),
-        tessera::output::state_json(&b.engine)
+        tessera_report::state_json(&b.engine)
     )
 }
 
@@ -212,7 +212,7 @@ fn every_builtin_observer_and_boundary_resumes_bit_for_bit() {
     let mut rec = Recorder::new(0, 0);
     let cfg = b.config;
     run_from(&mut b.engine, &mut b.observers, &cfg, &mut rec, None).unwrap();
-    std::fs::write(dir.join("box.state.json"), tessera::output::state_json(&b.engine)).unwrap();
+    std::fs::write(dir.join("box.state.json"), tessera_report::state_json(&b.engine)).unwrap();
 
     // The compressing wall and its observer.
     let compression = format!(

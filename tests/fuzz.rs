@@ -12,9 +12,9 @@
 
 use proptest::prelude::*;
 use std::path::{Path, PathBuf};
-use tessera::scenario::{load_str, Overrides};
 use tessera_core::engine::Engine;
 use tessera_core::geometry::{Polygon, Tessellation, Vec2};
+use tessera_scenario::{load_str, Overrides};
 
 /// 192 cases, or `PROPTEST_CASES` if set.
 fn budget() -> ProptestConfig {

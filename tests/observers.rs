@@ -2,9 +2,9 @@
 
 use std::path::Path;
 
-fn run_into(dir: &Path) -> tessera::RunOutcome {
-    let loaded = tessera::load(Path::new("tests/data/observers.ron")).expect("scenario loads");
-    tessera::run(loaded, dir, false, |_| true).expect("run succeeds")
+fn run_into(dir: &Path) -> tessera_runner::RunOutcome {
+    let loaded = tessera_scenario::load(Path::new("tests/data/observers.ron")).expect("scenario loads");
+    tessera_runner::run(loaded, dir, false, |_| true).expect("run succeeds")
 }
 
 #[test]
@@ -106,8 +106,8 @@ fn same_seed_gives_byte_identical_measurements_and_plots() {
 fn scenarios_without_measurement_observers_get_no_plots() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("tiny");
-    let loaded = tessera::load(Path::new("tests/data/tiny.ron")).unwrap();
-    tessera::run(loaded, &dir, false, |_| true).unwrap();
+    let loaded = tessera_scenario::load(Path::new("tests/data/tiny.ron")).unwrap();
+    tessera_runner::run(loaded, &dir, false, |_| true).unwrap();
     for name in [
         "population.svg",
         "turnover.svg",
@@ -132,17 +132,17 @@ fn with_a_fate_rule_population_counts_balance() {
         )
         .replace("max_iterations: 20000", "max_iterations: 30000");
     let registry = tessera_plugins::builtin_registry();
-    let loaded = tessera::scenario::load_str(
+    let loaded = tessera_scenario::load_str(
         &text,
         path,
         Path::new("tests/data"),
-        &tessera::Overrides::default(),
+        &tessera_scenario::Overrides::default(),
         &registry,
     )
     .unwrap();
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("fate");
-    let outcome = tessera::run(loaded, &dir, false, |_| true).unwrap();
+    let outcome = tessera_runner::run(loaded, &dir, false, |_| true).unwrap();
     let p = &outcome.summary.observers["population"];
     let (deaths, divisions, n0) = (p["deaths"], p["divisions"], p["n_start"]);
     assert!(deaths > 0.0 && divisions > 0.0, "{p:?}");

@@ -13,7 +13,6 @@ use std::convert::Infallible;
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
-use tessera::scenario::{attach_fate, load_str, Loaded, Overrides};
 use tessera_core::cell::Mechanics;
 use tessera_core::energy::{EnergyContext, EnergyTerm};
 use tessera_core::engine::{Engine, Outcome};
@@ -23,6 +22,7 @@ use tessera_core::observer::{Observer, ObserverContext};
 use tessera_core::quantity::Quantities;
 use tessera_core::registry::Params;
 use tessera_core::run::{run_from, RunSink, Sample};
+use tessera_scenario::{attach_fate, load_str, Loaded, Overrides};
 
 const TERMS: [&str; 3] = ["perimeter_elasticity", "adhesion", "pressure"];
 

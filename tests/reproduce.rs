@@ -3,7 +3,7 @@
 
 use std::path::Path;
 use std::process::Command;
-use tessera::reproduce::{reproduce, Config, Mode, ReproduceError, Stage, Verdict, STAGES};
+use tessera_campaign::reproduce::{reproduce, Config, Mode, ReproduceError, Stage, Verdict, STAGES};
 
 fn tiny(out: &Path) -> Config {
     let mut c = Config::new("scenarios", out, Mode::Tiny);

@@ -10,7 +10,7 @@
 //! # How a twin is derived
 //!
 //! The twin is the real scenario file, parsed and edited before resolution
-//! (`tessera::scenario::load_str_edited`), so it cannot drift from the
+//! (`tessera_scenario::load_str_edited`), so it cannot drift from the
 //! scenario: same plugins, same parameters, same seed, except
 //!
 //! - **space**: the domain side is divided by [`LENGTH_DIVISOR`] (3: a
@@ -49,7 +49,7 @@
 //! time-series column (so what observers `sample()` along the run counts,
 //! not only their final summary), and for twins with a
 //! `compressing_wall` boundary the five viscoelastic fits of the energy trace
-//! (`tessera::rheology::fit_run`, the code behind `tessera rheology`):
+//! (`tessera_campaign::rheology::fit_run`, the code behind `tessera rheology`):
 //! parameter values, τ_r, adjusted R² and acceptance. Every float is rounded
 //! to [`SIGNIFICANT_FIGURES`] = 6 significant figures by [`round`]: runs are
 //! bit-identical, so any precision would do, but six figures are robust to
@@ -65,11 +65,11 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
-use tessera::rheology::{self, RunSpec};
-use tessera::scenario::{self, Initial, PluginRef, Scenario};
+use tessera_campaign::rheology::{self, RunSpec};
 use tessera_core::registry::{PluginInfo, Registry};
 use tessera_core::state::TissueState;
 use tessera_fit::FitOptions;
+use tessera_scenario::{self as scenario, Initial, PluginRef, Scenario};
 
 /// Domain side of a scenario / of its twin.
 const LENGTH_DIVISOR: f64 = 3.0;
@@ -353,7 +353,7 @@ fn run_twin(file: &Path, edit: &dyn Fn(&mut Scenario)) -> Result<Value, String> 
         .then(|| loaded.resolved.boundary.params.0.get("rate").copied())
         .flatten();
     let out = work.path().join("run");
-    let outcome = tessera::output::run(loaded, &out, false, |_| true).map_err(|e| e.to_string())?;
+    let outcome = tessera_runner::run(loaded, &out, false, |_| true).map_err(|e| e.to_string())?;
     let rel = outcome
         .summary
         .energy_relative_difference

@@ -4,9 +4,9 @@
 //! hand-built lattices, and the sorting observer in a run.
 
 use std::path::Path;
-use tessera::scenario::{load_str, Loaded, Overrides};
 use tessera_core::geometry::{Polygon, Tessellation, Vec2};
 use tessera_plugins::observer::sorting::{mixing, Mixing};
+use tessera_scenario::{load_str, Loaded, Overrides};
 
 fn scenario(types: &str, observers: &str, stop: &str) -> String {
     format!(
@@ -53,7 +53,7 @@ fn mixed_initial_state_is_half_and_half_and_random() {
     let n_stiff = l.setup.cells.iter().filter(|(r, _)| r.cell_type == stiff).count();
     assert_eq!((l.setup.cells.len(), n_stiff), (900, 450));
     // Positions are the state's: the mixture is a re-typing, not a re-placement.
-    let state = tessera::scenario::read_state(Path::new("scenarios/states/equilibrated.state.json")).unwrap();
+    let state = tessera_scenario::read_state(Path::new("scenarios/states/equilibrated.state.json")).unwrap();
     for ((_, p), c) in l.setup.cells.iter().zip(&state.cells) {
         assert_eq!((p.x, p.y), (c.x, c.y));
     }
@@ -165,7 +165,7 @@ fn a_two_type_run_writes_sorting_columns_and_per_type_summaries() {
         r#"[(name: "sorting", params: (interval: 50))]"#,
         "(max_iterations: 100000, max_acceptances: Some(300))",
     );
-    tessera::run(load(&text), &dir, false, |_| true).unwrap();
+    tessera_runner::run(load(&text), &dir, false, |_| true).unwrap();
     let csv = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();

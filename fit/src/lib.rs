@@ -5,8 +5,7 @@
 //! least squares, and judges each fit the way the paper does (adjusted R²
 //! and 95 % confidence intervals no wider than the coefficient's order of
 //! magnitude). No file IO, no printing: the `tessera fit` command
-//! (`src/fit_cmd.rs` of the root crate) reads CSV files and writes
-//! `fit.json`.
+//! (`tessera_report::fit_report`) reads CSV files and writes `fit.json`.
 //!
 //! ```
 //! use tessera_fit::{fit_all, FitOptions};

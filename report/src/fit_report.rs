@@ -1,4 +1,4 @@
-//! `tessera fit`: viscoelastic fits of a CSV column pair, written as a fit directory.
+//! The fit report behind `tessera fit`: viscoelastic fits of a CSV column pair, written as a fit directory.
 //!
 //! ```text
 //! <out>/fit.json   one object per model of Table 2 (see `fit_json`)
@@ -10,7 +10,7 @@
 //!
 //! ```no_run
 //! use std::path::Path;
-//! use tessera::fit_cmd::{fit_csv, write_fit_dir, FitSettings};
+//! use tessera_report::fit_report::{fit_csv, write_fit_dir, FitSettings};
 //! let settings = FitSettings {
 //!     strain_rate: 2.0,             // nm/Iter
 //!     energy_unit_pn_nm: 1.0,       // pN·nm per unit of the y column
@@ -21,7 +21,7 @@
 //! let maxwell = &fit.fits[0];
 //! println!("μ = {} pN/nm, accepted {}", maxwell.param("mu").unwrap().value(), maxwell.accepted);
 //! write_fit_dir(Path::new("runs/compress/fit"), false, &fit)?;
-//! # Ok::<(), tessera::fit_cmd::FitCmdError>(())
+//! # Ok::<(), tessera_report::fit_report::FitReportError>(())
 //! ```
 //!
 //! **CSV format.** A header row of column names, then rows of numbers,
@@ -37,12 +37,12 @@
 //! parameter fixed at its bound (`[null, null]`, with the parameter listed
 //! in `fixed_at_bound`), a singular condition number.
 
-use crate::output::{check_out_dir, write_atomic, RunError};
-use crate::plots::{fmt_sig, Chart, LegendPos, Series, PALETTE};
+use crate::chart::{fmt_sig, Chart, LegendPos, Series, PALETTE};
+use crate::out_dir::{check_out_dir, create_dir, write_atomic, OutputError};
 use serde_json::{json, Value};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use tessera_fit::{fit_all, Estimate, FitError, FitOptions, ModelFit, UnitSystem};
+use tessera_fit::{fit_all, Estimate, FitError, FitOptions, ModelFit};
 
 /// File names of a fit directory.
 pub mod files {
@@ -50,74 +50,6 @@ pub mod files {
     pub const FIT_JSON: &str = "fit.json";
     /// The picture.
     pub const FIT_SVG: &str = "fit.svg";
-}
-
-/// Options of `tessera fit`.
-#[derive(Clone, Debug, clap::Args)]
-pub struct FitArgs {
-    /// The CSV file (header row with column names).
-    pub file: PathBuf,
-    /// Column of times, in Iter (e.g. `acceptances` of a run's timeseries.csv).
-    #[arg(long)]
-    pub x: String,
-    /// Column of energies (e.g. `energy`); multiplied by --energy-unit-pn-nm to give pN·nm.
-    #[arg(long)]
-    pub y: String,
-    /// Constant strain rate ε̇ of the compression, nm/Iter.
-    #[arg(long, allow_negative_numbers = true)]
-    pub strain_rate: f64,
-    /// Output directory [default: runs/fit_<file stem>].
-    #[arg(long, short)]
-    pub out: Option<PathBuf>,
-    /// Write into an existing non-empty output directory.
-    #[arg(long)]
-    pub force: bool,
-    /// pN·nm per unit of the y column (our energy unit ε: see the book's Fitting page).
-    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
-    pub energy_unit_pn_nm: f64,
-    /// Measure time and energy from the first row: t = x − x₀, E = y − y₀.
-    #[arg(long)]
-    pub zero_at_first_row: bool,
-    /// Minutes per Iter, for τ_r in hours and η in Pa·min (the scenario's minutes_per_acceptance).
-    #[arg(long, default_value_t = 1.5)]
-    pub minutes_per_iter: f64,
-    /// Characteristic length L for Pa and Pa·min, µm.
-    #[arg(long, default_value_t = 10.0)]
-    pub length_um: f64,
-    /// Smallest adjusted R² the acceptance test accepts.
-    #[arg(long, default_value_t = 0.5)]
-    pub min_adj_r2: f64,
-    /// Cap on Levenberg–Marquardt iterations per start.
-    #[arg(long, default_value_t = 200)]
-    pub max_iterations: usize,
-}
-
-impl FitArgs {
-    /// The settings these options describe.
-    pub fn settings(&self) -> FitSettings {
-        FitSettings {
-            strain_rate: self.strain_rate,
-            energy_unit_pn_nm: self.energy_unit_pn_nm,
-            zero_at_first_row: self.zero_at_first_row,
-            options: FitOptions {
-                min_adj_r2: self.min_adj_r2,
-                max_iterations: self.max_iterations,
-                units: UnitSystem {
-                    length_um: self.length_um,
-                    minutes_per_iter: self.minutes_per_iter,
-                },
-                ..FitOptions::default()
-            },
-        }
-    }
-
-    /// The output directory: `--out`, or `runs/fit_<file stem>`.
-    pub fn out_dir(&self) -> PathBuf {
-        self.out.clone().unwrap_or_else(|| {
-            let stem = self.file.file_stem().map(|s| s.to_string_lossy().into_owned());
-            Path::new("runs").join(format!("fit_{}", stem.unwrap_or_default()))
-        })
-    }
 }
 
 /// How a CSV column pair becomes a fit.
@@ -146,7 +78,7 @@ impl Default for FitSettings {
 
 /// Why `tessera fit` failed.
 #[derive(Debug, thiserror::Error)]
-pub enum FitCmdError {
+pub enum FitReportError {
     /// The CSV file cannot be read.
     #[error("cannot read {}: {source}", path.display())]
     Read {
@@ -160,15 +92,15 @@ pub enum FitCmdError {
     Invalid(Vec<String>),
     /// The output directory is refused or cannot be written.
     #[error(transparent)]
-    Output(#[from] RunError),
+    Output(#[from] OutputError),
 }
 
-impl FitCmdError {
+impl FitReportError {
     /// Whether the failure is the user's input (exit code 2) rather than the system (1).
     pub fn is_bad_input(&self) -> bool {
         match self {
-            FitCmdError::Read { .. } | FitCmdError::Invalid(_) => true,
-            FitCmdError::Output(e) => e.is_bad_input(),
+            FitReportError::Read { .. } | FitReportError::Invalid(_) => true,
+            FitReportError::Output(e) => e.is_bad_input(),
         }
     }
 }
@@ -209,10 +141,10 @@ fn split_fields(line: &str) -> Vec<String> {
 
 /// Parse CSV `text` (named `path` in messages) and take columns `x` and `y`.
 /// Every problem is reported at once.
-pub fn parse_csv_columns(path: &Path, text: &str, x: &str, y: &str) -> Result<CsvColumns, FitCmdError> {
+pub fn parse_csv_columns(path: &Path, text: &str, x: &str, y: &str) -> Result<CsvColumns, FitReportError> {
     match parse_rows(path, text, x, y) {
         (Some(c), problems) if problems.is_empty() => Ok(c),
-        (_, problems) => Err(FitCmdError::Invalid(problems)),
+        (_, problems) => Err(FitReportError::Invalid(problems)),
     }
 }
 
@@ -283,8 +215,8 @@ fn parse_rows(path: &Path, text: &str, x: &str, y: &str) -> (Option<CsvColumns>,
 }
 
 /// Read `path` and take columns `x` and `y` (see [`parse_csv_columns`]).
-pub fn read_csv_columns(path: &Path, x: &str, y: &str) -> Result<CsvColumns, FitCmdError> {
-    let text = std::fs::read_to_string(path).map_err(|source| FitCmdError::Read {
+pub fn read_csv_columns(path: &Path, x: &str, y: &str) -> Result<CsvColumns, FitReportError> {
+    let text = std::fs::read_to_string(path).map_err(|source| FitReportError::Read {
         path: path.to_path_buf(),
         source,
     })?;
@@ -312,8 +244,8 @@ pub struct CsvFit {
 /// CSV at `path`. Problems of the file, of the data (NaN, inf, time not
 /// increasing, too few points, constant energy) and of the settings are all
 /// reported together, each with `file:line` where one applies.
-pub fn fit_csv(path: &Path, x: &str, y: &str, settings: &FitSettings) -> Result<CsvFit, FitCmdError> {
-    let text = std::fs::read_to_string(path).map_err(|source| FitCmdError::Read {
+pub fn fit_csv(path: &Path, x: &str, y: &str, settings: &FitSettings) -> Result<CsvFit, FitReportError> {
+    let text = std::fs::read_to_string(path).map_err(|source| FitReportError::Read {
         path: path.to_path_buf(),
         source,
     })?;
@@ -325,7 +257,7 @@ pub fn fit_csv(path: &Path, x: &str, y: &str, settings: &FitSettings) -> Result<
         ));
     }
     let Some(columns) = columns else {
-        return Err(FitCmdError::Invalid(problems));
+        return Err(FitReportError::Invalid(problems));
     };
     let (x0, y0) = match (settings.zero_at_first_row, columns.x.first(), columns.y.first()) {
         (true, Some(&a), Some(&b)) => (a, b),
@@ -348,10 +280,10 @@ pub fn fit_csv(path: &Path, x: &str, y: &str, settings: &FitSettings) -> Result<
         if let Err(e) = tessera_fit::validate(&t, &raw, settings.strain_rate, &settings.options) {
             problems.extend(located(e));
         }
-        return Err(FitCmdError::Invalid(problems));
+        return Err(FitReportError::Invalid(problems));
     }
     let fits = fit_all(&t, &energy, settings.strain_rate, &settings.options)
-        .map_err(|e| FitCmdError::Invalid(located(e)))?;
+        .map_err(|e| FitReportError::Invalid(located(e)))?;
     Ok(CsvFit {
         columns,
         names: (x.to_string(), y.to_string()),
@@ -510,12 +442,9 @@ pub fn fit_svg(fit: &CsvFit) -> String {
 
 /// Write `fit.json` and `fit.svg` into `dir` (created if missing; refused if
 /// not empty unless `force`). Returns the files written.
-pub fn write_fit_dir(dir: &Path, force: bool, fit: &CsvFit) -> Result<Vec<PathBuf>, FitCmdError> {
+pub fn write_fit_dir(dir: &Path, force: bool, fit: &CsvFit) -> Result<Vec<PathBuf>, FitReportError> {
     check_out_dir(dir, force)?;
-    std::fs::create_dir_all(dir).map_err(|source| RunError::Io {
-        path: dir.to_path_buf(),
-        source,
-    })?;
+    create_dir(dir)?;
     let json_path = dir.join(files::FIT_JSON);
     let svg_path = dir.join(files::FIT_SVG);
     write_atomic(&json_path, fit_json(&fit.fits).as_bytes())?;

@@ -57,7 +57,7 @@ fn ramp(k: usize, t: f64) -> String {
 
 /// A round scale-bar length, about a fifth of `span`.
 fn nice_length(span: f64) -> f64 {
-    crate::plots::nice_step(span / 5.0)
+    crate::chart::nice_step(span / 5.0)
 }
 
 fn esc(s: &str) -> String {

@@ -14,7 +14,7 @@ pub fn range(p: &ParamSpec) -> String {
 }
 
 /// Every plugin by kind with its parameters (default, unit, range, description),
-/// then every scenario field outside plugins ([`crate::scenario_docs::FIELDS`]).
+/// then every scenario field outside plugins ([`crate::fields::FIELDS`]).
 pub fn plugin_catalog(registry: &Registry) -> String {
     let mut o = String::new();
     let mut current: Option<PluginKind> = None;
@@ -46,6 +46,6 @@ pub fn plugin_catalog(registry: &Registry) -> String {
         o,
         "\nscenario fields (outside plugin parameters; `<name>` is a cell-type name, `<plugin>` any plugin reference):"
     );
-    o.push_str(&crate::scenario_docs::fields_text());
+    o.push_str(&crate::fields::fields_text());
     o
 }

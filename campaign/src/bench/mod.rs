@@ -1,4 +1,8 @@
-//! `tessera bench`: Monte Carlo throughput on one core.
+//! The benchmarks behind `tessera bench`: Monte Carlo throughput on one
+//! core (this module), speed against accuracy ([`accuracy`]) and the cost
+//! of the optional per-cell quantities ([`quantities`]).
+//!
+//! Throughput:
 //!
 //! Measures proposals per second of the incremental engine at several N
 //! (cells at the paper's density, 100 µm² each, Eq. 1 with the default
@@ -6,6 +10,9 @@
 //! baseline that re-triangulates and recomputes every cell on every proposal.
 //! With `--plugin LIB` it also times one fate-probability call of the
 //! built-in `clock` rule against the same rule from the plugin library.
+
+pub mod accuracy;
+pub mod quantities;
 
 use std::time::Instant;
 use tessera_core::cell::Mechanics;
@@ -26,48 +33,47 @@ pub const TEMPERATURE: f64 = 10.0;
 /// The benchmark's default mean step (µm): the paper's 0.5 µm.
 pub const MEAN_STEP: f64 = 0.5;
 
-/// Options of `tessera bench`.
-#[derive(Clone, Debug, clap::Args)]
-pub struct BenchArgs {
+/// What `tessera bench` measures.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BenchOptions {
     /// Fewer proposals per measurement (a smoke test, not for quoting).
-    #[arg(long)]
     pub quick: bool,
-    /// Mechanics used for the benchmark tissue: stiffness (ε/µm²).
-    #[arg(long, default_value_t = MECHANICS.stiffness)]
+    /// Mechanics of the benchmark tissue: stiffness (ε/µm²).
     pub stiffness: f64,
     /// Adhesion (ε/µm).
-    #[arg(long, default_value_t = MECHANICS.adhesion)]
     pub adhesion: f64,
     /// Pressure (ε).
-    #[arg(long, default_value_t = MECHANICS.pressure)]
     pub pressure: f64,
     /// Temperature kT (ε).
-    #[arg(long, default_value_t = TEMPERATURE)]
     pub temperature: f64,
-    /// Mean step of a move (µm); smaller steps change the Delaunay
-    /// connectivity less often (see the "in place" column).
-    #[arg(long, default_value_t = MEAN_STEP)]
+    /// Mean step of a move (µm).
     pub mean_step: f64,
-    /// Also write the rows as JSON to this file (refused if it exists,
-    /// unless `--force`).
-    #[arg(long)]
+    /// Also write the rows as JSON to this file (refused if it exists, unless `force`).
     pub json: Option<std::path::PathBuf>,
-    /// Overwrite an existing `--json` file.
-    #[arg(long)]
+    /// Overwrite an existing `json` file.
     pub force: bool,
-    /// The `clock_fate` plugin library (e.g. target/release/libclock_fate.so):
-    /// time its `clock` rule per call against the built-in `clock`.
-    #[arg(long)]
+    /// The `clock_fate` plugin library: time its `clock` rule per call against the built-in `clock`.
     pub plugin: Option<std::path::PathBuf>,
-    /// Only the fate-call case (needs `--plugin`); skip the Monte Carlo cases.
-    #[arg(long, requires = "plugin")]
-    pub fate_calls_only: bool,
-    /// Other benchmarks.
-    #[command(subcommand)]
-    pub what: Option<BenchCommand>,
 }
 
-impl BenchArgs {
+impl Default for BenchOptions {
+    /// The benchmark's defaults: [`MECHANICS`], [`TEMPERATURE`], [`MEAN_STEP`], no JSON, no plugin.
+    fn default() -> Self {
+        BenchOptions {
+            quick: false,
+            stiffness: MECHANICS.stiffness,
+            adhesion: MECHANICS.adhesion,
+            pressure: MECHANICS.pressure,
+            temperature: TEMPERATURE,
+            mean_step: MEAN_STEP,
+            json: None,
+            force: false,
+            plugin: None,
+        }
+    }
+}
+
+impl BenchOptions {
     /// Every problem with the values given: the mechanics flags checked by
     /// [`Mechanics::problems`] (as `--flag: what is wrong`), kT and the step
     /// by [`MonteCarloConfig::problems`] (as `monte carlo: …`), the same
@@ -96,15 +102,6 @@ impl BenchArgs {
         }
         p
     }
-}
-
-/// `tessera bench <what>`.
-#[derive(Clone, Debug, clap::Subcommand)]
-pub enum BenchCommand {
-    /// Speed against accuracy: move scheme, step size, incremental vs full geometry (SVG charts + table).
-    Accuracy(crate::accuracy::AccuracyArgs),
-    /// Cost of the optional per-cell quantities (centroids, per-term energies): proposals/s with and without.
-    Quantities(crate::quantities_bench::QuantitiesArgs),
 }
 
 /// Cost of one fate-probability call.
@@ -158,9 +155,9 @@ fn time_fate_calls(
 /// Per-call cost of the built-in `clock` rule and of the dylib `clock` rule of
 /// `a.plugin`, in the same process on the same 1000-cell tissue; `None`
 /// without `--plugin`.
-pub fn fate_calls(a: &BenchArgs) -> Option<Result<Vec<FateCallRow>, crate::dylib::DylibError>> {
+pub fn fate_calls(a: &BenchOptions) -> Option<Result<Vec<FateCallRow>, tessera_loader::DylibError>> {
     let path = a.plugin.as_ref()?;
-    let dylib = match crate::dylib::fate_rule(path, "clock", "()") {
+    let dylib = match tessera_loader::fate_rule(path, "clock", "()") {
         Ok(r) => r,
         Err(e) => return Some(Err(e)),
     };
@@ -251,7 +248,7 @@ fn vm_hwm_bytes(status: &str) -> Option<f64> {
     (parts.next()? == "kB").then_some(value * 1024.0)
 }
 
-fn build(n: usize, scheme: MoveScheme, a: &BenchArgs) -> Engine {
+fn build(n: usize, scheme: MoveScheme, a: &BenchOptions) -> Engine {
     benchmark_engine(n, scheme, mech(a), a.temperature, a.mean_step)
 }
 
@@ -260,7 +257,7 @@ fn build(n: usize, scheme: MoveScheme, a: &BenchArgs) -> Engine {
 /// ([`MEAN_STEP`] by default).
 ///
 /// # Panics
-/// On values [`BenchArgs::problems`] rejects (negative stiffness or
+/// On values [`BenchOptions::problems`] rejects (negative stiffness or
 /// adhesion, kT or step not > 0, non-finite values); `tessera bench`
 /// checks them first.
 pub fn benchmark_engine(
@@ -286,7 +283,7 @@ fn monte_carlo(scheme: MoveScheme, temperature: f64, mean_step: f64) -> MonteCar
     }
 }
 
-fn mech(a: &BenchArgs) -> Mechanics {
+fn mech(a: &BenchOptions) -> Mechanics {
     Mechanics {
         stiffness: a.stiffness,
         adhesion: a.adhesion,
@@ -341,7 +338,7 @@ fn time_engine(
     scheme: MoveScheme,
     count: u64,
     full_rebuild: bool,
-    a: &BenchArgs,
+    a: &BenchOptions,
 ) -> BenchRow {
     let peak_reset = reset_peak_rss();
     let before = rss_bytes();
@@ -373,7 +370,7 @@ fn time_engine(
 }
 
 /// Run every measurement in one process.
-pub fn run(a: &BenchArgs) -> Vec<BenchRow> {
+pub fn run(a: &BenchOptions) -> Vec<BenchRow> {
     let k = if a.quick { 10 } else { 1 };
     let mut rows = Vec::new();
     for (n, count) in [(1_000, 2_000_000), (10_000, 2_000_000), (100_000, 2_000_000)] {

@@ -10,24 +10,21 @@
 //! median rate is reported, so a slow moment of a shared machine hits all
 //! cases alike.
 
-use crate::scenario::{self, Overrides, ScenarioError};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use tessera_core::engine::{Engine, EngineError};
 use tessera_core::quantity::Quantities;
+use tessera_scenario::{self as scenario, Overrides, ScenarioError};
 
-/// Options of `tessera bench quantities`.
-#[derive(Clone, Debug, clap::Args)]
-pub struct QuantitiesArgs {
+/// What `tessera bench quantities` measures.
+#[derive(Clone, Debug, PartialEq)]
+pub struct QuantitiesOptions {
     /// Scenario whose tissue is stepped.
-    #[arg(long, default_value = crate::accuracy::DEFAULT_SCENARIO)]
     pub scenario: PathBuf,
     /// Proposals per case and round.
-    #[arg(long, default_value_t = 20_000)]
     pub proposals: u64,
     /// Rounds (each runs every case once; the median is reported).
-    #[arg(long, default_value_t = 5)]
     pub rounds: usize,
 }
 
@@ -81,7 +78,7 @@ fn engine(path: &Path) -> Result<Engine, QuantitiesBenchError> {
 
 /// Run the measurement; `progress(done, total)` after each timed run.
 pub fn measure(
-    a: &QuantitiesArgs,
+    a: &QuantitiesOptions,
     mut progress: impl FnMut(usize, usize),
 ) -> Result<(usize, Vec<QuantitiesRow>), QuantitiesBenchError> {
     if a.proposals == 0 || a.rounds == 0 {
@@ -143,7 +140,7 @@ fn median(v: &mut [f64]) -> f64 {
 }
 
 /// The report as a Markdown table.
-pub fn table(a: &QuantitiesArgs, n: usize, rows: &[QuantitiesRow]) -> String {
+pub fn table(a: &QuantitiesOptions, n: usize, rows: &[QuantitiesRow]) -> String {
     let mut s = format!(
         "{} ({n} cells), {} proposals per case, median of {} interleaved rounds\n\n",
         a.scenario.display(),
@@ -180,8 +177,8 @@ mod tests {
 
     #[test]
     fn zero_proposals_is_an_error_not_a_division_by_zero() {
-        let a = QuantitiesArgs {
-            scenario: PathBuf::from(crate::accuracy::DEFAULT_SCENARIO),
+        let a = QuantitiesOptions {
+            scenario: PathBuf::from(crate::bench::accuracy::DEFAULT_SCENARIO),
             proposals: 0,
             rounds: 3,
         };

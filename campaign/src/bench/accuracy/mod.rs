@@ -7,7 +7,7 @@
 //! The tissue, mechanics, energy terms, kT, boundary and fate rule all come
 //! from the scenario file (default `scenarios/homeostasis_equilibrated_none.ron`:
 //! 900 cells from the equilibrated state in box walls, Eq. 1, fate `none`),
-//! loaded through [`crate::scenario::load_str_edited`]; only the method is
+//! loaded through [`tessera_scenario::load_str_edited`]; only the method is
 //! varied (`monte_carlo.scheme`, `monte_carlo.mean_step`, and
 //! [`Engine::set_full_rebuild`]). Every replicate starts from the scenario's
 //! initial state with its own seed.
@@ -43,38 +43,38 @@
 //! A second measurement shows that observers a scenario leaves out cost
 //! nothing: the same run with no observers and with all of them.
 
-use crate::scenario::{self, ScenarioError, Scheme};
+mod observables;
+mod report;
+
+pub use observables::{LagMsd, Observables};
+pub use report::{charts, table, write_report, CHARTS};
+
+use observables::measure;
 use rayon::prelude::*;
 use serde::Serialize;
-use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use tessera_core::engine::{Engine, EngineError};
-use tessera_core::geometry::{CellId, Vec2};
 use tessera_core::observer::Observer;
 use tessera_core::run::{run, RunConfig, RunSink, Sample};
-use tessera_plugins::observer::msd::{fit_power_law, lag_schedule};
+use tessera_plugins::observer::msd::lag_schedule;
+use tessera_scenario::{self as scenario, ScenarioError, Scheme};
 
-/// The scenario measured when `--scenario` is not given.
+/// The scenario measured when no other is given.
 pub const DEFAULT_SCENARIO: &str = "scenarios/homeostasis_equilibrated_none.ron";
 
-/// Options of `tessera bench accuracy`.
-#[derive(Clone, Debug, clap::Args)]
-pub struct AccuracyArgs {
+/// What `tessera bench accuracy` measures and where it writes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AccuracyOptions {
     /// Small budgets and two replicates (a smoke test, not for quoting).
-    #[arg(long)]
     pub quick: bool,
-    /// Replicates (seeds) per method and budget [default: 4, --quick: 2].
-    #[arg(long)]
+    /// Replicates (seeds) per method and budget [default: 4, quick: 2].
     pub replicates: Option<u64>,
     /// Scenario whose tissue, mechanics, kT and boundary are measured.
-    #[arg(long, default_value = DEFAULT_SCENARIO)]
     pub scenario: PathBuf,
     /// Output directory for accuracy.md, accuracy.json and the SVG charts.
-    #[arg(long, short, default_value = "runs/accuracy")]
-    pub out: std::path::PathBuf,
+    pub out: PathBuf,
     /// Write into an existing non-empty output directory.
-    #[arg(long)]
     pub force: bool,
 }
 
@@ -173,120 +173,6 @@ pub fn reference_method() -> Method {
     methods()[0].clone()
 }
 
-/// Time averages of the observables over one run.
-#[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
-pub struct Observables {
-    /// Mean shape index.
-    pub shape_mean: f64,
-    /// Standard deviation of the shape index.
-    pub shape_sd: f64,
-    /// Energy per cell (ε).
-    pub energy_per_cell: f64,
-    /// Exponent of the time-averaged MSD over the lag window (NaN if it cannot be fitted).
-    pub alpha: f64,
-    /// Time-averaged MSD at the shortest lag, 1 sweep (µm²; reported, not scored).
-    pub msd_first: f64,
-    /// Time-averaged MSD at the longest lag, the window (µm²; reported, not scored).
-    pub msd_last: f64,
-}
-
-impl Observables {
-    fn fields(&self) -> [f64; 4] {
-        [self.shape_mean, self.shape_sd, self.energy_per_cell, self.alpha]
-    }
-}
-
-/// Generator positions of the real (non-phantom) cells, sorted by id.
-fn positions(e: &Engine) -> Vec<(CellId, Vec2)> {
-    let t = e.tessellation();
-    let mut v: Vec<(CellId, Vec2)> = t
-        .ids()
-        .iter()
-        .filter(|&&id| !e.is_phantom(id))
-        .filter_map(|&id| Some((id, t.position(id)?)))
-        .collect();
-    v.sort_unstable_by_key(|p| p.0);
-    v
-}
-
-/// Mean squared displacement between two id-sorted snapshots, over the cells in both.
-fn mean_sq_displacement(from: &[(CellId, Vec2)], to: &[(CellId, Vec2)]) -> Option<f64> {
-    let (mut i, mut j, mut sum, mut n) = (0, 0, 0.0, 0usize);
-    while i < from.len() && j < to.len() {
-        match from[i].0.cmp(&to[j].0) {
-            std::cmp::Ordering::Less => i += 1,
-            std::cmp::Ordering::Greater => j += 1,
-            std::cmp::Ordering::Equal => {
-                let (dx, dy) = (to[j].1.x - from[i].1.x, to[j].1.y - from[i].1.y);
-                sum += dx * dx + dy * dy;
-                n += 1;
-                i += 1;
-                j += 1;
-            }
-        }
-    }
-    (n > 0).then(|| sum / n as f64)
-}
-
-/// Online time-averaged MSD at fixed lags (in snapshots), from a ring buffer
-/// of the last `max(lags) + 1` snapshots.
-#[derive(Clone, Debug)]
-pub struct LagMsd {
-    lags: Vec<u64>,
-    ring: VecDeque<Vec<(CellId, Vec2)>>,
-    sums: Vec<f64>,
-    counts: Vec<u64>,
-}
-
-impl LagMsd {
-    /// An empty accumulator for `lags` (snapshots; zero lags are ignored).
-    pub fn new(lags: Vec<u64>) -> LagMsd {
-        let lags: Vec<u64> = lags.into_iter().filter(|&l| l > 0).collect();
-        let k = lags.len();
-        LagMsd {
-            lags,
-            ring: VecDeque::new(),
-            sums: vec![0.0; k],
-            counts: vec![0; k],
-        }
-    }
-
-    /// Add a snapshot (id-sorted positions) and accumulate every lag it closes.
-    pub fn push(&mut self, snapshot: Vec<(CellId, Vec2)>) {
-        let max = self.lags.iter().copied().max().unwrap_or(0) as usize;
-        for (k, &lag) in self.lags.iter().enumerate() {
-            let lag = lag as usize;
-            if lag <= self.ring.len() {
-                let origin = &self.ring[self.ring.len() - lag];
-                if let Some(d) = mean_sq_displacement(origin, &snapshot) {
-                    self.sums[k] += d;
-                    self.counts[k] += 1;
-                }
-            }
-        }
-        self.ring.push_back(snapshot);
-        while self.ring.len() > max {
-            self.ring.pop_front();
-        }
-    }
-
-    /// (lag, time-averaged MSD) for every lag with at least one origin.
-    pub fn curve(&self) -> Vec<(f64, f64)> {
-        self.lags
-            .iter()
-            .zip(self.sums.iter().zip(&self.counts))
-            .filter(|(_, (_, &c))| c > 0)
-            .map(|(&l, (&s, &c))| (l as f64, s / c as f64))
-            .collect()
-    }
-
-    /// α of the least-squares power law through [`LagMsd::curve`] (NaN if it cannot be fitted).
-    pub fn alpha(&self) -> f64 {
-        let (t, y): (Vec<f64>, Vec<f64>) = self.curve().into_iter().unzip();
-        fit_power_law(&t, &y).map_or(f64::NAN, |f| f.alpha)
-    }
-}
-
 /// The scenario text, read once; every engine is resolved from it afresh.
 #[derive(Clone, Debug)]
 pub struct Template {
@@ -314,7 +200,7 @@ impl Template {
             n: 0,
         };
         let (e, name) = t.engine_named(&reference_method(), 0)?;
-        t.n = positions(&e).len();
+        t.n = observables::positions(&e).len();
         t.name = name;
         if t.n == 0 {
             return Err(AccuracyError::NoCells(t.path));
@@ -358,60 +244,6 @@ impl Template {
         let m = method.cells_per_proposal(self.n);
         ((self.n as f64 / m as f64).round() as u64).max(1)
     }
-}
-
-fn shapes_and_energy(e: &Engine) -> (f64, f64, f64) {
-    let t = e.tessellation();
-    let s: Vec<f64> = t
-        .ids()
-        .iter()
-        .filter(|&&id| !e.is_phantom(id))
-        .map(|&id| {
-            let g = t.geometry(id);
-            g.perimeter / g.area.sqrt()
-        })
-        .collect();
-    let m = tessera_core::stats::Moments::of(&s);
-    (m.mean, m.sd, e.total_energy() / (m.n as f64).max(1.0))
-}
-
-/// Run `sweeps` sweeps; time averages of the observables (sampled once per
-/// sweep), the MSD's α over `lags` sweeps, and the wall time (s).
-fn measure(
-    tpl: &Template,
-    method: &Method,
-    sweeps: u64,
-    lags: &[u64],
-    seed: u64,
-) -> Result<(Observables, f64), AccuracyError> {
-    let mut e = tpl.engine(method, seed)?;
-    let every = tpl.proposals_per_sweep(method);
-    let mut msd = LagMsd::new(lags.to_vec());
-    let (mut sum, mut count) = ([0.0; 3], 0.0);
-    let t = Instant::now();
-    msd.push(positions(&e));
-    for _ in 0..sweeps {
-        for _ in 0..every {
-            e.step();
-        }
-        let (a, b, c) = shapes_and_energy(&e);
-        for (s, v) in sum.iter_mut().zip([a, b, c]) {
-            *s += v;
-        }
-        count += 1.0;
-        msd.push(positions(&e));
-    }
-    let dt = t.elapsed().as_secs_f64();
-    let curve = msd.curve();
-    let avg = Observables {
-        shape_mean: sum[0] / count,
-        shape_sd: sum[1] / count,
-        energy_per_cell: sum[2] / count,
-        alpha: msd.alpha(),
-        msd_first: curve.first().map_or(f64::NAN, |p| p.1),
-        msd_last: curve.last().map_or(f64::NAN, |p| p.1),
-    };
-    Ok((avg, dt))
 }
 
 /// One point of a chart: a method at a budget.
@@ -602,7 +434,7 @@ fn point(
 
 /// Run everything (in parallel over replicates; wall times are per replicate).
 pub fn measure_all<F: Fn(usize, usize) + Sync>(
-    a: &AccuracyArgs,
+    a: &AccuracyOptions,
     progress: F,
 ) -> Result<Report, AccuracyError> {
     let tpl = Template::read(&a.scenario)?;
@@ -699,136 +531,6 @@ pub fn measure_all<F: Fn(usize, usize) + Sync>(
     })
 }
 
-/// Chart files and what they show, in the order of [`Point::rms`].
-pub const CHARTS: [(&str, &str); 4] = [
-    ("accuracy_shape_mean.svg", "mean shape index"),
-    ("accuracy_shape_sd.svg", "sd of the shape index"),
-    ("accuracy_energy.svg", "energy per cell (ε)"),
-    ("accuracy_alpha.svg", "α of the MSD"),
-];
-
-/// The four charts: (file, SVG), wall time against RMS error, one line per method.
-pub fn charts(r: &Report) -> Vec<(&'static str, String)> {
-    use crate::plots::{Chart, Series, PALETTE};
-    CHARTS
-        .iter()
-        .enumerate()
-        .map(|(i, &(file, what))| {
-            let all = methods();
-            let series = all
-                .iter()
-                .enumerate()
-                .map(|(k, m)| {
-                    let pts = r
-                        .points
-                        .iter()
-                        .filter(|p| p.method == m.label && p.rms[i] > 0.0 && p.rms[i].is_finite())
-                        .map(|p| (p.wall_s, p.rms[i]))
-                        .collect();
-                    // The full rebuild is the single 0.5 µm chain: its colour, dashed.
-                    let colour = if m.full_rebuild {
-                        all.iter()
-                            .position(|x| {
-                                !x.full_rebuild && x.fraction.is_none() && x.mean_step == m.mean_step
-                            })
-                            .unwrap_or(k)
-                    } else {
-                        k
-                    };
-                    let s =
-                        Series::line(m.label.clone(), PALETTE[colour % PALETTE.len()], pts).with_markers();
-                    if m.family != "scheme" {
-                        s.dashed()
-                    } else {
-                        s
-                    }
-                })
-                .collect();
-            let window = if i == 3 {
-                format!("; lags 1–{}", r.budgets.window)
-            } else {
-                String::new()
-            };
-            let chart = Chart::log_log(
-                format!("Speed against accuracy: {what}"),
-                format!(
-                    "{}, N = {}; {} replicates vs {} × {} sweeps of {}{window}",
-                    r.scenario_name,
-                    r.n,
-                    r.reference_replicates,
-                    r.reference_replicates,
-                    r.budgets.reference,
-                    r.reference_method
-                ),
-                "wall time per replicate (s)",
-                format!("RMS error of the {what}"),
-                series,
-            );
-            (file, chart.render())
-        })
-        .collect()
-}
-
-/// The table as Markdown.
-pub fn table(r: &Report) -> String {
-    use crate::plots::fmt_sig;
-    // Not finite: α could not be fitted (no accepted move in the window).
-    let pm = |v: f64, e: f64, d: usize| {
-        if v.is_finite() {
-            format!("{} ± {}", fmt_sig(v, d), fmt_sig(e, 1))
-        } else {
-            "–".to_string()
-        }
-    };
-    let lags: Vec<String> = r.budgets.lags.iter().map(u64::to_string).collect();
-    let mut s = format!(
-        "Scenario `{}` ({}, N = {}). One sweep = N cell-move attempts. MSD lags (sweeps): {}.\n\n\
-         Reference ({}, {} × {} sweeps): shape mean {}, shape sd {}, energy/cell {} ε, α {}; \
-         MSD {} µm² at 1 sweep, {} µm² at {} sweeps\n\n",
-        r.scenario.display(),
-        r.scenario_name,
-        r.n,
-        lags.join(", "),
-        r.reference_method,
-        r.reference_replicates,
-        r.budgets.reference,
-        pm(r.reference.shape_mean, r.reference_se.shape_mean, 5),
-        pm(r.reference.shape_sd, r.reference_se.shape_sd, 4),
-        pm(r.reference.energy_per_cell, r.reference_se.energy_per_cell, 5),
-        pm(r.reference.alpha, r.reference_se.alpha, 4),
-        pm(r.reference.msd_first, r.reference_se.msd_first, 4),
-        pm(r.reference.msd_last, r.reference_se.msd_last, 4),
-        r.budgets.window,
-    );
-    s.push_str(
-        "| method | sweeps | wall s | RMS err shape mean | RMS err shape sd | RMS err energy/cell (ε) | RMS err α | α − α_ref | MSD/ref at 1, W sweeps |\n",
-    );
-    s.push_str("|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
-    for p in &r.points {
-        s.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {}, {} |\n",
-            p.method,
-            p.sweeps,
-            fmt_sig(p.wall_s, 3),
-            pm(p.rms[0], p.se[0], 2),
-            pm(p.rms[1], p.se[1], 2),
-            pm(p.rms[2], p.se[2], 2),
-            pm(p.rms[3], p.se[3], 2),
-            pm(p.alpha_bias, p.alpha_bias_se, 2),
-            fmt_sig(p.msd_ratio[0], 3),
-            fmt_sig(p.msd_ratio[1], 3),
-        ));
-    }
-    s.push_str(&format!(
-        "\nObservers: {} proposals of the reference method with none took {} s, with all five built-in observers {} s ({}×).\n",
-        r.observers_proposals,
-        fmt_sig(r.observers_cost.0, 3),
-        fmt_sig(r.observers_cost.1, 3),
-        fmt_sig(r.observers_cost.1 / r.observers_cost.0, 3)
-    ));
-    s
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -866,38 +568,5 @@ mod tests {
             assert_eq!(b.lags.first(), Some(&1));
             assert_eq!(b.lags.last(), Some(&b.window));
         }
-    }
-
-    fn walk(points: &[(CellId, [f64; 2])]) -> Vec<(CellId, Vec2)> {
-        points.iter().map(|&(id, [x, y])| (id, Vec2::new(x, y))).collect()
-    }
-
-    #[test]
-    fn ballistic_motion_gives_alpha_two_and_lags_average_over_origins() {
-        // Cell 0 moves 1 µm in x per snapshot: MSD(lag) = lag², α = 2.
-        let mut m = LagMsd::new(vec![1, 2, 4]);
-        for k in 0..10 {
-            m.push(walk(&[(0, [k as f64, 0.0])]));
-        }
-        let c = m.curve();
-        assert_eq!(c, vec![(1.0, 1.0), (2.0, 4.0), (4.0, 16.0)]);
-        assert!((m.alpha() - 2.0).abs() < 1e-12);
-        // Origins per lag: 10 − lag (the ring buffer keeps only 4 + 1 snapshots).
-        assert_eq!(m.counts, vec![9, 8, 6]);
-        assert_eq!(m.ring.len(), 4);
-    }
-
-    #[test]
-    fn cells_that_appear_or_vanish_are_left_out_of_the_displacements() {
-        // Cell 1 vanishes, cell 2 is born far away: only cell 0 (moved by 3, 4) counts.
-        let a = walk(&[(0, [0.0, 0.0]), (1, [5.0, 5.0])]);
-        let b = walk(&[(0, [3.0, 4.0]), (2, [100.0, 100.0])]);
-        assert_eq!(mean_sq_displacement(&a, &b), Some(25.0));
-        assert_eq!(mean_sq_displacement(&a, &walk(&[(7, [0.0, 0.0])])), None);
-        let mut m = LagMsd::new(vec![1]);
-        m.push(a);
-        m.push(walk(&[(9, [0.0, 0.0])]));
-        assert!(m.curve().is_empty());
-        assert!(m.alpha().is_nan());
     }
 }

@@ -1,0 +1,24 @@
+//! # tessera-campaign
+//!
+//! Campaigns that drive many runs: the paper's whole reproduction with a
+//! report beside the paper's values ([`reproduce`]), the compression rheology
+//! campaigns — Table 3 and the strain-rate sweep ([`rheology`]) — and the
+//! benchmarks ([`bench`]: throughput, speed against accuracy, the cost of the
+//! optional per-cell quantities). Later: `sweep` with its executors.
+//!
+//! **May depend on:** every library crate below it — `tessera-core`,
+//! `tessera-plugins`, `tessera-fit`, `tessera-loader`, `tessera-scenario`,
+//! `tessera-report` and `tessera-runner` (each run of a campaign is an
+//! ordinary run directory written by [`tessera_runner::run`]); nothing
+//! depends on it but the CLI.
+//!
+//! **Promises:** every problem with a campaign's configuration and
+//! scenarios is found before the first run and reported together; runs go in
+//! parallel (rayon) but each is deterministic, so a campaign's results do not
+//! depend on the thread count (`report.json` is byte-identical); it never
+//! prints — progress goes through callbacks, results come back as values and
+//! files (errors are `thiserror` enums, logs go through `tracing`).
+
+pub mod bench;
+pub mod reproduce;
+pub mod rheology;

@@ -1,0 +1,116 @@
+//! Running one job: an ordinary run of a reduced shipped scenario, or a
+//! compression run and its fit, and the measured values of its run
+//! directory as they go into `report.json`.
+
+use super::plan::{read_scenario, stem, Job, Work};
+use super::{Config, RunRecord};
+use crate::rheology::{self, RunFit};
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::time::Instant;
+use tessera_fit::FitOptions;
+use tessera_report::csv::Table;
+use tessera_report::files;
+use tessera_report::summary::observer_summaries;
+
+fn flatten_summary(dir: &Path, values: &mut BTreeMap<String, f64>) -> Result<(), String> {
+    let text = std::fs::read_to_string(dir.join(files::SUMMARY))
+        .map_err(|e| format!("{}: {e}", dir.join(files::SUMMARY).display()))?;
+    for (obs, kv) in observer_summaries(&text) {
+        for (k, v) in kv.into_iter().filter(|(k, _)| !k.starts_with("curve.")) {
+            values.insert(format!("{obs}.{k}"), v);
+        }
+    }
+    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| e.to_string())?;
+    if let Some(a) = v["acceptances"].as_f64() {
+        values.insert("acceptances".into(), a);
+    }
+    let ts = Table::parse(&std::fs::read_to_string(dir.join(files::TIMESERIES)).unwrap_or_default());
+    for col in ["segregation", "interface_length", "lead_distance", "invaded_area"] {
+        if let Some(first) = ts.column(col).and_then(|c| c.first().copied()) {
+            values.insert(format!("start.{col}"), first);
+        }
+    }
+    Ok(())
+}
+
+fn run_plain(cfg: &Config, job: &Job, scenario: &Path, f: f64) -> Result<BTreeMap<String, f64>, String> {
+    let dir = cfg.out.join(&job.dir);
+    let reuse = cfg.reuse && dir.join(files::SUMMARY).is_file();
+    if !reuse {
+        let (text, _) = read_scenario(scenario).map_err(|e| e.to_string())?;
+        let base = scenario.parent().unwrap_or(Path::new("."));
+        let registry = tessera_plugins::builtin_registry();
+        let loaded = tessera_scenario::load_str_edited(&text, scenario, base, &registry, |sc| {
+            sc.seed = job.seed;
+            sc.output.pictures = false;
+            super::plan::reduce(sc, f);
+        })
+        .map_err(|e| e.to_string())?;
+        let outcome = tessera_runner::run(loaded, &dir, true, |_| true).map_err(|e| e.to_string())?;
+        if let Some(failure) = outcome.summary.failure {
+            return Err(failure);
+        }
+    }
+    let mut values = BTreeMap::new();
+    flatten_summary(&dir, &mut values)?;
+    Ok(values)
+}
+
+fn fit_values(fit: &RunFit) -> BTreeMap<String, f64> {
+    BTreeMap::from([
+        ("rate".to_string(), fit.rate),
+        ("mu".to_string(), fit.mu),
+        ("eta".to_string(), fit.eta),
+        ("tau_r".to_string(), fit.tau_r),
+        ("adj_r2".to_string(), fit.adj_r2),
+        (
+            "maxwell_accepted".to_string(),
+            f64::from(u8::from(fit.maxwell_accepted)),
+        ),
+        ("final_strain".to_string(), fit.final_strain),
+        ("final_rel_population".to_string(), fit.final_rel_population),
+    ])
+}
+
+pub(crate) struct Finished {
+    pub(crate) record: RunRecord,
+    pub(crate) fit: Option<RunFit>,
+    pub(crate) seconds: f64,
+}
+
+pub(crate) fn execute(cfg: &Config, job: &Job) -> Finished {
+    let started = Instant::now();
+    let (result, fit, variant) = match &job.work {
+        Work::Plain { scenario, fraction } => {
+            (run_plain(cfg, job, scenario, *fraction), None, stem(scenario))
+        }
+        Work::Compression(spec) => {
+            let variant = match spec.rate {
+                Some(r) => format!("{}_rate{r}", stem(&spec.scenario)),
+                None => stem(&spec.scenario),
+            };
+            match rheology::run_and_fit(spec, true, cfg.reuse, &FitOptions::default()) {
+                Ok(fit) => (Ok(fit_values(&fit)), Some(fit), variant),
+                Err(e) => (Err(e.to_string()), None, variant),
+            }
+        }
+    };
+    let (values, error) = match result {
+        Ok(v) => (v, None),
+        Err(e) => (BTreeMap::new(), Some(e)),
+    };
+    Finished {
+        record: RunRecord {
+            stage: job.stage,
+            rule: job.rule.clone(),
+            seed: job.seed,
+            dir: job.dir.clone(),
+            variant,
+            error,
+            values,
+        },
+        fit,
+        seconds: started.elapsed().as_secs_f64(),
+    }
+}

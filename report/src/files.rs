@@ -1,0 +1,41 @@
+//! The names of the files in a run directory:
+//!
+//! ```text
+//! <out>/scenario.resolved.ron   the scenario with every default filled in
+//! <out>/timeseries.csv          SAMPLE_COLUMNS then the observers' columns
+//! <out>/summary.json            counters, energies, observer summaries
+//! <out>/initial.svg, final.svg  pictures (if output.pictures)
+//! <out>/final.state.json        the final tissue (TissueState)
+//! <out>/msd.csv                 MSD curve points (if the msd observer runs)
+//! <out>/population.svg, turnover.svg, speed.svg, msd.svg
+//!                               plots of the measurement observers present (crate::run_plots)
+//! <out>/checkpoint.bin, resume.json
+//!                               while the run is not finished (tessera resume)
+//! ```
+
+/// The resolved scenario.
+pub const RESOLVED: &str = "scenario.resolved.ron";
+/// The time series.
+pub const TIMESERIES: &str = "timeseries.csv";
+/// The summary.
+pub const SUMMARY: &str = "summary.json";
+/// Picture of the initial tissue.
+pub const INITIAL_SVG: &str = "initial.svg";
+/// Picture of the final tissue.
+pub const FINAL_SVG: &str = "final.svg";
+/// The final state.
+pub const FINAL_STATE: &str = "final.state.json";
+/// The last checkpoint (while the run is not finished).
+pub const CHECKPOINT: &str = "checkpoint.bin";
+/// What `tessera resume` needs (while the run is not finished).
+pub const RESUME: &str = "resume.json";
+/// N / N_start vs time.
+pub const POPULATION: &str = "population.svg";
+/// Cumulative deaths and divisions vs time.
+pub const TURNOVER: &str = "turnover.svg";
+/// Speed vs time.
+pub const SPEED: &str = "speed.svg";
+/// MSD vs lag.
+pub const MSD: &str = "msd.svg";
+/// MSD curve points: `window,t_hours,msd,cells`.
+pub const MSD_CSV: &str = "msd.csv";

@@ -1,0 +1,32 @@
+//! # tessera-report
+//!
+//! What a run leaves on disk, and the pictures of it: the names of a run
+//! directory's files ([`files`]), safe writing of output directories
+//! ([`out_dir`]: refusal of a non-empty directory, atomic writes), the
+//! `summary.json` document and the state file ([`summary`]), tolerant CSV
+//! tables ([`csv`]), the tissue picture ([`tissue`]), the generic line chart
+//! ([`chart`]) and the plots of a run directory ([`run_plots`]), and the fit
+//! report of a CSV column pair behind `tessera fit` ([`fit_report`]: strict
+//! CSV reading, `fit.json`, `fit.svg`). Later: frames and movies.
+//!
+//! **May depend on:** `tessera-core` (the engine it describes) and
+//! `tessera-fit` (the fits it reports). Not on scenarios or on running: it
+//! writes and reads files of results, whoever made them.
+//!
+//! **Promises:** output is deterministic — the same input gives the same
+//! bytes (fixed precision, no timestamps, sorted maps); a file is never seen
+//! half-written; a missing or unreadable file given to a reader is empty data
+//! (logged), never a panic. It never prints (errors are `thiserror` enums,
+//! logs go through `tracing`).
+
+pub mod chart;
+pub mod csv;
+pub mod files;
+pub mod fit_report;
+pub mod out_dir;
+pub mod run_plots;
+pub mod summary;
+pub mod tissue;
+
+pub use out_dir::{check_out_dir, write_atomic, OutputError};
+pub use summary::{state_json, summarize, Summary};

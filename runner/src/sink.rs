@@ -1,0 +1,151 @@
+//! The run directory's [`RunSink`]: appends whole CSV rows to
+//! `timeseries.csv`, reports samples to a callback, and writes checkpoints
+//! that point at the end of the rows written.
+
+use crate::RunError;
+use serde::{Deserialize, Serialize};
+use std::fs::File;
+use std::io::Write;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+use tessera_core::checkpoint::PluginState;
+use tessera_core::engine::Engine;
+use tessera_core::observer::Observer;
+use tessera_core::run::{make_checkpoint, LoopState, RunSink, Sample, SAMPLE_COLUMNS};
+use tessera_report::files;
+use tessera_report::out_dir::{io_err, write_atomic};
+
+/// Format one CSV row with shortest round-trip float formatting.
+fn csv_row(out: &mut String, values: impl IntoIterator<Item = f64>) {
+    use std::fmt::Write as _;
+    out.clear();
+    for (i, v) in values.into_iter().enumerate() {
+        if i > 0 {
+            out.push(',');
+        }
+        let _ = write!(out, "{v}");
+    }
+    out.push('\n');
+}
+
+/// Whole rows of the time series waiting to be written; written (one
+/// `write_all`) when this many bytes are pending, at checkpoints and at the end.
+const PENDING_ROWS_BYTES: usize = 64 * 1024;
+
+/// What the CLI adds to a checkpoint: how long `timeseries.csv` was when it
+/// was taken, and the digest of the resolved scenario it belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub(crate) struct CheckpointExtra {
+    pub(crate) csv_len: u64,
+    pub(crate) scenario_digest: u64,
+}
+
+/// The run directory's [`RunSink`]: appends whole CSV rows to
+/// `timeseries.csv`, reports samples to a callback, and writes checkpoints.
+pub(crate) struct RunDirSink<P: FnMut(&Sample) -> bool> {
+    pub(crate) dir: PathBuf,
+    pub(crate) csv: File,
+    pub(crate) csv_len: u64,
+    pub(crate) pending: String,
+    pub(crate) line: String,
+    pub(crate) progress: P,
+    pub(crate) keep_going: bool,
+    pub(crate) checkpoint_every: u64,
+    pub(crate) checkpoint_after: Duration,
+    pub(crate) started: Instant,
+    pub(crate) digest: u64,
+    pub(crate) checkpoints_off: bool,
+    pub(crate) checkpoints: u64,
+}
+
+impl<P: FnMut(&Sample) -> bool> RunDirSink<P> {
+    fn flush_rows(&mut self) -> Result<(), RunError> {
+        if !self.pending.is_empty() {
+            let path = self.dir.join(files::TIMESERIES);
+            self.csv
+                .write_all(self.pending.as_bytes())
+                .map_err(io_err(&path))?;
+            self.csv_len += self.pending.len() as u64;
+            self.pending.clear();
+        }
+        Ok(())
+    }
+
+    /// Flush, sync and close the time series.
+    pub(crate) fn finish(mut self) -> Result<u64, RunError> {
+        self.flush_rows()?;
+        let path = self.dir.join(files::TIMESERIES);
+        self.csv.sync_all().map_err(io_err(&path))?;
+        Ok(self.checkpoints)
+    }
+}
+
+impl<P: FnMut(&Sample) -> bool> RunSink for RunDirSink<P> {
+    type Error = RunError;
+    fn sample(&mut self, sample: &Sample, observed: &[f64]) -> Result<(), Self::Error> {
+        csv_row(
+            &mut self.line,
+            sample.values().into_iter().chain(observed.iter().copied()),
+        );
+        self.pending.push_str(&self.line);
+        if self.pending.len() >= PENDING_ROWS_BYTES {
+            self.flush_rows()?;
+        }
+        self.keep_going = (self.progress)(sample);
+        Ok(())
+    }
+    fn progress(&mut self, _iteration: u64) -> bool {
+        self.keep_going
+    }
+    fn checkpoint_every(&self) -> Option<u64> {
+        Some(self.checkpoint_every).filter(|&n| n > 0)
+    }
+    fn checkpoint(
+        &mut self,
+        engine: &Engine,
+        observers: &[Box<dyn Observer>],
+        state: &LoopState,
+    ) -> Result<(), Self::Error> {
+        if self.checkpoints_off || self.started.elapsed() < self.checkpoint_after {
+            return Ok(());
+        }
+        // Rows first, durable, then the checkpoint that points at their end.
+        let t0 = Instant::now();
+        self.flush_rows()?;
+        let ts = self.dir.join(files::TIMESERIES);
+        self.csv.sync_data().map_err(io_err(&ts))?;
+        let extra = CheckpointExtra {
+            csv_len: self.csv_len,
+            scenario_digest: self.digest,
+        };
+        let bytes = PluginState::encode(&extra)
+            .and_then(|extra| make_checkpoint(engine, observers, state, extra))
+            .and_then(|cp| cp.to_bytes());
+        match bytes {
+            Ok(bytes) => {
+                write_atomic(&self.dir.join(files::CHECKPOINT), &bytes)?;
+                self.checkpoints += 1;
+                tracing::debug!(
+                    acceptances = engine.stats().accepted,
+                    bytes = bytes.len(),
+                    seconds = t0.elapsed().as_secs_f64(),
+                    "checkpoint written"
+                );
+            }
+            Err(e) => {
+                self.checkpoints_off = true;
+                tracing::warn!("checkpoints are off for this run: {e}");
+            }
+        }
+        Ok(())
+    }
+}
+
+pub(crate) fn csv_header(observer_columns: &[String]) -> String {
+    let header: Vec<&str> = SAMPLE_COLUMNS
+        .iter()
+        .copied()
+        .chain(observer_columns.iter().map(String::as_str))
+        .collect();
+    format!("{}\n", header.join(","))
+}

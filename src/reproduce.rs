@@ -1,0 +1,112 @@
+//! `tessera reproduce` (`tessera_campaign::reproduce`): one progress bar
+//! over every run, the running stages as its message.
+
+use crate::progress::progress_bar;
+use crate::{fail, fail_all};
+use clap::Args;
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Args, Debug)]
+pub struct ReproduceArgs {
+    /// Directory holding the shipped scenarios.
+    #[arg(long, default_value = "scenarios")]
+    scenarios: PathBuf,
+    /// Output directory [default: runs/reproduce, or runs/reproduce-quick with --quick].
+    #[arg(long, short)]
+    out: Option<PathBuf>,
+    /// Shorter runs and one replicate: every stage in about a minute or two.
+    #[arg(long)]
+    quick: bool,
+    /// A few hundred acceptances per run, two rules: a smoke test (seconds).
+    #[arg(long, hide = true, conflicts_with = "quick")]
+    tiny: bool,
+    /// Replicates (seeds 1, 2, …) per scenario [default: 3, with --quick 1]; the sweep's too if given [default 1].
+    #[arg(long)]
+    replicates: Option<u64>,
+    /// Parallel runs [default: all cores].
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Write into an existing non-empty output directory.
+    #[arg(long)]
+    force: bool,
+    /// With --force: read finished run directories again instead of re-running them.
+    #[arg(long, requires = "force")]
+    reuse: bool,
+}
+
+/// `tessera reproduce`: one progress bar over every run, the running stages as its message.
+pub fn run(a: &ReproduceArgs) -> ExitCode {
+    use tessera_campaign::reproduce::{self, Config, Mode};
+    let mode = if a.tiny {
+        Mode::Tiny
+    } else if a.quick {
+        Mode::Quick
+    } else {
+        Mode::Full
+    };
+    let out = a.out.clone().unwrap_or_else(|| {
+        PathBuf::from(if mode == Mode::Full {
+            "runs/reproduce"
+        } else {
+            "runs/reproduce-quick"
+        })
+    });
+    let mut cfg = Config::new(&a.scenarios, &out, mode);
+    if let Some(r) = a.replicates {
+        cfg.replicates = r;
+        cfg.sweep_replicates = r;
+    }
+    cfg.jobs = a.jobs;
+    cfg.force = a.force;
+    cfg.reuse = a.reuse;
+    eprintln!("reproducing the paper ({mode:?}) into {}", out.display());
+    let bar = progress_bar(
+        0,
+        "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} runs (eta {eta}) {msg}",
+    );
+    // Without a terminal (a run in the background) the bar is hidden: log
+    // one line per finished run instead.
+    let log_lines = !std::io::stderr().is_terminal();
+    let logged = std::sync::atomic::AtomicUsize::new(0);
+    let started = std::time::Instant::now();
+    let result = reproduce::reproduce(&cfg, |p| {
+        bar.set_length(p.total as u64);
+        bar.set_position(p.done as u64);
+        bar.set_message(p.running());
+        if log_lines && logged.fetch_max(p.done, std::sync::atomic::Ordering::Relaxed) < p.done {
+            eprintln!(
+                "[{:>6.0} s] {}/{} runs done; running: {}",
+                started.elapsed().as_secs_f64(),
+                p.done,
+                p.total,
+                p.running()
+            );
+        }
+    });
+    bar.finish_and_clear();
+    match result {
+        Ok(o) => {
+            let failed: Vec<_> = o.report.runs.iter().filter(|r| r.error.is_some()).collect();
+            for r in &failed {
+                eprintln!("warning: {}: {}", r.dir, r.error.as_deref().unwrap_or(""));
+            }
+            println!(
+                "{} runs ({} failed) in {:.0} s; written: {}/{}",
+                o.report.runs.len(),
+                failed.len(),
+                o.wall_time.as_secs_f64(),
+                out.display(),
+                o.files.join(", ")
+            );
+            if failed.len() == o.report.runs.len() {
+                ExitCode::from(1)
+            } else {
+                ExitCode::SUCCESS
+            }
+        }
+        Err(reproduce::ReproduceError::Config(problems)) => fail_all(&problems),
+        Err(e) => fail(&e, e.is_bad_input()),
+    }
+}
