@@ -170,6 +170,28 @@ fn each_bad_scenario_reports_what_is_wrong() {
             vec!["bad.ron:5:", "depth", "valid parameters: width, height"],
         ),
         (
+            "a number where a choice's name is expected",
+            edit(&[(
+                "observers:",
+                "fate: (name: \"area\", params: (death_form: 2)), observers:",
+            )]),
+            vec![
+                "bad.ron:9:35: fate.params.death_form",
+                "is a choice: write one of `exponential`, `logistic`; got the number 2",
+            ],
+        ),
+        (
+            "an unknown name for a choice",
+            edit(&[(
+                "(name: \"shape_statistics\")",
+                "(name: \"speed\", params: (position: center))",
+            )]),
+            vec![
+                "observers[0].params.position",
+                "write one of `generator`, `centroid`; got `center`",
+            ],
+        ),
+        (
             "parameter for a plugin without parameters",
             edit(&[("(name: \"pressure\")", "(name: \"pressure\", params: (k: 1))")]),
             vec!["energy[2].params", "takes no parameters"],

@@ -199,8 +199,8 @@ fn every_builtin_observer_and_boundary_resumes_bit_for_bit() {
     covered.extend(round_trip(
         &box_scenario(
             r#", (name: "energy_terms"),
-                (name: "msd", params: (window_length: 2000, interval: 50, lags: 6, position: 1)),
-                (name: "speed", params: (interval: 50, position: 1))"#,
+                (name: "msd", params: (window_length: 2000, interval: 50, lags: 6, position: centroid)),
+                (name: "speed", params: (interval: 50, position: centroid))"#,
         ),
         &dir,
         400,

@@ -102,7 +102,7 @@ fn reference_terms() -> Vec<Box<dyn EnergyTerm>> {
         .iter()
         .map(|n| {
             let entry = reg.energy(n).unwrap();
-            (entry.factory)(&Params::resolve(&entry.info, &BTreeMap::new()).unwrap()).unwrap()
+            (entry.factory)(&Params::defaults(&entry.info).unwrap()).unwrap()
         })
         .collect()
 }
@@ -256,8 +256,8 @@ fn energy_terms_columns_sum_to_the_total_energy() {
 
 #[test]
 fn centroid_positions_are_maintained_for_the_displacement_observers() {
-    let obs = r#"(name: "speed", params: (interval: 50, position: 1)),
-                 (name: "msd", params: (window_length: 2000, interval: 50, lags: 6, position: 1))"#;
+    let obs = r#"(name: "speed", params: (interval: 50, position: centroid)),
+                 (name: "msd", params: (window_length: 2000, interval: 50, lags: 6, position: centroid))"#;
     let (e, obs, rows) = run(&scenario(obs));
     assert_eq!(e.maintained(), Quantities::GEOMETRY | Quantities::CENTROID);
     assert!(obs.iter().all(|o| o.failure().is_none()));
@@ -279,7 +279,7 @@ fn a_centroid_observer_without_centroids_fails_instead_of_guessing() {
     let reg = tessera_plugins::builtin_registry();
     for name in ["msd", "speed"] {
         let entry = reg.observer(name).unwrap();
-        let given: BTreeMap<String, f64> = [("position".to_string(), 1.0)].into();
+        let given: BTreeMap<String, &str> = [("position".to_string(), "centroid")].into();
         let mut o = (entry.factory)(&Params::resolve(&entry.info, &given).unwrap()).unwrap();
         assert_eq!(o.needs(), Quantities::CENTROID);
         let mut row = Vec::new();
@@ -302,7 +302,7 @@ fn a_centroid_observer_without_centroids_fails_instead_of_guessing() {
 
 #[test]
 fn a_bad_position_lists_the_valid_ones() {
-    for bad in ["2", "0.5", "-1"] {
+    for bad in ["2", "0.5", "-1", "1", "center"] {
         let text = scenario(&format!(r#"(name: "msd", params: (position: {bad}))"#));
         let err = match load_str(
             &text,
@@ -315,7 +315,8 @@ fn a_bad_position_lists_the_valid_ones() {
             Err(e) => e.to_string(),
         };
         assert!(
-            err.contains("0 (generator) or 1 (centroid)"),
+            err.contains("observers[0].params.position")
+                && err.contains("`msd.position` is a choice: write one of `generator`, `centroid`; got"),
             "position {bad}: {err}"
         );
     }
@@ -443,9 +444,8 @@ fn every_builtin_declares_what_it_reads() {
     ]
     .into();
     let reg = tessera_plugins::builtin_registry();
-    let none = BTreeMap::new();
     for (kind, info) in reg.all() {
-        let params = Params::resolve(&info, &none).unwrap();
+        let params = Params::defaults(&info).unwrap();
         let needs = match kind {
             PluginKind::Energy => (reg.energy(info.name).unwrap().factory)(&params).unwrap().needs(),
             PluginKind::Fate => (reg.fate(info.name).unwrap().factory)(&params).unwrap().needs(),

@@ -8,6 +8,7 @@ use serde_json::Value;
 use std::collections::BTreeSet;
 use std::path::Path;
 use tessera_core::fate::FateConfig;
+use tessera_core::registry::{ParamKind, ParamSpec, DIMENSIONLESS};
 use tessera_scenario::catalog;
 use tessera_scenario::fields::{FieldDoc, FIELDS};
 use tessera_scenario::{
@@ -80,7 +81,7 @@ fn paths_of(s: &Scenario) -> BTreeSet<String> {
 /// field does not compile until it is set here (and then documented).
 fn maximal(initial: Initial, scheme: Scheme, means: MeansSpec) -> Scenario {
     let mut params = ParamMap::default();
-    params.0.insert("width".into(), 300.0);
+    params.set_number("width", 300.0);
     let library = PluginRef {
         path: Some("libx.so".into()),
         name: "model".into(),
@@ -364,7 +365,26 @@ fn plugins_command_lists_every_field() {
             "`tessera plugins` does not list {}",
             info.name
         );
+        // A choice lists its options one per line, each with its meaning.
+        for p in info.params {
+            for c in p.options() {
+                let line = format!("        {:<12} {}\n", c.name, c.description);
+                assert!(
+                    text.contains(&line),
+                    "`tessera plugins` does not list {}.{}'s option {}",
+                    info.name,
+                    p.name,
+                    c.name
+                );
+            }
+        }
     }
+    // Dimensionless numbers show no unit: `default 0.01, range`, not `default 0.01 1`.
+    assert!(
+        text.contains("p            default 0.01, range [0, 1]:"),
+        "{text}"
+    );
+    assert!(!text.contains(" 1, range"), "{text}");
 }
 
 // ---------------------------------------------------------------------------
@@ -376,6 +396,45 @@ fn cell(s: &str) -> String {
     s.replace('|', "\\|")
 }
 
+/// A unit as the tables show it: nothing for a dimensionless number.
+fn unit_cell(unit: &str) -> &str {
+    if unit == DIMENSIONLESS {
+        ""
+    } else {
+        unit
+    }
+}
+
+/// One row of a plugin's parameter table: a number with its default, unit
+/// and range; a choice with its default, its options as the range and each
+/// option's meaning.
+fn param_row(p: &ParamSpec) -> String {
+    match p.kind {
+        ParamKind::Number { default, .. } => format!(
+            "| `{}` | {} | {} | {} | {} |\n",
+            p.name,
+            default,
+            unit_cell(p.unit),
+            cell(&p.range_text()),
+            cell(p.description)
+        ),
+        ParamKind::Choice { default, options } => {
+            let names: Vec<String> = options.iter().map(|c| format!("`{}`", c.name)).collect();
+            let meanings: Vec<String> = options
+                .iter()
+                .map(|c| format!("`{}`: {}", c.name, c.description))
+                .collect();
+            format!(
+                "| `{}` | `{default}` | | {} | {}; {} |\n",
+                p.name,
+                cell(&names.join(" or ")),
+                cell(p.description),
+                cell(&meanings.join("; "))
+            )
+        }
+    }
+}
+
 fn field_row(d: &FieldDoc) -> String {
     let default = match d.default {
         Some(v) => format!("`{v}`"),
@@ -385,7 +444,7 @@ fn field_row(d: &FieldDoc) -> String {
         "| `{}` | {} | {} | {} |\n",
         d.path,
         cell(&default),
-        d.unit,
+        unit_cell(d.unit),
         cell(d.description)
     )
 }
@@ -399,8 +458,9 @@ fn page() -> String {
          structs (every field is listed, every listed default is what the parser fills in).\n\
          Regenerate with `TESSERA_UPDATE_BOOK=1 cargo test --test reference`.\n\n\
          Units: length µm, area µm², energy ε (see [Units and defaults](units.md)), time in\n\
-         accepted configurations (acceptances) or proposals (iterations); `1` is a\n\
-         dimensionless number.\n\n\
+         accepted configurations (acceptances) or proposals (iterations); a number\n\
+         without a unit is dimensionless. A parameter that is a choice takes one of its\n\
+         names, written bare: `death_form: logistic`.\n\n\
          ## Scenario fields\n\n\
          Paths: `a.b` is field `b` of section `a`; `<name>` is a cell-type name of the\n\
          scenario's choosing; a capitalised segment is an enum alternative, written\n\
@@ -438,14 +498,7 @@ fn page() -> String {
         }
         o.push_str("| parameter | default | unit | range | meaning |\n|---|---|---|---|---|\n");
         for p in info.params {
-            o.push_str(&format!(
-                "| `{}` | {} | {} | {} | {} |\n",
-                p.name,
-                p.default,
-                p.unit,
-                catalog::range(p),
-                cell(p.description)
-            ));
+            o.push_str(&param_row(p));
         }
     }
     o

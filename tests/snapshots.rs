@@ -66,7 +66,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
 use tessera_campaign::rheology::{self, RunSpec};
-use tessera_core::registry::{PluginInfo, Registry};
+use tessera_core::registry::{ParamKind, PluginInfo, Registry};
 use tessera_core::state::TissueState;
 use tessera_fit::FitOptions;
 use tessera_scenario::{self as scenario, Initial, PluginRef, Scenario};
@@ -155,8 +155,14 @@ fn scale_plugin(r: &mut PluginRef, info: Option<&PluginInfo>) -> Result<(), Stri
         for spec in info.params {
             match scale_factor(&r.name, spec.name) {
                 Some(f) => {
-                    let v = r.params.0.get(spec.name).copied().unwrap_or(spec.default);
-                    r.params.0.insert(spec.name.to_string(), v * f);
+                    let ParamKind::Number { default, .. } = spec.kind else {
+                        return Err(format!(
+                            "parameter `{}` of plugin `{}` is a choice, not a length or a duration",
+                            spec.name, r.name
+                        ));
+                    };
+                    let v = r.params.number(spec.name).unwrap_or(default);
+                    r.params.set_number(spec.name, v * f);
                 }
                 None if KEPT.contains(&(r.name.as_str(), spec.name)) => {}
                 None if SCALED_UNITS.contains(&spec.unit) => {
@@ -350,7 +356,7 @@ fn run_twin(file: &Path, edit: &dyn Fn(&mut Scenario)) -> Result<Value, String> 
     let loaded = loaded.map_err(|e| e.to_string())?;
     let start_cells = loaded.setup.cells.len();
     let wall_rate = (loaded.resolved.boundary.name == "compressing_wall")
-        .then(|| loaded.resolved.boundary.params.0.get("rate").copied())
+        .then(|| loaded.resolved.boundary.params.number("rate"))
         .flatten();
     let out = work.path().join("run");
     let outcome = tessera_runner::run(loaded, &out, false, |_| true).map_err(|e| e.to_string())?;
@@ -420,7 +426,10 @@ fn builtin_twin(file: &Path, first: &Value) -> Result<(), String> {
             .and_then(|c| config_numbers(&c))
             .unwrap_or_default();
         sc.fate.path = None;
-        sc.fate.params.0.extend(map);
+        sc.fate
+            .params
+            .0
+            .extend(map.into_iter().map(|(k, v)| (k, v.into())));
     })?;
     if &second == first {
         Ok(())

@@ -10,25 +10,65 @@ use crate::fate::FateRule;
 use crate::observer::Observer;
 use std::collections::BTreeMap;
 
-/// Description of one numeric parameter of a plugin.
+/// The unit of a dimensionless number, as a [`ParamSpec`] writes it. Shown
+/// as nothing ([`unit_suffix`]).
+pub const DIMENSIONLESS: &str = "1";
+
+/// A unit as shown after a number: `" µm"`, or nothing for a dimensionless
+/// number (and for a parameter without unit, a choice).
+pub fn unit_suffix(unit: &str) -> String {
+    if unit.is_empty() || unit == DIMENSIONLESS {
+        String::new()
+    } else {
+        format!(" {unit}")
+    }
+}
+
+/// One option of a choice parameter.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Choice {
+    /// The name a scenario writes (`logistic`).
+    pub name: &'static str,
+    /// What it selects, in one line.
+    pub description: &'static str,
+}
+
+/// What values a parameter takes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ParamKind {
+    /// A number, optionally bounded (inclusive).
+    Number {
+        /// Value used when the scenario leaves it out.
+        default: f64,
+        /// Smallest valid value, if any.
+        min: Option<f64>,
+        /// Largest valid value, if any.
+        max: Option<f64>,
+    },
+    /// One of a few named options.
+    Choice {
+        /// The option used when the scenario leaves it out (one of `options`).
+        default: &'static str,
+        /// Every option, in the order `tessera plugins` lists them.
+        options: &'static [Choice],
+    },
+}
+
+/// Description of one parameter of a plugin: a number or a choice.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ParamSpec {
     /// Name used in the scenario.
     pub name: &'static str,
-    /// Value used when the scenario leaves it out.
-    pub default: f64,
-    /// Unit, e.g. `"µm"`, `"ε"`, `"1"` for dimensionless.
+    /// A number (with default and range) or a choice (with its options).
+    pub kind: ParamKind,
+    /// Unit of a number, e.g. `"µm"`, `"ε"`, [`DIMENSIONLESS`]; `""` for a choice.
     pub unit: &'static str,
-    /// Smallest valid value (inclusive), if any.
-    pub min: Option<f64>,
-    /// Largest valid value (inclusive), if any.
-    pub max: Option<f64>,
     /// One-line description.
     pub description: &'static str,
 }
 
 impl ParamSpec {
-    /// A parameter with no range limits.
+    /// A number parameter with no range limits.
     pub const fn new(
         name: &'static str,
         default: f64,
@@ -37,24 +77,88 @@ impl ParamSpec {
     ) -> Self {
         ParamSpec {
             name,
-            default,
+            kind: ParamKind::Number {
+                default,
+                min: None,
+                max: None,
+            },
             unit,
-            min: None,
-            max: None,
             description,
         }
     }
-    /// Restrict to `[min, max]`.
-    pub const fn range(mut self, min: f64, max: f64) -> Self {
-        self.min = Some(min);
-        self.max = Some(max);
-        self
+    /// A choice parameter: one of `options` by name, `default` if left out.
+    pub const fn choice(
+        name: &'static str,
+        default: &'static str,
+        options: &'static [Choice],
+        description: &'static str,
+    ) -> Self {
+        ParamSpec {
+            name,
+            kind: ParamKind::Choice { default, options },
+            unit: "",
+            description,
+        }
     }
-    /// Restrict to `>= min`.
-    pub const fn at_least(mut self, min: f64) -> Self {
-        self.min = Some(min);
-        self
+    /// Restrict a number to `[min, max]`.
+    pub const fn range(self, min: f64, max: f64) -> Self {
+        match self.kind {
+            ParamKind::Number { default, .. } => ParamSpec {
+                kind: ParamKind::Number {
+                    default,
+                    min: Some(min),
+                    max: Some(max),
+                },
+                ..self
+            },
+            ParamKind::Choice { .. } => panic!("range() restricts a number parameter, not a choice"),
+        }
     }
+    /// Restrict a number to `>= min`.
+    pub const fn at_least(self, min: f64) -> Self {
+        match self.kind {
+            ParamKind::Number { default, max, .. } => ParamSpec {
+                kind: ParamKind::Number {
+                    default,
+                    min: Some(min),
+                    max,
+                },
+                ..self
+            },
+            ParamKind::Choice { .. } => panic!("at_least() restricts a number parameter, not a choice"),
+        }
+    }
+    /// The value used when a scenario leaves the parameter out.
+    pub fn default_value(&self) -> ParamValue {
+        match self.kind {
+            ParamKind::Number { default, .. } => ParamValue::Number(default),
+            ParamKind::Choice { default, .. } => ParamValue::Name(default.to_string()),
+        }
+    }
+    /// The options of a choice (empty for a number).
+    pub fn options(&self) -> &'static [Choice] {
+        match self.kind {
+            ParamKind::Number { .. } => &[],
+            ParamKind::Choice { options, .. } => options,
+        }
+    }
+    /// The valid values as text: `[a, b]`, `≥ a`, `≤ b` or `any` for a
+    /// number; the option names for a choice (`a | b`).
+    pub fn range_text(&self) -> String {
+        match self.kind {
+            ParamKind::Number { min, max, .. } => match (min, max) {
+                (Some(a), Some(b)) => format!("[{a}, {b}]"),
+                (Some(a), None) => format!("≥ {a}"),
+                (None, Some(b)) => format!("≤ {b}"),
+                (None, None) => "any".to_string(),
+            },
+            ParamKind::Choice { options, .. } => names(options, " | "),
+        }
+    }
+}
+
+fn names(options: &[Choice], sep: &str) -> String {
+    options.iter().map(|c| c.name).collect::<Vec<_>>().join(sep)
 }
 
 /// Name, description and parameters of a plugin.
@@ -68,15 +172,69 @@ pub struct PluginInfo {
     pub params: &'static [ParamSpec],
 }
 
+/// The value of one parameter: a number, or the name of one option of a choice.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ParamValue {
+    /// A number (integers are numbers too).
+    Number(f64),
+    /// A name (`logistic`).
+    Name(String),
+}
+
+impl ParamValue {
+    /// The number, if it is one.
+    pub fn number(&self) -> Option<f64> {
+        match self {
+            ParamValue::Number(v) => Some(*v),
+            ParamValue::Name(_) => None,
+        }
+    }
+    /// The name, if it is one.
+    pub fn name(&self) -> Option<&str> {
+        match self {
+            ParamValue::Number(_) => None,
+            ParamValue::Name(n) => Some(n),
+        }
+    }
+}
+
+impl From<f64> for ParamValue {
+    fn from(v: f64) -> Self {
+        ParamValue::Number(v)
+    }
+}
+
+impl From<&str> for ParamValue {
+    fn from(n: &str) -> Self {
+        ParamValue::Name(n.to_string())
+    }
+}
+
+impl std::fmt::Display for ParamValue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ParamValue::Number(v) => write!(f, "{v}"),
+            ParamValue::Name(n) => f.write_str(n),
+        }
+    }
+}
+
 /// Validated parameter values of one plugin instance (defaults filled in).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Params {
-    values: BTreeMap<String, f64>,
+    values: BTreeMap<String, ParamValue>,
 }
 
 impl Params {
-    /// Check `given` against `info.params`, fill defaults, and report every problem.
-    pub fn resolve(info: &PluginInfo, given: &BTreeMap<String, f64>) -> Result<Params, Vec<String>> {
+    /// Check `given` (numbers, or numbers and names) against `info.params`,
+    /// fill defaults, and report every problem: an unknown name, a number
+    /// out of range or not finite, a name where a number is expected, and a
+    /// number or an unknown name where a choice is expected (the message
+    /// lists the choices).
+    pub fn resolve<V: Clone + Into<ParamValue>>(
+        info: &PluginInfo,
+        given: &BTreeMap<String, V>,
+    ) -> Result<Params, Vec<String>> {
         let mut errors = Vec::new();
         for key in given.keys() {
             if !info.params.iter().any(|p| p.name == key) {
@@ -94,27 +252,48 @@ impl Params {
         }
         let mut values = BTreeMap::new();
         for spec in info.params {
-            let v = given.get(spec.name).copied().unwrap_or(spec.default);
-            if !v.is_finite() {
-                errors.push(format!("`{}.{}` must be finite, got {v}", info.name, spec.name));
-            }
-            if let Some(min) = spec.min {
-                if v < min {
-                    errors.push(format!(
-                        "`{}.{}` = {v} is below its minimum {min} {}",
-                        info.name, spec.name, spec.unit
-                    ));
+            let given = given.get(spec.name).cloned().map(Into::into);
+            let value = match (spec.kind, given) {
+                (ParamKind::Number { default, min, max }, v) => {
+                    let v = match v {
+                        None => default,
+                        Some(ParamValue::Number(v)) => v,
+                        Some(ParamValue::Name(n)) => {
+                            errors.push(format!(
+                                "`{}.{}` is a number{}, got the name `{n}`",
+                                info.name,
+                                spec.name,
+                                unit_suffix(spec.unit).replacen(' ', " in ", 1)
+                            ));
+                            continue;
+                        }
+                    };
+                    check_number(info.name, spec, v, min, max, &mut errors);
+                    ParamValue::Number(v)
                 }
-            }
-            if let Some(max) = spec.max {
-                if v > max {
-                    errors.push(format!(
-                        "`{}.{}` = {v} is above its maximum {max} {}",
-                        info.name, spec.name, spec.unit
-                    ));
-                }
-            }
-            values.insert(spec.name.to_string(), v);
+                (ParamKind::Choice { default, options }, v) => match v {
+                    None => ParamValue::Name(default.to_string()),
+                    Some(ParamValue::Name(n)) if options.iter().any(|c| c.name == n) => ParamValue::Name(n),
+                    Some(other) => {
+                        let got = match &other {
+                            ParamValue::Number(v) => format!("the number {v}"),
+                            ParamValue::Name(n) => format!("`{n}`"),
+                        };
+                        errors.push(format!(
+                            "`{}.{}` is a choice: write one of {}; got {got}",
+                            info.name,
+                            spec.name,
+                            options
+                                .iter()
+                                .map(|c| format!("`{}`", c.name))
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ));
+                        continue;
+                    }
+                },
+            };
+            values.insert(spec.name.to_string(), value);
         }
         if errors.is_empty() {
             Ok(Params { values })
@@ -123,17 +302,65 @@ impl Params {
         }
     }
 
-    /// Value of a declared parameter. Panics if `name` was not declared: that is a plugin bug.
+    /// Every parameter at its default ([`Params::resolve`] of nothing).
+    pub fn defaults(info: &PluginInfo) -> Result<Params, Vec<String>> {
+        Params::resolve::<f64>(info, &BTreeMap::new())
+    }
+
+    /// Value of a declared number parameter. Panics if `name` was not
+    /// declared as a number: that is a plugin bug.
     pub fn get(&self, name: &str) -> f64 {
         match self.values.get(name) {
-            Some(v) => *v,
+            Some(ParamValue::Number(v)) => *v,
+            Some(ParamValue::Name(_)) => panic!("plugin asked for choice parameter `{name}` as a number"),
+            None => panic!("plugin asked for undeclared parameter `{name}`"),
+        }
+    }
+
+    /// The option chosen for a declared choice parameter (always one of its
+    /// options). Panics if `name` was not declared as a choice: that is a
+    /// plugin bug.
+    pub fn choice(&self, name: &str) -> &str {
+        match self.values.get(name) {
+            Some(ParamValue::Name(n)) => n,
+            Some(ParamValue::Number(_)) => panic!("plugin asked for number parameter `{name}` as a choice"),
             None => panic!("plugin asked for undeclared parameter `{name}`"),
         }
     }
 
     /// All values, by name.
-    pub fn values(&self) -> &BTreeMap<String, f64> {
+    pub fn values(&self) -> &BTreeMap<String, ParamValue> {
         &self.values
+    }
+}
+
+fn check_number(
+    plugin: &str,
+    spec: &ParamSpec,
+    v: f64,
+    min: Option<f64>,
+    max: Option<f64>,
+    errors: &mut Vec<String>,
+) {
+    let unit = unit_suffix(spec.unit);
+    if !v.is_finite() {
+        errors.push(format!("`{plugin}.{}` must be finite, got {v}", spec.name));
+    }
+    if let Some(min) = min {
+        if v < min {
+            errors.push(format!(
+                "`{plugin}.{}` = {v} is below its minimum {min}{unit}",
+                spec.name
+            ));
+        }
+    }
+    if let Some(max) = max {
+        if v > max {
+            errors.push(format!(
+                "`{plugin}.{}` = {v} is above its maximum {max}{unit}",
+                spec.name
+            ));
+        }
     }
 }
 
@@ -324,7 +551,61 @@ mod tests {
         let errs = Params::resolve(&INFO, &given).unwrap_err();
         assert_eq!(errs.len(), 2, "{errs:?}");
         assert!(errs.iter().any(|e| e.contains("valid parameters: k")));
-        let p = Params::resolve(&INFO, &BTreeMap::new()).unwrap();
+        let p = Params::defaults(&INFO).unwrap();
         assert_eq!(p.get("k"), 1.0);
+    }
+
+    const FORMS: &[Choice] = &[
+        Choice {
+            name: "a",
+            description: "first",
+        },
+        Choice {
+            name: "b",
+            description: "second",
+        },
+    ];
+    const WITH_CHOICE: &[ParamSpec] = &[
+        ParamSpec::new("k", 1.0, DIMENSIONLESS, "a number").range(0.0, 2.0),
+        ParamSpec::choice("form", "b", FORMS, "a choice"),
+    ];
+    const INFO2: PluginInfo = PluginInfo {
+        name: "t",
+        description: "test",
+        params: WITH_CHOICE,
+    };
+
+    #[test]
+    fn choices_take_names_and_refuse_numbers_listing_the_options() {
+        let p = Params::defaults(&INFO2).unwrap();
+        assert_eq!(p.choice("form"), "b");
+        let mut given: BTreeMap<String, ParamValue> = BTreeMap::new();
+        given.insert("form".into(), "a".into());
+        assert_eq!(Params::resolve(&INFO2, &given).unwrap().choice("form"), "a");
+        given.insert("form".into(), 2.0.into());
+        given.insert("k".into(), "big".into());
+        let errs = Params::resolve(&INFO2, &given).unwrap_err();
+        assert_eq!(
+            errs,
+            [
+                "`t.k` is a number, got the name `big`",
+                "`t.form` is a choice: write one of `a`, `b`; got the number 2",
+            ]
+        );
+        given.insert("form".into(), "c".into());
+        given.insert("k".into(), 3.0.into());
+        let errs = Params::resolve(&INFO2, &given).unwrap_err();
+        // A dimensionless bound prints without a unit.
+        assert_eq!(
+            errs,
+            [
+                "`t.k` = 3 is above its maximum 2",
+                "`t.form` is a choice: write one of `a`, `b`; got `c`",
+            ]
+        );
+        assert_eq!(WITH_CHOICE[1].range_text(), "a | b");
+        assert_eq!(WITH_CHOICE[0].range_text(), "[0, 2]");
+        assert_eq!(unit_suffix(DIMENSIONLESS), "");
+        assert_eq!(unit_suffix("µm"), " µm");
     }
 }

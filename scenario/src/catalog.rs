@@ -1,20 +1,12 @@
 //! Human-readable listing of every registered plugin and every scenario field.
 
 use std::fmt::Write as _;
-use tessera_core::registry::{ParamSpec, PluginKind, Registry};
+use tessera_core::registry::{unit_suffix, ParamKind, PluginKind, Registry};
 
-/// The valid range of a parameter as text: `[a, b]`, `≥ a`, `≤ b` or `any`.
-pub fn range(p: &ParamSpec) -> String {
-    match (p.min, p.max) {
-        (Some(a), Some(b)) => format!("[{a}, {b}]"),
-        (Some(a), None) => format!("≥ {a}"),
-        (None, Some(b)) => format!("≤ {b}"),
-        (None, None) => "any".to_string(),
-    }
-}
-
-/// Every plugin by kind with its parameters (default, unit, range, description),
+/// Every plugin by kind with its parameters — a number with its default,
+/// unit and range, a choice with its default and one line per option —
 /// then every scenario field outside plugins ([`crate::fields::FIELDS`]).
+/// Dimensionless numbers show no unit.
 pub fn plugin_catalog(registry: &Registry) -> String {
     let mut o = String::new();
     let mut current: Option<PluginKind> = None;
@@ -31,15 +23,28 @@ pub fn plugin_catalog(registry: &Registry) -> String {
             let _ = writeln!(o, "      (no parameters)");
         }
         for p in info.params {
-            let _ = writeln!(
-                o,
-                "      {:<12} default {} {}, range {}: {}",
-                p.name,
-                p.default,
-                p.unit,
-                range(p),
-                p.description
-            );
+            match p.kind {
+                ParamKind::Number { default, .. } => {
+                    let _ = writeln!(
+                        o,
+                        "      {:<12} default {default}{}, range {}: {}",
+                        p.name,
+                        unit_suffix(p.unit),
+                        p.range_text(),
+                        p.description
+                    );
+                }
+                ParamKind::Choice { default, options } => {
+                    let _ = writeln!(
+                        o,
+                        "      {:<12} default {default}, choice: {}",
+                        p.name, p.description
+                    );
+                    for c in options {
+                        let _ = writeln!(o, "        {:<12} {}", c.name, c.description);
+                    }
+                }
+            }
         }
     }
     let _ = writeln!(

@@ -19,7 +19,8 @@ pub struct FieldDoc {
     /// (or, for a field inside an enum alternative, required when that
     /// alternative is chosen).
     pub default: Option<&'static str>,
-    /// Unit (`"1"` for a dimensionless number, `"—"` for text, lists and sections).
+    /// Unit (`"1"` for a dimensionless number, shown as nothing; `"—"` for
+    /// text, lists and sections).
     pub unit: &'static str,
     /// Meaning and valid range.
     pub description: &'static str,
@@ -108,10 +109,11 @@ pub fn fields_text() -> String {
         let default = d
             .default
             .map_or("required".to_string(), |v| format!("default {v}"));
-        o.push_str(&format!(
-            "  {:<44} {}, unit {}: {}\n",
-            d.path, default, d.unit, d.description
-        ));
+        let unit = match d.unit {
+            tessera_core::registry::DIMENSIONLESS => String::new(),
+            u => format!(", unit {u}"),
+        };
+        o.push_str(&format!("  {:<44} {default}{unit}: {}\n", d.path, d.description));
     }
     o
 }

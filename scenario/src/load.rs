@@ -129,11 +129,67 @@ mod tests {
     #[test]
     fn params_accept_struct_and_map_syntax() {
         let s = parse_str(MIN, Path::new("t.ron")).unwrap();
-        assert_eq!(s.boundary.params.0["width"], 50.0);
+        assert_eq!(s.boundary.params.number("width"), Some(50.0));
         let text = MIN.replace("(width: 50, height: 40.0)", r#"{"width": 50.0}"#);
         let s = parse_str(&text, Path::new("t.ron")).unwrap();
         assert_eq!(s.boundary.params.0.len(), 1);
         assert_eq!(s.stop.convergence.unwrap().window, 5);
+    }
+
+    #[test]
+    fn choices_are_names_bare_or_quoted_and_a_number_is_refused_with_its_position() {
+        use tessera_core::registry::ParamValue;
+        let reg = tessera_plugins::builtin_registry();
+        let with = |fate: &str| {
+            MIN.replace(
+                "energy: [(name: \"perimeter_elasticity\")],",
+                &format!("energy: [(name: \"perimeter_elasticity\")],\n        fate: {fate},"),
+            )
+        };
+        let load = |text: &str| {
+            load_str(
+                text,
+                Path::new("t.ron"),
+                Path::new("."),
+                &Overrides::default(),
+                &reg,
+            )
+        };
+        for fate in [
+            r#"(name: "area", params: (death_form: exponential))"#,
+            r#"(name: "area", params: (death_form: "exponential"))"#,
+            r#"(name: "area", params: {"death_form": exponential})"#,
+        ] {
+            let l = load(&with(fate)).unwrap_or_else(|e| panic!("{fate}: {e}"));
+            assert_eq!(
+                l.resolved.fate.params.0["death_form"],
+                ParamValue::from("exponential")
+            );
+            let text = l.resolved_ron();
+            assert!(text.contains("death_form: exponential"), "spelt by name: {text}");
+            assert_eq!(parse_str(&text, Path::new("r.ron")).unwrap(), l.resolved);
+        }
+        let e = load(&with(r#"(name: "area", params: (p: 0.01, death_form: 2.0))"#)).unwrap_err();
+        let p = &e.problems()[0];
+        assert_eq!(p.field, "fate.params.death_form");
+        assert_eq!(p.position.map(|q| (q.line, q.col)), Some((7, 48)), "{e}");
+        let text = e.to_string();
+        assert!(
+            text.contains("t.ron:7:48: fate.params.death_form: ")
+                && text.contains(
+                    "`area.death_form` is a choice: write one of `exponential`, `logistic`; got the number 2"
+                ),
+            "{text}"
+        );
+        let e = parse_str(
+            &with(r#"(name: "area", params: (death_form: [1]))"#),
+            Path::new("t.ron"),
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string().contains("expected a number or a name, got `[1]`"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -42,13 +42,12 @@ pub fn reduce(sc: &mut Scenario, f: f64) {
     sc.output.sample_every = scale(sc.output.sample_every, f, 1);
     sc.fate_cycle.cycle = scale(sc.fate_cycle.cycle, f, 1);
     for o in sc.observers.iter_mut().filter(|o| o.name == "msd") {
-        let wl = o.params.0.get("window_length").copied().unwrap_or(125_000.0);
+        let wl = o.params.number("window_length").unwrap_or(125_000.0);
         let wl = (wl * f).round().max(2.0);
-        o.params.0.insert("window_length".into(), wl);
-        let interval = o.params.0.get("interval").copied().unwrap_or(100.0);
+        o.params.set_number("window_length", wl);
+        let interval = o.params.number("interval").unwrap_or(100.0);
         o.params
-            .0
-            .insert("interval".into(), interval.min((wl / 20.0).floor()).max(1.0));
+            .set_number("interval", interval.min((wl / 20.0).floor()).max(1.0));
     }
 }
 
@@ -206,8 +205,8 @@ mod tests {
         assert_eq!(sc.stop.max_acceptances, Some(20_000));
         assert_eq!(sc.fate_cycle.cycle, 2500);
         assert_eq!(sc.output.sample_every, 400);
-        assert_eq!(sc.observers[0].params.0["window_length"], 5000.0);
-        assert_eq!(sc.observers[0].params.0["interval"], 100.0);
+        assert_eq!(sc.observers[0].params.number("window_length"), Some(5000.0));
+        assert_eq!(sc.observers[0].params.number("interval"), Some(100.0));
         let mut full = scenario::parse_str(&text, Path::new("h.ron")).unwrap();
         reduce(&mut full, 1.0);
         assert_eq!(full.stop.max_acceptances, Some(500_000));

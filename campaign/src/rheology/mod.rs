@@ -121,7 +121,7 @@ fn load(spec: &RunSpec) -> Result<scenario::Loaded, ScenarioError> {
     scenario::load_str_edited(&text, &spec.scenario, base, &registry, |sc| {
         sc.seed = spec.seed;
         if let Some(r) = spec.rate {
-            sc.boundary.params.0.insert("rate".into(), r);
+            sc.boundary.params.set_number("rate", r);
         }
         if let Some(a) = spec.acceptances {
             sc.stop.max_acceptances = Some(a);
@@ -209,14 +209,7 @@ pub fn run_and_fit(
 ) -> Result<RunFit, RheologyError> {
     let loaded = load(spec)?;
     let name = loaded.resolved.name.clone();
-    let rate = loaded
-        .resolved
-        .boundary
-        .params
-        .0
-        .get("rate")
-        .copied()
-        .unwrap_or(f64::NAN);
+    let rate = loaded.resolved.boundary.params.number("rate").unwrap_or(f64::NAN);
     if reuse && spec.out.join("summary.json").is_file() {
         return fit_run(spec, rate, opts);
     }

@@ -7,7 +7,7 @@
 //! ```
 //!
 //! - `t` counts accepted configurations (the paper's "Iter", the unit in
-//!   which it gives ε̇ and τ_r), or proposals with `clock: 1`.
+//!   which it gives ε̇ and τ_r), or proposals with `clock: proposals`.
 //! - `rate` ε̇ is in nm per Iter (the paper: 0.1–40, 2 for its tables).
 //! - The wall moves in steps of at least `quantum` µm (default 0.05 µm,
 //!   0.5 % of a cell diameter, i.e. every 25 Iter at 2 nm/Iter), and at most
@@ -30,7 +30,7 @@
 
 use tessera_core::boundary::{Boundary, BoundaryContext};
 use tessera_core::geometry::{Polygon, Vec2};
-use tessera_core::registry::{ParamSpec, Params, PluginInfo};
+use tessera_core::registry::{Choice, ParamSpec, Params, PluginInfo};
 
 /// Registry entry.
 pub const INFO: PluginInfo = PluginInfo {
@@ -56,15 +56,22 @@ pub const INFO: PluginInfo = PluginInfo {
             "generators within this distance of the wall are pushed",
         )
         .at_least(1e-9),
-        ParamSpec::new(
-            "clock",
-            0.0,
-            "1",
-            "0: t counts accepted configurations; 1: proposals",
-        )
-        .range(0.0, 1.0),
+        ParamSpec::choice("clock", "acceptances", CLOCKS, "what the wall's time t counts"),
     ],
 };
+
+/// The options of `clock`.
+pub const CLOCKS: &[Choice] = &[
+    Choice {
+        name: "acceptances",
+        description:
+            "accepted configurations, the time axis of max_acceptances and the time series (the paper's Iter)",
+    },
+    Choice {
+        name: "proposals",
+        description: "proposals (iterations), accepted or not",
+    },
+];
 
 /// The moving-wall box.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
@@ -130,13 +137,11 @@ pub fn build(p: &Params) -> Result<Box<dyn Boundary>, Vec<String>> {
     w.max_travel = p.get("max_strain") * w.width;
     w.quantum = p.get("quantum");
     w.layer = p.get("layer");
-    let clock = p.get("clock");
-    if clock != 0.0 && clock != 1.0 {
-        return Err(vec![format!(
-            "compressing_wall: clock must be 0 or 1 (got {clock})"
-        )]);
-    }
-    w.count_proposals = clock == 1.0;
+    w.count_proposals = match p.choice("clock") {
+        "acceptances" => false,
+        "proposals" => true,
+        other => return Err(vec![format!("compressing_wall: no clock is called `{other}`")]),
+    };
     Ok(Box::new(w))
 }
 
@@ -183,6 +188,7 @@ impl Boundary for CompressingWall {
 mod tests {
     use super::*;
     use std::collections::BTreeMap;
+    use tessera_core::registry::ParamValue;
 
     fn wall(rate: f64) -> CompressingWall {
         CompressingWall::new(100.0, 50.0, rate).unwrap()
@@ -230,16 +236,16 @@ mod tests {
     fn start_delays_and_proposal_clock_counts_iterations() {
         let reg = crate::builtin_registry();
         let entry = reg.boundary("compressing_wall").unwrap();
-        let given: BTreeMap<String, f64> = [
-            ("start".to_string(), 100.0),
-            ("clock".to_string(), 1.0),
-            ("rate".to_string(), 10.0),
+        let given: BTreeMap<String, ParamValue> = [
+            ("start".to_string(), 100.0.into()),
+            ("clock".to_string(), "proposals".into()),
+            ("rate".to_string(), 10.0.into()),
         ]
         .into();
         let params = Params::resolve(&entry.info, &given).unwrap();
         let mut b = (entry.factory)(&params).unwrap();
         let d0 = b.initial_domain();
-        // clock 1: t = iterations = 3 × acceptances in ctx_update's context.
+        // clock proposals: t = iterations = 3 × acceptances in ctx_update's context.
         assert!(
             b.update(&BoundaryContext::new(0, 100, &d0)).is_none(),
             "not started yet"
@@ -253,13 +259,17 @@ mod tests {
     }
 
     #[test]
-    fn clock_must_be_zero_or_one() {
+    fn clock_is_a_choice_by_name() {
         let reg = crate::builtin_registry();
         let entry = reg.boundary("compressing_wall").unwrap();
-        let given: BTreeMap<String, f64> = [("clock".to_string(), 0.5)].into();
-        let params = Params::resolve(&entry.info, &given).unwrap();
-        let errs = (entry.factory)(&params).err().unwrap();
-        assert!(errs[0].contains("clock must be 0 or 1"), "{errs:?}");
+        let given: BTreeMap<String, f64> = [("clock".to_string(), 1.0)].into();
+        let errs = Params::resolve(&entry.info, &given).unwrap_err();
+        assert_eq!(
+            errs,
+            ["`compressing_wall.clock` is a choice: write one of `acceptances`, `proposals`; got the number 1"]
+        );
+        let params = Params::defaults(&entry.info).unwrap();
+        assert_eq!(params.choice("clock"), "acceptances");
     }
 
     #[test]

@@ -11,8 +11,8 @@
 //! ([`FateContext::reference_area`], the `A_0` of Eq. 1). Areas in µm²; `p` is
 //! dimensionless, per fate cycle.
 //!
-//! Death uses the logistic form 2 by default, as in the paper. `death_form = 1`
-//! selects the steep form `min(1, p^((A_i − A_0)/(A_m − A_0)))`; note that when
+//! Death uses the logistic form 2 by default, as in the paper.
+//! `death_form: exponential` selects `min(1, p^((A_i − A_0)/(A_m − A_0)))`; note that when
 //! the relaxed cells tile the domain `A_m = A_0` up to rounding, the
 //! denominator vanishes and the form degenerates into the documented step
 //! fallback of [`common`](super::common) (death 1 below the mean, 0 above).
@@ -51,9 +51,9 @@ impl AreaFate {
     }
 }
 
-/// Factory: reads `p` and `death_form` (which must be exactly 1 or 2).
+/// Factory: reads `p` and the `death_form` choice.
 pub fn build(params: &Params) -> Result<Box<dyn FateRule>, Vec<String>> {
-    let death_form = DeathForm::from_param(INFO.name, params.get("death_form")).map_err(|e| vec![e])?;
+    let death_form = DeathForm::from_params(INFO.name, params).map_err(|e| vec![e])?;
     Ok(Box::new(AreaFate {
         p: params.get("p"),
         death_form,
@@ -78,8 +78,9 @@ mod tests {
     use proptest::prelude::*;
     use std::collections::BTreeMap;
     use tessera_core::fate::ReferenceMeans;
+    use tessera_core::registry::ParamValue;
 
-    const FORMS: [DeathForm; 2] = [DeathForm::Steep, DeathForm::Logistic];
+    const FORMS: [DeathForm; 2] = DeathForm::ALL;
 
     fn rule(p: f64, death_form: DeathForm) -> AreaFate {
         AreaFate { p, death_form }
@@ -105,8 +106,8 @@ mod tests {
         let small = r.probabilities_of(&cell(5.7, 1.0));
         assert!(close(small.death, 10.0 / 19.0, 1e-13) && close(small.division, 1.0 / 91.0, 1e-13));
         // Form 1: e = (A − 100)/5.7; at A = 111.4, e = 2 → p².
-        let steep = rule(0.1, DeathForm::Steep).probabilities_of(&cell(111.4, 1.0));
-        assert!(close(steep.death, 0.01, 1e-12), "{}", steep.death);
+        let exponential = rule(0.1, DeathForm::Exponential).probabilities_of(&cell(111.4, 1.0));
+        assert!(close(exponential.death, 0.01, 1e-12), "{}", exponential.death);
     }
 
     #[test]
@@ -149,8 +150,8 @@ mod tests {
     }
 
     #[test]
-    fn steep_form_with_mean_equal_to_reference_is_a_step() {
-        let r = rule(0.01, DeathForm::Steep);
+    fn exponential_form_with_mean_equal_to_reference_is_a_step() {
+        let r = rule(0.01, DeathForm::Exponential);
         let inputs = |a| RuleInputs {
             area: a,
             perimeter: 1.0,
@@ -168,21 +169,26 @@ mod tests {
 
     #[test]
     fn factory_defaults_and_validation() {
-        let params = Params::resolve(&INFO, &BTreeMap::new()).unwrap();
-        assert_eq!((params.get("p"), params.get("death_form")), (0.01, 2.0));
+        let params = Params::defaults(&INFO).unwrap();
+        assert_eq!((params.get("p"), params.choice("death_form")), (0.01, "logistic"));
         assert!(build(&params).is_ok());
-        for bad in [3.0, 1.5, 0.0] {
-            let given = BTreeMap::from([("death_form".to_string(), bad)]);
-            let params = Params::resolve(&INFO, &given).unwrap();
-            match build(&params) {
-                Ok(_) => panic!("death_form = {bad} accepted"),
-                Err(errs) => assert!(
-                    errs.len() == 1
-                        && errs[0].contains("`area.death_form` must be 1")
-                        && errs[0].contains("got"),
-                    "{errs:?}"
-                ),
-            }
+        let given = BTreeMap::from([("death_form".to_string(), ParamValue::from("exponential"))]);
+        let params = Params::resolve(&INFO, &given).unwrap();
+        assert!(build(&params).is_ok());
+        for bad in [
+            ParamValue::from(2.0),
+            ParamValue::from(1.0),
+            ParamValue::from("steep"),
+        ] {
+            let given = BTreeMap::from([("death_form".to_string(), bad.clone())]);
+            let errs = Params::resolve(&INFO, &given).unwrap_err();
+            assert!(
+                errs.len() == 1
+                    && errs[0]
+                        .contains("`area.death_form` is a choice: write one of `exponential`, `logistic`")
+                    && errs[0].contains("got"),
+                "{bad}: {errs:?}"
+            );
         }
         let given = BTreeMap::from([("p".to_string(), 1.5)]);
         let errs = Params::resolve(&INFO, &given).unwrap_err();

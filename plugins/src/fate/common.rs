@@ -58,7 +58,7 @@
 
 use std::f64::consts::PI;
 use tessera_core::fate::{FateContext, FateProbabilities, ReferenceMeans};
-use tessera_core::registry::ParamSpec;
+use tessera_core::registry::{Choice, ParamSpec, Params};
 
 /// `S_0 = 2√π`, the shape index `P/√A` of a circle (the smallest possible).
 pub const S_0: f64 = 3.544_907_701_811_031_8;
@@ -121,41 +121,55 @@ pub fn circle_perimeter(a0: f64) -> f64 {
     2.0 * (PI * a0).sqrt()
 }
 
-/// Which of the two death forms a rule uses (parameter `death_form`, 1 or 2).
+/// Which of the two death forms of Table 1 a rule uses (the choice
+/// `death_form`, [`DEATH_FORMS`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum DeathForm {
-    /// Form 1, the steep power law `min(1, p^((X_i − X_0)/(X_m − X_0)))`.
-    Steep,
+    /// Form 1, `min(1, p^((X_i − X_0)/(X_m − X_0)))`: exponential in `X_i`,
+    /// capped at 1 — the paper's "steeper of the two equations".
+    Exponential,
     /// Form 2, the logistic `1/(1 + (1/p − 1)(1/p)^((X_i − X_m)/X_0))`.
     Logistic,
 }
 
+/// The options of the `death_form` choice, in Table 1's order.
+pub const DEATH_FORMS: &[Choice] = &[
+    Choice {
+        name: DeathForm::Exponential.name(),
+        description: "Table 1's form 1, min(1, p^((X−X0)/(Xm−X0))), an exponential in X capped at 1 (the paper's steeper form)",
+    },
+    Choice {
+        name: DeathForm::Logistic.name(),
+        description: "Table 1's form 2, 1/(1 + (1/p − 1)(1/p)^((X−Xm)/X0)), a logistic in (X−Xm)/X0",
+    },
+];
+
 impl DeathForm {
-    /// The `death_form` parameter: exactly 1 or 2, anything else is an error.
-    pub fn from_param(rule: &str, value: f64) -> Result<Self, String> {
-        if value == 1.0 {
-            Ok(DeathForm::Steep)
-        } else if value == 2.0 {
-            Ok(DeathForm::Logistic)
-        } else {
-            Err(format!(
-                "`{rule}.death_form` must be 1 (steep power law) or 2 (logistic), got {value}"
-            ))
+    /// Both forms, in Table 1's order.
+    pub const ALL: [DeathForm; 2] = [DeathForm::Exponential, DeathForm::Logistic];
+
+    /// The name a scenario writes for this form.
+    pub const fn name(self) -> &'static str {
+        match self {
+            DeathForm::Exponential => "exponential",
+            DeathForm::Logistic => "logistic",
         }
     }
 
-    /// The `death_form` parameter value of this form.
-    pub fn as_param(self) -> f64 {
-        match self {
-            DeathForm::Steep => 1.0,
-            DeathForm::Logistic => 2.0,
-        }
+    /// The form of a rule's resolved `death_form` choice. `Params` only lets
+    /// the names of [`DEATH_FORMS`] through; any other is an error, not a panic.
+    pub fn from_params(rule: &str, params: &Params) -> Result<Self, String> {
+        let name = params.choice("death_form");
+        DeathForm::ALL
+            .into_iter()
+            .find(|f| f.name() == name)
+            .ok_or_else(|| format!("`{rule}.death_form`: no death form is called `{name}`"))
     }
 
     /// Death probability of a cell with value `x`, circle value `x0`, mean `xm`.
     pub fn death(self, p: f64, x: f64, x0: f64, xm: f64) -> f64 {
         match self {
-            DeathForm::Steep => death_steep(p, x, x0, xm),
+            DeathForm::Exponential => death_exponential(p, x, x0, xm),
             DeathForm::Logistic => death_logistic(p, x, x0, xm),
         }
     }
@@ -163,15 +177,11 @@ impl DeathForm {
 
 /// The `death_form` parameter spec with the given default form.
 pub const fn death_form_param(default: DeathForm) -> ParamSpec {
-    let default = match default {
-        DeathForm::Steep => 1.0,
-        DeathForm::Logistic => 2.0,
-    };
-    ParamSpec::new(
+    ParamSpec::choice(
         "death_form",
-        default,
-        "1",
-        "death probability form: 1 = min(1, p^((X−X0)/(Xm−X0))), 2 = logistic in (X−Xm)/X0",
+        default.name(),
+        DEATH_FORMS,
+        "the death probability form of Table 1",
     )
 }
 
@@ -196,8 +206,8 @@ fn step_below(x: f64, xm: f64) -> f64 {
     }
 }
 
-/// Form 1: `min(1, p^((x − x0)/(xm − x0)))`, with the conventions of the module docs.
-pub fn death_steep(p: f64, x: f64, x0: f64, xm: f64) -> f64 {
+/// Form 1, exponential: `min(1, p^((x − x0)/(xm − x0)))`, with the conventions of the module docs.
+pub fn death_exponential(p: f64, x: f64, x0: f64, xm: f64) -> f64 {
     if let Some(v) = decided_by_p(p, x, x0, xm) {
         return v;
     }
@@ -343,7 +353,7 @@ mod tests {
 
     /// `(p, x, x0, xm) -> probability`.
     type Form = fn(f64, f64, f64, f64) -> f64;
-    const FORMS: [Form; 3] = [death_steep, death_logistic, division];
+    const FORMS: [Form; 3] = [death_exponential, death_logistic, division];
 
     #[test]
     fn s0_is_the_circle_shape_index() {
@@ -384,10 +394,14 @@ mod tests {
         // e = −1 exactly: (1/p − 1)·p = 1 − p, so 1/(2 − p).
         assert!(close(death_logistic(0.2, 0.0, 10.0, 10.0), 1.0 / 1.8, 1e-15));
         // Steep, x0 = 20, xm = 30, p = 0.1: e = (x − 20)/10.
-        assert!(close(death_steep(0.1, 40.0, 20.0, 30.0), 0.01, 1e-14)); // e = 2
-        assert!(close(death_steep(0.1, 25.0, 20.0, 30.0), 0.1f64.sqrt(), 1e-14)); // e = 1/2
-        assert_eq!(death_steep(0.1, 20.0, 20.0, 30.0), 1.0); // e = 0
-        assert_eq!(death_steep(0.1, 10.0, 20.0, 30.0), 1.0); // e = −1: 10, capped
+        assert!(close(death_exponential(0.1, 40.0, 20.0, 30.0), 0.01, 1e-14)); // e = 2
+        assert!(close(
+            death_exponential(0.1, 25.0, 20.0, 30.0),
+            0.1f64.sqrt(),
+            1e-14
+        )); // e = 1/2
+        assert_eq!(death_exponential(0.1, 20.0, 20.0, 30.0), 1.0); // e = 0
+        assert_eq!(death_exponential(0.1, 10.0, 20.0, 30.0), 1.0); // e = −1: 10, capped
     }
 
     #[test]
@@ -409,12 +423,12 @@ mod tests {
                 let (a, b) = (w[0], w[1]);
                 // Non-increasing death and non-decreasing division everywhere ...
                 assert!(death_logistic(p, a, 50.0, 100.0) >= death_logistic(p, b, 50.0, 100.0));
-                assert!(death_steep(p, a, 20.0, 100.0) >= death_steep(p, b, 20.0, 100.0));
+                assert!(death_exponential(p, a, 20.0, 100.0) >= death_exponential(p, b, 20.0, 100.0));
                 assert!(division(p, a, 50.0, 100.0) <= division(p, b, 50.0, 100.0));
             }
             // ... and strict where the curves are not saturated.
             assert!(death_logistic(p, 90.0, 50.0, 100.0) > death_logistic(p, 110.0, 50.0, 100.0));
-            assert!(death_steep(p, 90.0, 20.0, 100.0) > death_steep(p, 110.0, 20.0, 100.0));
+            assert!(death_exponential(p, 90.0, 20.0, 100.0) > death_exponential(p, 110.0, 20.0, 100.0));
             assert!(division(p, 90.0, 50.0, 100.0) < division(p, 110.0, 50.0, 100.0));
         }
     }
@@ -457,13 +471,13 @@ mod tests {
         let p = 0.01;
         // Steep form with xm = x0 (zero denominator), xm < x0, and an overflowing denominator.
         for (x0, xm) in [(100.0, 100.0), (120.0, 100.0), (-f64::MAX, f64::MAX / 2.0)] {
-            assert_eq!(death_steep(p, xm * 0.99, x0, xm), 1.0);
-            assert_eq!(death_steep(p, xm, x0, xm), p);
-            assert_eq!(death_steep(p, xm * 1.01, x0, xm), 0.0);
+            assert_eq!(death_exponential(p, xm * 0.99, x0, xm), 1.0);
+            assert_eq!(death_exponential(p, xm, x0, xm), p);
+            assert_eq!(death_exponential(p, xm * 1.01, x0, xm), 0.0);
         }
         // ... which is the limit of a vanishing positive denominator.
-        assert!(death_steep(p, 99.0, 100.0 - 1e-9, 100.0) == 1.0);
-        assert!(death_steep(p, 101.0, 100.0 - 1e-9, 100.0) < 1e-300);
+        assert!(death_exponential(p, 99.0, 100.0 - 1e-9, 100.0) == 1.0);
+        assert!(death_exponential(p, 101.0, 100.0 - 1e-9, 100.0) < 1e-300);
         // Logistic forms with x0 = 0 or x0 < 0.
         for x0 in [0.0, -5.0] {
             assert_eq!(death_logistic(p, 99.0, x0, 100.0), 1.0);
@@ -484,27 +498,40 @@ mod tests {
             assert_eq!(death_logistic(p, -1e300, 1e-300, 0.0), 1.0);
             assert_eq!(division(p, 1e300, 1e-300, 0.0), 1.0);
             assert_eq!(division(p, -1e300, 1e-300, 0.0), 0.0);
-            assert_eq!(death_steep(p, 1e300, 0.0, 1e-300), 0.0);
-            assert_eq!(death_steep(p, -1e300, 0.0, 1e-300), 1.0);
-            assert_eq!(death_steep(p, f64::INFINITY, 0.0, 1.0), 0.0);
-            assert_eq!(death_steep(p, f64::NEG_INFINITY, 0.0, 1.0), 1.0);
+            assert_eq!(death_exponential(p, 1e300, 0.0, 1e-300), 0.0);
+            assert_eq!(death_exponential(p, -1e300, 0.0, 1e-300), 1.0);
+            assert_eq!(death_exponential(p, f64::INFINITY, 0.0, 1.0), 0.0);
+            assert_eq!(death_exponential(p, f64::NEG_INFINITY, 0.0, 1.0), 1.0);
         }
     }
 
     #[test]
-    fn death_form_parameter_is_exactly_one_or_two() {
-        assert_eq!(DeathForm::from_param("area", 1.0), Ok(DeathForm::Steep));
-        assert_eq!(DeathForm::from_param("area", 2.0), Ok(DeathForm::Logistic));
-        for bad in [0.0, 1.5, 3.0, -1.0] {
-            let err = DeathForm::from_param("area", bad).unwrap_err();
-            assert!(
-                err.contains("`area.death_form` must be 1") && err.contains("got"),
-                "{err}"
-            );
+    fn death_form_is_a_choice_of_the_two_forms_by_name() {
+        use std::collections::BTreeMap;
+        use tessera_core::registry::{ParamValue, PluginInfo};
+        const INFO: PluginInfo = PluginInfo {
+            name: "area",
+            description: "",
+            params: &[death_form_param(DeathForm::Logistic)],
+        };
+        assert_eq!(DEATH_FORMS.len(), DeathForm::ALL.len());
+        for (f, c) in DeathForm::ALL.into_iter().zip(DEATH_FORMS) {
+            assert_eq!(f.name(), c.name);
+            let given = BTreeMap::from([("death_form".to_string(), ParamValue::from(c.name))]);
+            let params = Params::resolve(&INFO, &given).unwrap();
+            assert_eq!(DeathForm::from_params("area", &params), Ok(f));
         }
-        for f in [DeathForm::Steep, DeathForm::Logistic] {
-            assert_eq!(DeathForm::from_param("x", f.as_param()), Ok(f));
-            assert_eq!(death_form_param(f).default, f.as_param());
+        let default = Params::defaults(&INFO).unwrap();
+        assert_eq!(DeathForm::from_params("area", &default), Ok(DeathForm::Logistic));
+        for bad in [ParamValue::from(2.0), ParamValue::from("steep")] {
+            let given = BTreeMap::from([("death_form".to_string(), bad)]);
+            let errs = Params::resolve(&INFO, &given).unwrap_err();
+            assert!(
+                errs.len() == 1
+                    && errs[0]
+                        .contains("`area.death_form` is a choice: write one of `exponential`, `logistic`"),
+                "{errs:?}"
+            );
         }
     }
 
@@ -535,7 +562,7 @@ mod tests {
         #[test]
         fn forms_are_monotonic(p in any_p(), a in wide(1e6), b in wide(1e6), x0 in wide(1e6), xm in wide(1e6)) {
             let (lo, hi) = if a <= b { (a, b) } else { (b, a) };
-            prop_assert!(geq(death_steep(p, lo, x0, xm), death_steep(p, hi, x0, xm)));
+            prop_assert!(geq(death_exponential(p, lo, x0, xm), death_exponential(p, hi, x0, xm)));
             prop_assert!(geq(death_logistic(p, lo, x0, xm), death_logistic(p, hi, x0, xm)));
             prop_assert!(geq(division(p, hi, x0, xm), division(p, lo, x0, xm)));
         }

@@ -26,7 +26,6 @@ pub fn register(reg: &mut Registry) -> Result<(), RegistryError> {
 
 #[cfg(test)]
 mod tests {
-    use std::collections::BTreeMap;
     use tessera_core::registry::Params;
 
     #[test]
@@ -35,7 +34,7 @@ mod tests {
         for name in ["none", "random", "area", "perimeter", "shape", "clock"] {
             let entry = reg.fate(name).unwrap_or_else(|e| panic!("{e}"));
             assert_eq!(entry.info.name, name);
-            let params = Params::resolve(&entry.info, &BTreeMap::new()).unwrap();
+            let params = Params::defaults(&entry.info).unwrap();
             assert!((entry.factory)(&params).is_ok(), "{name}");
         }
     }

@@ -22,8 +22,8 @@
 //! at every cycle, whatever `p`. Perimeters in µm, areas in µm²; `p` is
 //! dimensionless, per fate cycle.
 //!
-//! Death uses the steep form 1 by default, as in the paper; `death_form = 2`
-//! selects the logistic `1/(1 + (1/p − 1)(1/p)^((P_i − P_m)/P_0))`. Edge cases
+//! Death uses the exponential form 1 by default, as in the paper;
+//! `death_form: logistic` selects `1/(1 + (1/p − 1)(1/p)^((P_i − P_m)/P_0))`. Edge cases
 //! (`NaN`, `p` at 0 or 1, `P_m ≤ P_0`) follow the conventions of
 //! [`common`](super::common).
 
@@ -35,7 +35,7 @@ use tessera_core::registry::{Params, PluginInfo};
 pub const INFO: PluginInfo = PluginInfo {
     name: "perimeter",
     description: "Table 1 perimeter rule: short-perimeter cells die more, long-perimeter cells divide more",
-    params: &[P_PARAM, death_form_param(DeathForm::Steep)],
+    params: &[P_PARAM, death_form_param(DeathForm::Exponential)],
 };
 
 /// The rule.
@@ -43,7 +43,7 @@ pub const INFO: PluginInfo = PluginInfo {
 pub struct PerimeterFate {
     /// Baseline probability per fate cycle, in `[0, 1]`.
     pub p: f64,
-    /// Death form (default [`DeathForm::Steep`]).
+    /// Death form (default [`DeathForm::Exponential`]).
     pub death_form: DeathForm,
 }
 
@@ -61,9 +61,9 @@ impl PerimeterFate {
     }
 }
 
-/// Factory: reads `p` and `death_form` (which must be exactly 1 or 2).
+/// Factory: reads `p` and the `death_form` choice.
 pub fn build(params: &Params) -> Result<Box<dyn FateRule>, Vec<String>> {
-    let death_form = DeathForm::from_param(INFO.name, params.get("death_form")).map_err(|e| vec![e])?;
+    let death_form = DeathForm::from_params(INFO.name, params).map_err(|e| vec![e])?;
     Ok(Box::new(PerimeterFate {
         p: params.get("p"),
         death_form,
@@ -90,7 +90,7 @@ mod tests {
     use std::f64::consts::PI;
     use tessera_core::fate::ReferenceMeans;
 
-    const FORMS: [DeathForm; 2] = [DeathForm::Steep, DeathForm::Logistic];
+    const FORMS: [DeathForm; 2] = DeathForm::ALL;
 
     fn rule(p: f64, death_form: DeathForm) -> PerimeterFate {
         PerimeterFate { p, death_form }
@@ -123,7 +123,7 @@ mod tests {
     #[test]
     fn closed_form_points() {
         assert!(close(circle_perimeter(100.0 / PI), 20.0, 1e-15));
-        let r = rule(0.1, DeathForm::Steep);
+        let r = rule(0.1, DeathForm::Exponential);
         // e = (P − 20)/10.
         assert!(close(r.probabilities_of(&round(40.0)).death, 0.01, 1e-13)); // e = 2
         assert!(close(
@@ -180,14 +180,18 @@ mod tests {
 
     #[test]
     fn factory_defaults_and_validation() {
-        let params = Params::resolve(&INFO, &BTreeMap::new()).unwrap();
-        assert_eq!((params.get("p"), params.get("death_form")), (0.01, 1.0));
+        let params = Params::defaults(&INFO).unwrap();
+        assert_eq!(
+            (params.get("p"), params.choice("death_form")),
+            (0.01, "exponential")
+        );
         assert!(build(&params).is_ok());
         let given = BTreeMap::from([("death_form".to_string(), 3.0)]);
-        match build(&Params::resolve(&INFO, &given).unwrap()) {
-            Ok(_) => panic!("death_form = 3 accepted"),
-            Err(errs) => assert!(errs[0].contains("`perimeter.death_form` must be 1"), "{errs:?}"),
-        }
+        let errs = Params::resolve(&INFO, &given).unwrap_err();
+        assert!(
+            errs[0].contains("`perimeter.death_form` is a choice: write one of `exponential`, `logistic`; got the number 3"),
+            "{errs:?}"
+        );
         let given = BTreeMap::from([("p".to_string(), 1.5)]);
         let errs = Params::resolve(&INFO, &given).unwrap_err();
         assert!(

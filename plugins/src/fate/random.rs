@@ -78,7 +78,7 @@ mod tests {
 
     #[test]
     fn default_and_out_of_range_p() {
-        let params = Params::resolve(&INFO, &BTreeMap::new()).unwrap();
+        let params = Params::defaults(&INFO).unwrap();
         assert_eq!(params.get("p"), 0.01);
         assert!(build(&params).is_ok());
         let given = BTreeMap::from([("p".to_string(), 1.5)]);

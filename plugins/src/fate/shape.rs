@@ -22,8 +22,8 @@
 //! under the cut-off; a cell with `A = P = 0` has an undefined shape index and
 //! also gets 0 (see [`common`](super::common)).
 //!
-//! Death uses the steep form 1 by default, as in the paper; `death_form = 2`
-//! selects the logistic `1/(1 + (1/p − 1)(1/p)^((S_i − S_m)/S_0))`. The min(1, ·)
+//! Death uses the exponential form 1 by default, as in the paper;
+//! `death_form: logistic` selects `1/(1 + (1/p − 1)(1/p)^((S_i − S_m)/S_0))`. The min(1, ·)
 //! is not in Table 1 for this rule, but is a no-op there since `S_i ≥ S_0`
 //! (isoperimetric inequality); it only guards inconsistent inputs.
 
@@ -38,7 +38,7 @@ pub const INFO: PluginInfo = PluginInfo {
         "Table 1 shape rule (S = P/√A): round cells die more, elongated cells divide more; none for S ≥ s_max",
     params: &[
         P_PARAM,
-        death_form_param(DeathForm::Steep),
+        death_form_param(DeathForm::Exponential),
         ParamSpec::new(
             "s_max",
             6.0,
@@ -54,7 +54,7 @@ pub const INFO: PluginInfo = PluginInfo {
 pub struct ShapeFate {
     /// Baseline probability per fate cycle, in `[0, 1]`.
     pub p: f64,
-    /// Death form (default [`DeathForm::Steep`]).
+    /// Death form (default [`DeathForm::Exponential`]).
     pub death_form: DeathForm,
     /// Cut-off shape index (default 6).
     pub s_max: f64,
@@ -78,7 +78,7 @@ impl ShapeFate {
 
 /// Factory: reads `p`, `death_form` (which must be exactly 1 or 2) and `s_max`.
 pub fn build(params: &Params) -> Result<Box<dyn FateRule>, Vec<String>> {
-    let death_form = DeathForm::from_param(INFO.name, params.get("death_form")).map_err(|e| vec![e])?;
+    let death_form = DeathForm::from_params(INFO.name, params).map_err(|e| vec![e])?;
     Ok(Box::new(ShapeFate {
         p: params.get("p"),
         death_form,
@@ -105,7 +105,7 @@ mod tests {
     use std::collections::BTreeMap;
     use tessera_core::fate::ReferenceMeans;
 
-    const FORMS: [DeathForm; 2] = [DeathForm::Steep, DeathForm::Logistic];
+    const FORMS: [DeathForm; 2] = DeathForm::ALL;
 
     fn rule(p: f64, death_form: DeathForm) -> ShapeFate {
         ShapeFate {
@@ -138,7 +138,7 @@ mod tests {
             }
         }
         // Through area and perimeter: A = 100, P = 42.97 → S = 4.297 up to rounding.
-        let pr = rule(0.01, DeathForm::Steep).probabilities_of(&cell(100.0, 42.97));
+        let pr = rule(0.01, DeathForm::Exponential).probabilities_of(&cell(100.0, 42.97));
         assert!(
             close(pr.death, 0.01, 1e-12) && close(pr.division, 0.01, 1e-12),
             "{pr:?}"
@@ -148,7 +148,7 @@ mod tests {
     #[test]
     fn closed_form_points() {
         let (sm, p) = (PAPER_MEANS.shape, 0.25);
-        let r = rule(p, DeathForm::Steep);
+        let r = rule(p, DeathForm::Exponential);
         // Form 1 with e = 2 at S = S_0 + 2(S_m − S_0): p² = 1/16.
         let s = S_0 + 2.0 * (sm - S_0);
         assert!(s < 6.0);
@@ -189,7 +189,7 @@ mod tests {
                 assert_eq!(r.probabilities_of(&with_shape(s, 4.297)), NO_FATE, "S = {s}");
             }
             // Just below the cut-off, form-1 death is already below p³ (see the module docs).
-            if f == DeathForm::Steep {
+            if f == DeathForm::Exponential {
                 assert!(below.death < 0.01f64.powi(3));
             }
             // A custom cut-off.
@@ -201,7 +201,7 @@ mod tests {
 
     #[test]
     fn degenerate_cells_are_left_alone() {
-        let r = rule(0.5, DeathForm::Steep);
+        let r = rule(0.5, DeathForm::Exponential);
         for (a, per) in [
             (0.0, 10.0),
             (0.0, 0.0),
@@ -246,17 +246,20 @@ mod tests {
 
     #[test]
     fn factory_defaults_and_validation() {
-        let params = Params::resolve(&INFO, &BTreeMap::new()).unwrap();
+        let params = Params::defaults(&INFO).unwrap();
         assert_eq!(
-            (params.get("p"), params.get("death_form"), params.get("s_max")),
-            (0.01, 1.0, 6.0)
+            (params.get("p"), params.choice("death_form"), params.get("s_max")),
+            (0.01, "exponential", 6.0)
         );
         assert!(build(&params).is_ok());
         let given = BTreeMap::from([("death_form".to_string(), 3.0)]);
-        match build(&Params::resolve(&INFO, &given).unwrap()) {
-            Ok(_) => panic!("death_form = 3 accepted"),
-            Err(errs) => assert!(errs[0].contains("`shape.death_form` must be 1"), "{errs:?}"),
-        }
+        let errs = Params::resolve(&INFO, &given).unwrap_err();
+        assert!(
+            errs[0].contains(
+                "`shape.death_form` is a choice: write one of `exponential`, `logistic`; got the number 3"
+            ),
+            "{errs:?}"
+        );
         let given = BTreeMap::from([("p".to_string(), 1.5), ("s_max".to_string(), 3.0)]);
         let errs = Params::resolve(&INFO, &given).unwrap_err();
         assert_eq!(errs.len(), 2, "{errs:?}");

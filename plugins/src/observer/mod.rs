@@ -50,7 +50,7 @@ mod tests {
             "energy_terms",
         ] {
             let entry = reg.observer(name).unwrap_or_else(|e| panic!("{e}"));
-            let params = Params::resolve(&entry.info, &BTreeMap::new()).unwrap();
+            let params = Params::defaults(&entry.info).unwrap();
             let obs = (entry.factory)(&params).unwrap_or_else(|e| panic!("{name}: {e:?}"));
             let columns = obs.columns();
             assert!(columns.iter().all(|c| !c.is_empty()));

@@ -20,15 +20,16 @@
 //! tracked cells per interval), `interval_hours` and per cell type
 //! `mean.<type>`.
 //!
-//! A cell's position `r_i` is its generator (`position: 0`, the default and
-//! the paper's) or its polygon's centroid (`position: 1`; the observer then
-//! declares [`Quantities::CENTROID`] and the engine maintains it).
+//! A cell's position `r_i` is its generator (`position: generator`, the
+//! default and the paper's) or its polygon's centroid (`position: centroid`;
+//! the observer then declares [`Quantities::CENTROID`] and the engine
+//! maintains it).
 
 use tessera_core::cell::CellTypeId;
 use tessera_core::geometry::{CellId, Vec2};
 use tessera_core::observer::{Observer, ObserverContext};
 use tessera_core::quantity::Quantities;
-use tessera_core::registry::{ParamSpec, Params, PluginInfo};
+use tessera_core::registry::{Choice, ParamSpec, Params, PluginInfo};
 
 /// Registry entry.
 pub const INFO: PluginInfo = PluginInfo {
@@ -47,12 +48,20 @@ pub const INFO: PluginInfo = PluginInfo {
 };
 
 /// The `position` parameter of the displacement observers (`speed`, `msd`).
-pub(crate) const POSITION_PARAM: ParamSpec = ParamSpec::new(
-    "position",
-    0.0,
-    "1",
-    "a cell's position: 0 = its generator (the paper's), 1 = its polygon's centroid",
-);
+pub(crate) const POSITION_PARAM: ParamSpec =
+    ParamSpec::choice("position", "generator", POSITIONS, "what a cell's position is");
+
+/// The options of `position`.
+pub const POSITIONS: &[Choice] = &[
+    Choice {
+        name: "generator",
+        description: "its generator, the Voronoi seed the Monte Carlo moves (the paper's)",
+    },
+    Choice {
+        name: "centroid",
+        description: "the centroid of its clipped polygon (the engine then maintains centroids)",
+    },
+];
 
 /// What a displacement observer takes as a cell's position.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -74,24 +83,21 @@ impl Position {
     }
 }
 
-/// Read the `position` parameter: 0 (generator) or 1 (centroid).
+/// Read the `position` choice (`Params` lets only [`POSITIONS`] through).
 pub(crate) fn position_param(p: &Params, plugin: &str, errors: &mut Vec<String>) -> Position {
-    let v = p.get("position");
-    if v == 0.0 {
-        Position::Generator
-    } else if v == 1.0 {
-        Position::Centroid
-    } else {
-        errors.push(format!(
-            "`{plugin}.position` must be 0 (generator) or 1 (centroid), got {v}"
-        ));
-        Position::Generator
+    match p.choice("position") {
+        "generator" => Position::Generator,
+        "centroid" => Position::Centroid,
+        other => {
+            errors.push(format!("`{plugin}.position`: no position is called `{other}`"));
+            Position::Generator
+        }
     }
 }
 
 /// The message of a displacement observer whose engine does not maintain centroids.
 pub(crate) const NO_CENTROIDS: &str =
-    "position 1 (centroid) needs the engine to maintain centroids; run it through the run loop or call Engine::require";
+    "position `centroid` needs the engine to maintain centroids; run it through the run loop or call Engine::require";
 
 /// Read an integer-valued parameter (declared with a range ≥ 1).
 pub(crate) fn integer_param(p: &Params, plugin: &str, name: &str, errors: &mut Vec<String>) -> u64 {

@@ -366,7 +366,7 @@ fn all_observers() -> Vec<Box<dyn Observer>> {
         .iter()
         .filter_map(|name| {
             let entry = reg.observer(name).ok()?;
-            let params = tessera_core::registry::Params::resolve(&entry.info, &Default::default()).ok()?;
+            let params = tessera_core::registry::Params::defaults(&entry.info).ok()?;
             (entry.factory)(&params).ok()
         })
         .collect()
