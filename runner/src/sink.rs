@@ -32,7 +32,7 @@ fn csv_row(out: &mut String, values: impl IntoIterator<Item = f64>) {
 /// `write_all`) when this many bytes are pending, at checkpoints and at the end.
 const PENDING_ROWS_BYTES: usize = 64 * 1024;
 
-/// What the CLI adds to a checkpoint: how long `timeseries.csv` was when it
+/// What the run directory adds to a checkpoint: how long `timeseries.csv` was when it
 /// was taken, and the digest of the resolved scenario it belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub(crate) struct CheckpointExtra {

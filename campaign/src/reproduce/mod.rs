@@ -19,8 +19,8 @@
 //! The library prints nothing: progress goes through a callback, the report
 //! comes back as a value and as files in the output directory.
 //!
-//! The code follows the stages: [`plan`](self) turns the configuration into
-//! jobs, `execute` runs one job, and each stage's comparisons with the paper
+//! The code follows the stages: `plan.rs` turns the configuration into
+//! jobs, `execute.rs` runs one job, and each stage's comparisons with the paper
 //! and its section of the report live in its own file (`initial.rs`,
 //! `homeostasis.rs`, `compression.rs` for Table 3 and the sweep,
 //! `channel.rs`, `sorting.rs` for de-mixing and mixing); `report.rs` writes

@@ -10,7 +10,7 @@
 //! run is deterministic, so the campaign is too.
 //!
 //! This module does no printing: progress goes through a callback and the
-//! results come back as values; the CLI writes and prints.
+//! results come back as values and files (`write_table3`, `write_sweep`).
 
 mod sweep;
 mod table3;
