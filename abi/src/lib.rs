@@ -1,5 +1,9 @@
 //! The stable binary interface between Tessera and user plugins.
 //!
+//! **May depend on:** no workspace crate, only `abi_stable`: it is compiled
+//! into every user plugin, so it stays the interface and nothing else (the
+//! host side, which opens and checks libraries, is `tessera-loader`).
+//!
 //! A user plugin is a `cdylib` that depends on this crate (and on
 //! `abi_stable` for the export attribute). It implements one or more of the
 //! plain Rust traits [`UserFateRule`], [`UserEnergyTerm`] and

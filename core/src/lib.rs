@@ -4,6 +4,9 @@
 //! traits (energy terms, fate rules, boundaries, observers), the plugin
 //! registry and the Metropolis Monte Carlo engine.
 //!
+//! **May depend on:** no other workspace crate; it is the base every other
+//! one builds on (`spade`, `rand`, `serde`, `postcard`).
+//!
 //! **Architecture invariant:** this crate never does file IO and never prints;
 //! it returns typed errors and logs through `tracing`.
 //!

@@ -7,6 +7,11 @@
 //! magnitude). No file IO, no printing: the `tessera fit` command
 //! (`tessera_report::fit_report`) reads CSV files and writes `fit.json`.
 //!
+//! **May depend on:** no other workspace crate (`nalgebra`, `serde`).
+//!
+//! **Architecture invariant:** a fit never returns NaN silently: a
+//! non-finite interval is `±∞` with a reason.
+//!
 //! ```
 //! use tessera_fit::{fit_all, FitOptions};
 //! // A Maxwell trace: μ = 2 pN/nm, η = 400 pN·Iter/nm at ε̇ = 2 nm/Iter.

@@ -4,7 +4,11 @@
 //! walls, the `none` fate rule and the shape-statistics observer. Each lives
 //! in its own file and registers under a stable name in [`register_builtins`].
 //!
+//! **May depend on:** `tessera-core` only (the traits it implements).
+//!
 //! **Architecture invariant:** plugins compute; they never mutate the tissue.
+//! A parameter that selects one of several behaviours is a named choice
+//! (`ParamSpec::choice`), never a number. No IO, no printing.
 
 pub mod boundary;
 mod checkpoint;

@@ -9,6 +9,10 @@
 //! ```
 //!
 //! Each model gets its `config` as RON text and validates it itself.
+//!
+//! **May depend on:** `tessera-abi` only, like every user plugin (plus
+//! `abi_stable`, `serde` and `ron` for its config); never on Tessera's
+//! other crates.
 
 // ANCHOR: imports
 pub mod clock;
