@@ -1,7 +1,7 @@
 //! Checkpoints: everything a run needs to continue exactly where it stopped.
 //!
 //! A [`Checkpoint`] holds the engine's whole state ([`EngineSnapshot`]: the
-//! tessellation with spade's arrays as they are, cached energies, records and
+//! tessellation with its triangulation as it is, cached energies, records and
 //! lineage, fate timers, counters and the RNG), the run loop's own counters
 //! ([`LoopState`]), and each plugin's saved state ([`PluginState`]). Restoring
 //! it into an engine built from the same scenario continues the Markov chain
@@ -27,8 +27,9 @@ use serde::{Deserialize, Serialize};
 
 /// First bytes of every checkpoint.
 pub const MAGIC: &[u8; 8] = b"TESSCKPT";
-/// Version of the checkpoint encoding; bumped whenever any saved type changes.
-pub const VERSION: u32 = 1;
+/// Version of the checkpoint encoding; bumped whenever any saved type
+/// changes (2: the tessellation names its backend, spade or kinetic).
+pub const VERSION: u32 = 2;
 
 /// The fate cycle's state: marks and their end times, protection, the next
 /// id, the starting population and the counters. The rule itself is not

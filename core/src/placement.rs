@@ -55,18 +55,26 @@ pub fn uniform_random(domain: &Polygon, n: usize, rng: &mut SimRng) -> Result<Ve
 /// Sorts points (inside the box `[lo, hi]`) by their index on a Hilbert curve
 /// of order 16 over the box; stable, so equal indices keep their order.
 pub fn sort_hilbert(points: &mut [Vec2], lo: Vec2, hi: Vec2) {
+    sort_hilbert_by(points, lo, hi, |&p| p);
+}
+
+/// [`sort_hilbert`] for items with a position.
+pub fn sort_hilbert_by<T: Copy>(items: &mut [T], lo: Vec2, hi: Vec2, pos: impl Fn(&T) -> Vec2) {
     const SIDE: f64 = 65_536.0;
     let w = (hi.x - lo.x).max(f64::MIN_POSITIVE);
     let h = (hi.y - lo.y).max(f64::MIN_POSITIVE);
     let cell =
         |v: f64, o: f64, s: f64| -> u32 { (((v - o) / s * SIDE) as i64).clamp(0, SIDE as i64 - 1) as u32 };
-    let mut keyed: Vec<(u64, Vec2)> = points
+    let mut keyed: Vec<(u64, T)> = items
         .iter()
-        .map(|&p| (hilbert_index(cell(p.x, lo.x, w), cell(p.y, lo.y, h)), p))
+        .map(|it| {
+            let p = pos(it);
+            (hilbert_index(cell(p.x, lo.x, w), cell(p.y, lo.y, h)), *it)
+        })
         .collect();
     keyed.sort_by_key(|&(k, _)| k);
-    for (dst, (_, p)) in points.iter_mut().zip(keyed) {
-        *dst = p;
+    for (dst, (_, it)) in items.iter_mut().zip(keyed) {
+        *dst = it;
     }
 }
 

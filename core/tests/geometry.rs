@@ -9,7 +9,8 @@
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use tessera_core::geometry::{
-    clip_cell, CellGeometry, CellId, MoveError, Neighbor, Polygon, PolygonError, Tessellation, Vec2,
+    clip_cell, CellGeometry, CellId, MoveError, Neighbor, Polygon, PolygonError, Tessellation,
+    TessellationKind, Vec2,
 };
 
 // ---------------------------------------------------------------------------
@@ -289,8 +290,8 @@ fn random_points(rng: &mut ChaCha8Rng, n: usize, lo: Vec2, hi: Vec2) -> Vec<Vec2
         .collect()
 }
 
-fn check_box(points: &[Vec2], l: f64, what: &str) -> Tessellation {
-    let t = Tessellation::new(box_domain(l), &with_ids(points)).unwrap();
+fn check_box(kind: TessellationKind, points: &[Vec2], l: f64, what: &str) -> Tessellation {
+    let t = Tessellation::with_kind(kind, box_domain(l), &with_ids(points)).unwrap();
     check_reference(&t, &box_pieces(l), what);
     t
 }
@@ -299,15 +300,14 @@ fn check_box(points: &[Vec2], l: f64, what: &str) -> Tessellation {
 // Static configurations
 // ---------------------------------------------------------------------------
 
-#[test]
-fn square_lattice_centres() {
+fn square_lattice_centres(kind: TessellationKind) {
     let mut p = Vec::new();
     for i in 0..30 {
         for j in 0..30 {
             p.push(Vec2::new(5.0 + 10.0 * i as f64, 5.0 + 10.0 * j as f64));
         }
     }
-    let t = check_box(&p, 300.0, "square lattice");
+    let t = check_box(kind, &p, 300.0, "square lattice");
     for &id in t.ids() {
         let g = t.geometry(id);
         assert!((g.area - 100.0).abs() < 1e-9);
@@ -316,19 +316,17 @@ fn square_lattice_centres() {
     }
 }
 
-#[test]
-fn square_lattice_on_walls_and_corners() {
+fn square_lattice_on_walls_and_corners(kind: TessellationKind) {
     let mut p = Vec::new();
     for i in 0..=30 {
         for j in 0..=30 {
             p.push(Vec2::new(10.0 * i as f64, 10.0 * j as f64));
         }
     }
-    check_box(&p, 300.0, "wall lattice");
+    check_box(kind, &p, 300.0, "wall lattice");
 }
 
-#[test]
-fn hexagonal_lattice() {
+fn hexagonal_lattice(kind: TessellationKind) {
     let h = 10.0 * 3f64.sqrt() / 2.0;
     let mut p = Vec::new();
     for k in 0..34 {
@@ -340,31 +338,29 @@ fn hexagonal_lattice() {
             }
         }
     }
-    check_box(&p, 300.0, "hex lattice");
+    check_box(kind, &p, 300.0, "hex lattice");
 }
 
-#[test]
-fn collinear_generators() {
+fn collinear_generators(kind: TessellationKind) {
     let row: Vec<Vec2> = (0..30).map(|i| Vec2::new(5.0 + 10.0 * i as f64, 150.0)).collect();
-    check_box(&row, 300.0, "one row");
+    check_box(kind, &row, 300.0, "one row");
     let diag: Vec<Vec2> = (0..20)
         .map(|i| Vec2::new(7.0 + 14.0 * i as f64, 7.0 + 14.0 * i as f64))
         .collect();
-    check_box(&diag, 300.0, "diagonal row");
+    check_box(kind, &diag, 300.0, "diagonal row");
     let mut rows = Vec::new();
     for y in [100.0, 150.0, 210.0] {
         for i in 0..30 {
             rows.push(Vec2::new(5.0 + 10.0 * i as f64, y));
         }
     }
-    check_box(&rows, 300.0, "parallel rows");
+    check_box(kind, &rows, 300.0, "parallel rows");
     // Two points only, and the collinear row on the wall.
     let wall: Vec<Vec2> = (0..=10).map(|i| Vec2::new(30.0 * i as f64, 0.0)).collect();
-    check_box(&wall, 300.0, "row on wall");
+    check_box(kind, &wall, 300.0, "row on wall");
 }
 
-#[test]
-fn near_duplicates() {
+fn near_duplicates(kind: TessellationKind) {
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     let base = random_points(&mut rng, 60, Vec2::new(1.0, 1.0), Vec2::new(299.0, 299.0));
     let mut p = Vec::new();
@@ -377,11 +373,10 @@ fn near_duplicates() {
         };
         p.push(*b + off);
     }
-    check_box(&p, 300.0, "near duplicates");
+    check_box(kind, &p, 300.0, "near duplicates");
 }
 
-#[test]
-fn generators_on_walls_and_corners() {
+fn generators_on_walls_and_corners(kind: TessellationKind) {
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     let mut p = vec![
         Vec2::new(0.0, 0.0),
@@ -399,29 +394,33 @@ fn generators_on_walls_and_corners() {
         Vec2::new(0.0, 0.0),
         Vec2::new(300.0, 300.0),
     ));
-    check_box(&p, 300.0, "walls and corners");
+    check_box(kind, &p, 300.0, "walls and corners");
 }
 
-#[test]
-fn random_sets() {
+fn random_sets(kind: TessellationKind) {
     for seed in [1u64, 2, 3] {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let n = [50, 200, 400][seed as usize - 1];
         let p = random_points(&mut rng, n, Vec2::new(0.0, 0.0), Vec2::new(300.0, 300.0));
-        check_box(&p, 300.0, &format!("random seed {seed}"));
+        check_box(kind, &p, 300.0, &format!("random seed {seed}"));
     }
 }
 
-#[test]
-fn few_cells() {
-    let t = Tessellation::new(box_domain(300.0), &[]).unwrap();
+fn few_cells(kind: TessellationKind) {
+    let t = Tessellation::with_kind(kind, box_domain(300.0), &[]).unwrap();
     assert!(t.is_empty());
     assert_eq!(t.len(), 0);
-    let one = check_box(&[Vec2::new(10.0, 20.0)], 300.0, "N=1");
+    let one = check_box(kind, &[Vec2::new(10.0, 20.0)], 300.0, "N=1");
     let g = one.geometry(one.ids()[0]);
     assert!((g.area - 90000.0).abs() < 1e-9 && (g.perimeter - 1200.0).abs() < 1e-9);
-    check_box(&[Vec2::new(10.0, 20.0), Vec2::new(200.0, 250.0)], 300.0, "N=2");
     check_box(
+        kind,
+        &[Vec2::new(10.0, 20.0), Vec2::new(200.0, 250.0)],
+        300.0,
+        "N=2",
+    );
+    check_box(
+        kind,
         &[
             Vec2::new(10.0, 20.0),
             Vec2::new(200.0, 250.0),
@@ -431,6 +430,7 @@ fn few_cells() {
         "N=3",
     );
     check_box(
+        kind,
         &[
             Vec2::new(10.0, 20.0),
             Vec2::new(20.0, 40.0),
@@ -440,7 +440,7 @@ fn few_cells() {
         "N=3 collinear",
     );
     // Grow from empty.
-    let mut t = Tessellation::new(box_domain(300.0), &[]).unwrap();
+    let mut t = Tessellation::with_kind(kind, box_domain(300.0), &[]).unwrap();
     t.insert_cell(4, Vec2::new(1.0, 2.0)).unwrap();
     assert_eq!(t.affected(), &[4]);
     assert!((t.geometry(4).area - 90000.0).abs() < 1e-9);
@@ -454,8 +454,7 @@ fn few_cells() {
     assert!(t.is_empty());
 }
 
-#[test]
-fn non_convex_channel() {
+fn non_convex_channel(kind: TessellationKind) {
     let mut rng = ChaCha8Rng::seed_from_u64(42);
     let mut p = random_points(&mut rng, 60, Vec2::new(0.0, 0.0), Vec2::new(300.0, 300.0));
     p.extend(random_points(
@@ -466,22 +465,21 @@ fn non_convex_channel() {
     ));
     p.push(Vec2::new(300.0, 100.0)); // reflex corner of the mouth
     p.push(Vec2::new(360.0, 200.0)); // channel corner
-    let t = Tessellation::new(channel_domain(), &with_ids(&p)).unwrap();
+    let t = Tessellation::with_kind(kind, channel_domain(), &with_ids(&p)).unwrap();
     check_reference(&t, &channel_pieces(), "channel random");
 
     // Only box generators: the channel is shared among box cells.
     let p = random_points(&mut rng, 30, Vec2::new(0.0, 0.0), Vec2::new(300.0, 300.0));
-    let t = Tessellation::new(channel_domain(), &with_ids(&p)).unwrap();
+    let t = Tessellation::with_kind(kind, channel_domain(), &with_ids(&p)).unwrap();
     check_reference(&t, &channel_pieces(), "channel empty");
 }
 
-#[test]
-fn non_convex_two_piece_cell() {
+fn non_convex_two_piece_cell(kind: TessellationKind) {
     // Bisector 2x − y = 550 cuts the box corner and the channel tip off
     // for A: A's cell has two pieces (a bridge in Sutherland–Hodgman).
     let a = Vec2::new(295.0, 5.0);
     let b = Vec2::new(267.0, 19.0);
-    let t = Tessellation::new(channel_domain(), &[(0, a), (1, b)]).unwrap();
+    let t = Tessellation::with_kind(kind, channel_domain(), &[(0, a), (1, b)]).unwrap();
     check_reference(&t, &channel_pieces(), "two pieces");
     let g = t.geometry(0);
     assert!((g.area - 1850.0).abs() < 1e-9);
@@ -500,10 +498,10 @@ fn non_convex_two_piece_cell() {
         (3, Vec2::new(60.0, 40.0)),
         (4, Vec2::new(150.0, 160.0)),
     ];
-    let t = Tessellation::new(channel_domain(), &more).unwrap();
+    let t = Tessellation::with_kind(kind, channel_domain(), &more).unwrap();
     check_reference(&t, &channel_pieces(), "two pieces + more");
     // The same through the free function.
-    let t2 = Tessellation::new(channel_domain(), &[(0, a), (1, b)]).unwrap();
+    let t2 = Tessellation::with_kind(kind, channel_domain(), &[(0, a), (1, b)]).unwrap();
     let mut g = CellGeometry::default();
     clip_cell(&channel_domain(), a, &[(1, b)], &mut g);
     assert_eq!(&g, t2.geometry(0));
@@ -528,7 +526,7 @@ fn points_of(t: &Tessellation) -> Vec<(CellId, Vec2)> {
 
 /// Cached geometry equals a fresh build to 1e-9.
 fn check_fresh(t: &Tessellation, what: &str) {
-    let fresh = Tessellation::new(t.domain().clone(), &points_of(t)).unwrap();
+    let fresh = Tessellation::with_kind(TessellationKind::Spade, t.domain().clone(), &points_of(t)).unwrap();
     assert_eq!(fresh.ids(), t.ids());
     for &id in t.ids() {
         let (g, f) = (t.geometry(id), fresh.geometry(id));
@@ -572,7 +570,7 @@ fn check_affected(t: &Tessellation, before: &Snap, what: &str) {
     }
 }
 
-fn run_random_sequence(domain: Polygon, seed: u64, n: usize, steps: usize) {
+fn run_random_sequence(kind: TessellationKind, domain: Polygon, seed: u64, n: usize, steps: usize) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (lo, hi) = domain.bounding_box();
     let mut pts = Vec::new();
@@ -582,7 +580,7 @@ fn run_random_sequence(domain: Polygon, seed: u64, n: usize, steps: usize) {
             pts.push(p);
         }
     }
-    let mut t = Tessellation::new(domain.clone(), &with_ids(&pts)).unwrap();
+    let mut t = Tessellation::with_kind(kind, domain.clone(), &with_ids(&pts)).unwrap();
     let mut next_id = 10_000u32;
     let mut committed = snapshot(&t);
     for step in 0..steps {
@@ -645,27 +643,23 @@ fn run_random_sequence(domain: Polygon, seed: u64, n: usize, steps: usize) {
     check_fresh(&t, "final");
 }
 
-#[test]
-fn random_transactions_box() {
-    run_random_sequence(box_domain(300.0), 7, 80, 300);
+fn random_transactions_box(kind: TessellationKind) {
+    run_random_sequence(kind, box_domain(300.0), 7, 80, 300);
 }
 
-#[test]
-fn random_transactions_channel() {
-    run_random_sequence(channel_domain(), 8, 60, 300);
+fn random_transactions_channel(kind: TessellationKind) {
+    run_random_sequence(kind, channel_domain(), 8, 60, 300);
 }
 
-#[test]
-fn random_transactions_tiny() {
+fn random_transactions_tiny(kind: TessellationKind) {
     // Few cells: N passes through 0..5 repeatedly.
-    run_random_sequence(box_domain(50.0), 9, 2, 300);
+    run_random_sequence(kind, box_domain(50.0), 9, 2, 300);
 }
 
-#[test]
-fn moves_match_reference() {
+fn moves_match_reference(kind: TessellationKind) {
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     let p = random_points(&mut rng, 60, Vec2::new(0.0, 0.0), Vec2::new(300.0, 300.0));
-    let mut t = Tessellation::new(box_domain(300.0), &with_ids(&p)).unwrap();
+    let mut t = Tessellation::with_kind(kind, box_domain(300.0), &with_ids(&p)).unwrap();
     for _ in 0..200 {
         let ids = t.ids().to_vec();
         let id = ids[rng.random_range(0..ids.len())];
@@ -686,15 +680,14 @@ fn moves_match_reference() {
     check_fresh(&t, "moved to walls");
 }
 
-#[test]
-fn errors_leave_state_unchanged() {
+fn errors_leave_state_unchanged(kind: TessellationKind) {
     let p = [
         Vec2::new(10.0, 10.0),
         Vec2::new(50.0, 60.0),
         Vec2::new(200.0, 100.0),
         Vec2::new(120.0, 250.0),
     ];
-    let mut t = Tessellation::new(box_domain(300.0), &with_ids(&p)).unwrap();
+    let mut t = Tessellation::with_kind(kind, box_domain(300.0), &with_ids(&p)).unwrap();
     let ids = t.ids().to_vec();
     let snap = snapshot(&t);
     let target = t.position(ids[1]).unwrap();
@@ -768,25 +761,34 @@ fn errors_leave_state_unchanged() {
     // Constructor errors.
     let d = box_domain(300.0);
     assert_eq!(
-        Tessellation::new(d.clone(), &[(1, Vec2::new(1.0, 1.0)), (2, Vec2::new(1.0, 1.0))]).err(),
+        Tessellation::with_kind(
+            kind,
+            d.clone(),
+            &[(1, Vec2::new(1.0, 1.0)), (2, Vec2::new(1.0, 1.0))]
+        )
+        .err(),
         Some(MoveError::Coincident { id: 2, other: 1 })
     );
     assert_eq!(
-        Tessellation::new(d.clone(), &[(1, Vec2::new(1.0, 1.0)), (1, Vec2::new(2.0, 1.0))]).err(),
+        Tessellation::with_kind(
+            kind,
+            d.clone(),
+            &[(1, Vec2::new(1.0, 1.0)), (1, Vec2::new(2.0, 1.0))]
+        )
+        .err(),
         Some(MoveError::DuplicateId { id: 1 })
     );
     assert!(matches!(
-        Tessellation::new(d.clone(), &[(1, Vec2::new(1.0, 400.0))]),
+        Tessellation::with_kind(kind, d.clone(), &[(1, Vec2::new(1.0, 400.0))]),
         Err(MoveError::OutsideDomain { id: 1, .. })
     ));
     assert_eq!(
-        Tessellation::new(d, &[(1, Vec2::new(f64::INFINITY, 1.0))]).err(),
+        Tessellation::with_kind(kind, d, &[(1, Vec2::new(f64::INFINITY, 1.0))]).err(),
         Some(MoveError::NonFinite { id: 1 })
     );
 }
 
-#[test]
-fn neighbors_and_affected() {
+fn neighbors_and_affected(kind: TessellationKind) {
     let mut p = Vec::new();
     for i in 0..5 {
         for j in 0..5 {
@@ -796,7 +798,7 @@ fn neighbors_and_affected() {
             ));
         }
     }
-    let mut t = Tessellation::new(box_domain(50.0), &with_ids(&p)).unwrap();
+    let mut t = Tessellation::with_kind(kind, box_domain(50.0), &with_ids(&p)).unwrap();
     let id = t.ids()[12];
     let mut nb = Vec::new();
     t.neighbors(id, &mut nb);
@@ -817,11 +819,10 @@ fn neighbors_and_affected() {
     assert!(nb.is_empty());
 }
 
-#[test]
-fn set_domain_and_rebuild() {
+fn set_domain_and_rebuild(kind: TessellationKind) {
     let mut rng = ChaCha8Rng::seed_from_u64(21);
     let p = random_points(&mut rng, 100, Vec2::new(0.0, 0.0), Vec2::new(250.0, 300.0));
-    let mut t = Tessellation::new(box_domain(300.0), &with_ids(&p)).unwrap();
+    let mut t = Tessellation::with_kind(kind, box_domain(300.0), &with_ids(&p)).unwrap();
     let snap = snapshot(&t);
     let narrow = Polygon::rectangle(0.0, 0.0, 250.0, 300.0).unwrap();
     t.set_domain(narrow.clone()).unwrap();
@@ -944,11 +945,11 @@ fn polygon_contains_non_convex() {
 // Timing (run with --release --ignored)
 // ---------------------------------------------------------------------------
 
-fn time_moves(n: usize, reps: usize) -> f64 {
+fn time_moves(kind: TessellationKind, n: usize, reps: usize) -> f64 {
     let l = (n as f64).sqrt() * 10.0;
     let mut rng = ChaCha8Rng::seed_from_u64(99);
     let p = random_points(&mut rng, n, Vec2::new(0.0, 0.0), Vec2::new(l, l));
-    let mut t = Tessellation::new(box_domain(l), &with_ids(&p)).unwrap();
+    let mut t = Tessellation::with_kind(kind, box_domain(l), &with_ids(&p)).unwrap();
     let ids = t.ids().to_vec();
     let moves: Vec<(CellId, Vec2)> = (0..reps)
         .map(|_| {
@@ -970,17 +971,14 @@ fn time_moves(n: usize, reps: usize) -> f64 {
     dt * 1e6
 }
 
-#[test]
-#[ignore]
-fn timing_move_revert() {
+fn timing_move_revert(kind: TessellationKind) {
     for n in [1_000usize, 100_000] {
-        let us = time_moves(n, 100_000);
+        let us = time_moves(kind, n, 100_000);
         println!("N = {n}: move_cells + revert = {us:.3} µs per move");
     }
 }
 
-#[test]
-fn lattice_moves_stay_exact() {
+fn lattice_moves_stay_exact(kind: TessellationKind) {
     // Cocircular lattice: the in-place (no re-triangulation) move path must
     // refuse uncertain predicates and still give exact cells.
     let mut p = Vec::new();
@@ -989,7 +987,7 @@ fn lattice_moves_stay_exact() {
             p.push(Vec2::new(5.0 + 10.0 * i as f64, 5.0 + 10.0 * j as f64));
         }
     }
-    let mut t = Tessellation::new(box_domain(120.0), &with_ids(&p)).unwrap();
+    let mut t = Tessellation::with_kind(kind, box_domain(120.0), &with_ids(&p)).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(17);
     for step in 0..300 {
         let ids = t.ids().to_vec();
@@ -1008,3 +1006,31 @@ fn lattice_moves_stay_exact() {
     check_reference(&t, &box_pieces(120.0), "lattice after moves");
     check_fresh(&t, "lattice after moves");
 }
+
+// ---------------------------------------------------------------------------
+// Every test above, once per backend (the reference and spade are the
+// oracles of the kinetic backend)
+// ---------------------------------------------------------------------------
+
+macro_rules! per_backend {
+    ($kind:ident: $($name:ident),* $(,)?) => {
+        #[allow(non_snake_case)]
+        mod $kind {
+            use super::TessellationKind;
+            $(
+                #[test]
+                fn $name() {
+                    super::$name(TessellationKind::$kind);
+                }
+            )*
+            #[test]
+            #[ignore]
+            fn timing_move_revert() {
+                super::timing_move_revert(TessellationKind::$kind);
+            }
+        }
+    };
+}
+
+per_backend!(Spade: square_lattice_centres, square_lattice_on_walls_and_corners, hexagonal_lattice, collinear_generators, near_duplicates, generators_on_walls_and_corners, random_sets, few_cells, non_convex_channel, non_convex_two_piece_cell, random_transactions_box, random_transactions_channel, random_transactions_tiny, moves_match_reference, errors_leave_state_unchanged, neighbors_and_affected, set_domain_and_rebuild, lattice_moves_stay_exact);
+per_backend!(Kinetic: square_lattice_centres, square_lattice_on_walls_and_corners, hexagonal_lattice, collinear_generators, near_duplicates, generators_on_walls_and_corners, random_sets, few_cells, non_convex_channel, non_convex_two_piece_cell, random_transactions_box, random_transactions_channel, random_transactions_tiny, moves_match_reference, errors_leave_state_unchanged, neighbors_and_affected, set_domain_and_rebuild, lattice_moves_stay_exact);

@@ -4,13 +4,15 @@
 //! Units: every length is in µm, every area in µm².
 
 mod clip;
+mod kinetic;
 mod polygon;
+mod spade_tess;
 mod tessellation;
 mod vec2;
 
 pub use clip::{clip_cell, BRIDGE_TOL, EDGE_TOL};
 pub use polygon::{Polygon, PolygonError, BOUNDARY_TOL};
-pub use tessellation::{MoveCounts, MoveError, Tessellation};
+pub use tessellation::{KineticCounts, MoveCounts, MoveError, Tessellation, TessellationKind};
 pub use vec2::Vec2;
 
 use serde::{Deserialize, Serialize};

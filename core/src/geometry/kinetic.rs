@@ -1,0 +1,664 @@
+//! The kinetic backend of [`Tessellation`](super::Tessellation): our own
+//! Delaunay triangulation ([`mesh`]), moved vertex by vertex.
+//!
+//! A move whose star stays valid and Delaunay (CGAL's
+//! `is_delaunay_after_displacement` criterion: every star triangle stays
+//! counter-clockwise, every spoke and link edge passes the in-circle test)
+//! moves the vertex and nothing else; one that stays in its star's kernel
+//! is followed by Lawson flips from a local stack; one that leaves it
+//! removes the vertex (ear clipping) and inserts it again. No move is ever
+//! refused for how it was made: only states that are invalid in themselves
+//! (a generator on another one, or outside the domain) are errors.
+//!
+//! After the mesh changes, the circumcentres of the changed triangles are
+//! recomputed once, and the polygon of every cell with a changed triangle
+//! in its star is rebuilt from its star: straight from the cached
+//! circumcentres when they all lie inside a convex domain, by clipping the
+//! domain with the neighbours' bisectors otherwise (the cells at the walls,
+//! and every cell of a non-convex domain the direct polygon does not
+//! certify). A cell's polygon is a function of the mesh alone, so a
+//! checkpoint stores the mesh and recomputes the polygons.
+
+mod mesh;
+mod predicates;
+#[cfg(test)]
+mod tests;
+mod wire;
+
+use super::clip::{clip_cell_with, direct_from_vertices, vertex_inside, voronoi_direct, ClipScratch};
+use super::polygon::Polygon;
+use super::tessellation::{MoveCounts, MoveError};
+use super::vec2::Vec2;
+use super::{CellGeometry, CellId};
+use mesh::{rt, Mesh, MeshError, Moved, NIL, SENTINELS};
+
+/// How the moves of a kinetic tessellation went (diagnostics, not saved).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct KineticCounts {
+    /// Moves that kept the star valid and Delaunay (no flip).
+    pub in_place: u64,
+    /// Moves that stayed in the star's kernel and needed Lawson flips.
+    pub flipped: u64,
+    /// Moves that left the kernel: removal and re-insertion.
+    pub reinserted: u64,
+    /// Edge flips made (by moves, insertions and removals).
+    pub flips: u64,
+    /// Times the mesh was rebuilt from scratch because the exact predicates
+    /// could not be relied on (coordinates beyond their range; never seen).
+    pub rebuilds: u64,
+}
+
+#[derive(Clone, Debug)]
+enum Undo {
+    /// A vertex slot was given to cell `id` (`fresh`: appended).
+    Alloc {
+        v: u32,
+        fresh: bool,
+        id: CellId,
+    },
+    /// Cell `id` left slot `v`.
+    Free {
+        v: u32,
+        id: CellId,
+    },
+    Domain(Polygon),
+    /// The mesh was replaced; this is the old one, with its journal.
+    Mesh(Box<Mesh>),
+}
+
+/// The kinetic tessellation (see the module documentation).
+#[derive(Clone, Debug)]
+pub(crate) struct KineticTessellation {
+    domain: Polygon,
+    mesh: Mesh,
+    /// Cell id of each vertex slot (`NIL` for sentinels and free slots).
+    vid: Vec<CellId>,
+    /// Clipped Voronoi cell of each vertex slot.
+    geom: Vec<CellGeometry>,
+    /// Per slot: the `call` that last rebuilt its geometry.
+    gstamp: Vec<u32>,
+    /// Free vertex slots (a stack).
+    vfree: Vec<u32>,
+    index_of: Vec<u32>,
+    ids: Vec<CellId>,
+    journal: Vec<Undo>,
+    /// Geometry of slots as of the last commit, saved once per transaction.
+    saved: Vec<(u32, CellGeometry)>,
+    pool: Vec<CellGeometry>,
+    /// Slots whose geometry was saved in this transaction.
+    touched: Vec<u32>,
+    affected: Vec<CellId>,
+    /// Counts the geometry updates (one per changing call); `txn_start` is
+    /// its value when the transaction began.
+    call: u32,
+    txn_start: u32,
+    scratch: ClipScratch,
+    nbuf: Vec<(CellId, Vec2)>,
+    cbuf: Vec<Vec2>,
+    star: Vec<u32>,
+    vbuf: Vec<u32>,
+    counts: KineticCounts,
+}
+
+impl KineticTessellation {
+    /// See [`Tessellation::new`](super::Tessellation::new).
+    pub(crate) fn new(
+        domain: Polygon,
+        generators: &[(CellId, Vec2)],
+    ) -> Result<KineticTessellation, MoveError> {
+        super::tessellation::check_generators(&domain, generators)?;
+        let mut gens: Vec<(CellId, Vec2)> = generators
+            .iter()
+            .map(|&(id, p)| (id, mesh::mitigate(p)))
+            .collect();
+        let mut by_pos = gens.clone();
+        by_pos.sort_unstable_by(|a, b| {
+            a.1.x
+                .total_cmp(&b.1.x)
+                .then(a.1.y.total_cmp(&b.1.y))
+                .then(a.0.cmp(&b.0))
+        });
+        if let Some(w) = by_pos.windows(2).find(|w| w[0].1 == w[1].1) {
+            return Err(MoveError::Coincident {
+                id: w[1].0,
+                other: w[0].0,
+            });
+        }
+        let (lo, hi) = domain.bounding_box();
+        let s = mesh::sentinels(lo, hi);
+        if s.iter().any(|p| !(p.x.abs() < 1e50 && p.y.abs() < 1e50)) {
+            return Err(MoveError::NonFinite {
+                id: generators.first().map_or(0, |g| g.0),
+            });
+        }
+        // Vertex slots along a Hilbert curve over the domain, so that
+        // neighbouring cells are neighbours in memory.
+        crate::placement::sort_hilbert_by(&mut gens, lo, hi, |g| g.1);
+        let mut pos: Vec<Vec2> = s.to_vec();
+        pos.extend(gens.iter().map(|g| g.1));
+        let mesh = Mesh::build(pos, (SENTINELS..SENTINELS + gens.len() as u32).collect()).map_err(|_| {
+            MoveError::NonFinite {
+                id: generators.first().map_or(0, |g| g.0),
+            }
+        })?;
+        let mut vid = vec![NIL; SENTINELS as usize];
+        vid.extend(gens.iter().map(|g| g.0));
+        let mut t = KineticTessellation::from_parts(domain, mesh, vid, Vec::new());
+        t.recompute_all_geometry();
+        Ok(t)
+    }
+
+    /// Assembles a tessellation from a mesh and its slot table (geometry not
+    /// yet computed).
+    fn from_parts(domain: Polygon, mut mesh: Mesh, vid: Vec<CellId>, vfree: Vec<u32>) -> KineticTessellation {
+        mesh.start_recording();
+        let n = vid.len();
+        let mut ids: Vec<CellId> = vid.iter().copied().filter(|&id| id != NIL).collect();
+        ids.sort_unstable();
+        let mut index_of = vec![NIL; ids.last().map_or(0, |&m| m as usize + 1)];
+        for (v, &id) in vid.iter().enumerate() {
+            if id != NIL {
+                index_of[id as usize] = v as u32;
+            }
+        }
+        // (A decoded slot table's ids are bounded by its own id index,
+        // checked before this.)
+        KineticTessellation {
+            domain,
+            mesh,
+            vid,
+            geom: vec![CellGeometry::default(); n],
+            gstamp: vec![0; n],
+            vfree,
+            index_of,
+            ids,
+            journal: Vec::new(),
+            saved: Vec::new(),
+            pool: Vec::new(),
+            touched: Vec::new(),
+            affected: Vec::new(),
+            call: 1,
+            txn_start: 1,
+            scratch: ClipScratch::default(),
+            nbuf: Vec::new(),
+            cbuf: Vec::new(),
+            star: Vec::new(),
+            vbuf: Vec::new(),
+            counts: KineticCounts::default(),
+        }
+    }
+
+    /// Computes every live cell's geometry outside any transaction.
+    fn recompute_all_geometry(&mut self) {
+        for v in SENTINELS..self.vid.len() as u32 {
+            if self.vid[v as usize] != NIL {
+                self.compute(v);
+            }
+        }
+    }
+
+    pub(crate) fn validate(&self) -> Result<(), String> {
+        if !self.journal.is_empty() || self.mesh.is_dirty() {
+            return Err("a transaction is open".into());
+        }
+        self.check_tables()?;
+        self.mesh.check()
+    }
+
+    /// The slot table agrees with the id tables and the mesh, and the
+    /// sentinels keep clear of the domain.
+    fn check_tables(&self) -> Result<(), String> {
+        let nv = self.mesh.pos.len();
+        if self.vid.len() != nv || self.geom.len() != nv || self.gstamp.len() != nv {
+            return Err("slot tables of different lengths".into());
+        }
+        if self.vid[..SENTINELS as usize].iter().any(|&id| id != NIL) {
+            return Err("a sentinel slot holds a cell".into());
+        }
+        let mut free = vec![false; nv];
+        for &v in &self.vfree {
+            let v = v as usize;
+            if v < SENTINELS as usize || v >= nv || free[v] || self.vid[v] != NIL {
+                return Err(format!("bad free vertex slot {v}"));
+            }
+            free[v] = true;
+        }
+        for (v, &is_free) in free.iter().enumerate().skip(SENTINELS as usize) {
+            let live = self.vid[v] != NIL;
+            if live == is_free {
+                return Err(format!("vertex slot {v} is neither live nor free"));
+            }
+            if live != (self.mesh.vtri[v] != NIL) {
+                return Err(format!("vertex slot {v}: cell and mesh disagree"));
+            }
+            if live && !self.domain.contains(self.mesh.pos[v]) {
+                return Err(format!("cell {} lies outside the domain", self.vid[v]));
+            }
+        }
+        if self.ids.windows(2).any(|w| w[0] >= w[1]) {
+            return Err("ids are not unique".into());
+        }
+        let (lo, hi) = self.domain.bounding_box();
+        if !mesh::sentinels_clear(&self.mesh.pos[..SENTINELS as usize], lo, hi) {
+            return Err("the sentinels are too close to the domain".into());
+        }
+        Ok(())
+    }
+
+    pub(crate) fn domain(&self) -> &Polygon {
+        &self.domain
+    }
+
+    pub(crate) fn len(&self) -> usize {
+        self.ids.len()
+    }
+
+    pub(crate) fn is_empty(&self) -> bool {
+        self.ids.is_empty()
+    }
+
+    #[inline]
+    fn slot(&self, id: CellId) -> Option<u32> {
+        match self.index_of.get(id as usize) {
+            Some(&v) if v != NIL => Some(v),
+            _ => None,
+        }
+    }
+
+    pub(crate) fn contains(&self, id: CellId) -> bool {
+        self.slot(id).is_some()
+    }
+
+    pub(crate) fn position(&self, id: CellId) -> Option<Vec2> {
+        self.slot(id).map(|v| self.mesh.pos[v as usize])
+    }
+
+    pub(crate) fn ids(&self) -> &[CellId] {
+        &self.ids
+    }
+
+    pub(crate) fn geometry(&self, id: CellId) -> &CellGeometry {
+        let v = self
+            .slot(id)
+            .unwrap_or_else(|| panic!("Tessellation::geometry: unknown cell {id}"));
+        &self.geom[v as usize]
+    }
+
+    pub(crate) fn neighbors(&self, id: CellId, out: &mut Vec<CellId>) {
+        out.clear();
+        if let Some(v) = self.slot(id) {
+            let mut star = Vec::new();
+            self.mesh.star_of(v, &mut star);
+            for &r in &star {
+                let a = self.mesh.link_a(r);
+                if a >= SENTINELS {
+                    out.push(self.vid[a as usize]);
+                }
+            }
+        }
+    }
+
+    pub(crate) fn affected(&self) -> &[CellId] {
+        &self.affected
+    }
+
+    pub(crate) fn move_counts(&self) -> MoveCounts {
+        MoveCounts {
+            in_place: self.counts.in_place,
+            retriangulated: self.counts.flipped + self.counts.reinserted,
+        }
+    }
+
+    pub(crate) fn kinetic_counts(&self) -> KineticCounts {
+        KineticCounts {
+            flips: self.mesh.flips,
+            ..self.counts
+        }
+    }
+
+    fn check_target(&self, id: CellId, p: Vec2) -> Result<(), MoveError> {
+        if !p.is_finite() {
+            return Err(MoveError::NonFinite { id });
+        }
+        if !self.domain.contains(p) {
+            return Err(MoveError::OutsideDomain { id, x: p.x, y: p.y });
+        }
+        Ok(())
+    }
+
+    /// Undoes the mesh and slot changes since the marks. A mesh replaced
+    /// since then is rolled back whole and the one before it restored,
+    /// whose journal then holds the rest.
+    fn rollback(&mut self, mark: ((usize, usize), usize)) {
+        while self.journal.len() > mark.1 {
+            if let Some(u) = self.journal.pop() {
+                self.undo(u);
+            }
+        }
+        self.mesh.rollback(mark.0);
+    }
+
+    fn marks(&mut self) -> ((usize, usize), usize) {
+        (self.mesh.mark(), self.journal.len())
+    }
+
+    pub(crate) fn move_cells(&mut self, moves: &[(CellId, Vec2)]) -> Result<(), MoveError> {
+        for &(id, p) in moves {
+            if self.slot(id).is_none() {
+                return Err(MoveError::UnknownCell { id });
+            }
+            self.check_target(id, p)?;
+        }
+        let mark = self.marks();
+        let before = self.counts;
+        for &(id, p) in moves {
+            let v = self.index_of[id as usize];
+            let here = self.mesh.mark();
+            match self.mesh.move_vertex(v, mesh::mitigate(p)) {
+                Ok(Moved::InPlace) => self.counts.in_place += 1,
+                Ok(Moved::Flipped) => self.counts.flipped += 1,
+                Ok(Moved::Reinserted) => self.counts.reinserted += 1,
+                Err(MeshError::Coincident(w)) => {
+                    self.rollback(mark);
+                    self.counts = before;
+                    return Err(MoveError::Coincident {
+                        id,
+                        other: self.vid[w as usize],
+                    });
+                }
+                Err(MeshError::Degenerate) => {
+                    // Unreachable for coordinates inside the predicates'
+                    // range: move the generator and rebuild the mesh.
+                    self.mesh.rollback(here);
+                    self.mesh.set_pos(v, mesh::mitigate(p));
+                    self.replace_mesh(None);
+                    self.counts.reinserted += 1;
+                }
+            }
+        }
+        self.update_geometry();
+        Ok(())
+    }
+
+    pub(crate) fn insert_cell(&mut self, id: CellId, pos: Vec2) -> Result<(), MoveError> {
+        if self.slot(id).is_some() {
+            return Err(MoveError::DuplicateId { id });
+        }
+        self.check_target(id, pos)?;
+        let pos = mesh::mitigate(pos);
+        let mark = self.marks();
+        let v = match self.vfree.pop() {
+            Some(v) => {
+                self.mesh.set_pos(v, pos);
+                self.journal.push(Undo::Alloc { v, fresh: false, id });
+                v
+            }
+            None => {
+                let v = self.mesh.push_vertex(pos);
+                self.vid.push(NIL);
+                self.geom.push(self.pool.pop().unwrap_or_default());
+                self.gstamp.push(0);
+                self.journal.push(Undo::Alloc { v, fresh: true, id });
+                v
+            }
+        };
+        self.attach_id(v, id);
+        let hint = self.mesh.last;
+        let here = self.mesh.mark();
+        match self.mesh.insert_vertex(v, hint) {
+            Ok(()) => {}
+            Err(MeshError::Coincident(w)) => {
+                let other = self.vid[w as usize];
+                self.rollback(mark);
+                return Err(MoveError::Coincident { id, other });
+            }
+            Err(MeshError::Degenerate) => {
+                self.mesh.rollback(here);
+                self.replace_mesh(None);
+            }
+        }
+        self.update_geometry();
+        Ok(())
+    }
+
+    pub(crate) fn remove_cell(&mut self, id: CellId) -> Result<(), MoveError> {
+        let Some(v) = self.slot(id) else {
+            return Err(MoveError::UnknownCell { id });
+        };
+        let m = self.mesh.mark();
+        if self.mesh.remove_vertex(v).is_err() {
+            self.mesh.rollback(m);
+            self.detach_id(v, id);
+            self.replace_mesh(None);
+        } else {
+            self.detach_id(v, id);
+        }
+        self.update_geometry();
+        Ok(())
+    }
+
+    fn attach_id(&mut self, v: u32, id: CellId) {
+        self.vid[v as usize] = id;
+        if id as usize >= self.index_of.len() {
+            self.index_of.resize(id as usize + 1, NIL);
+        }
+        self.index_of[id as usize] = v;
+        let at = self.ids.partition_point(|&x| x < id);
+        self.ids.insert(at, id);
+    }
+
+    fn detach_id(&mut self, v: u32, id: CellId) {
+        self.vid[v as usize] = NIL;
+        self.index_of[id as usize] = NIL;
+        if let Ok(at) = self.ids.binary_search(&id) {
+            self.ids.remove(at);
+        }
+        self.vfree.push(v);
+        self.journal.push(Undo::Free { v, id });
+    }
+
+    fn undo(&mut self, u: Undo) {
+        match u {
+            Undo::Alloc { v, fresh, id } => {
+                self.vid[v as usize] = NIL;
+                self.index_of[id as usize] = NIL;
+                if let Ok(at) = self.ids.binary_search(&id) {
+                    self.ids.remove(at);
+                }
+                if fresh {
+                    self.vid.pop();
+                    if let Some(g) = self.geom.pop() {
+                        self.pool.push(g);
+                    }
+                    self.gstamp.pop();
+                } else {
+                    self.vfree.push(v);
+                }
+            }
+            Undo::Free { v, id } => {
+                let back = self.vfree.pop();
+                debug_assert_eq!(back, Some(v));
+                self.vid[v as usize] = id;
+                self.index_of[id as usize] = v;
+                let at = self.ids.partition_point(|&x| x < id);
+                self.ids.insert(at, id);
+            }
+            Undo::Domain(d) => self.domain = d,
+            Undo::Mesh(old) => {
+                // The newer mesh's whole journal is later than the swap.
+                self.mesh.rollback((0, 0));
+                self.mesh = *old;
+            }
+        }
+    }
+
+    pub(crate) fn commit(&mut self) {
+        self.mesh.commit();
+        self.journal.clear();
+        for (_, g) in self.saved.drain(..) {
+            self.pool.push(g);
+        }
+        self.end_transaction();
+    }
+
+    pub(crate) fn revert(&mut self) {
+        while let Some((v, mut g)) = self.saved.pop() {
+            std::mem::swap(&mut self.geom[v as usize], &mut g);
+            self.pool.push(g);
+        }
+        while let Some(u) = self.journal.pop() {
+            self.undo(u);
+        }
+        self.mesh.revert();
+        self.end_transaction();
+    }
+
+    fn end_transaction(&mut self) {
+        self.touched.clear();
+        self.affected.clear();
+        if self.call > u32::MAX - 1_000_000 {
+            self.gstamp.iter_mut().for_each(|s| *s = 0);
+            self.call = 1;
+        }
+        self.call += 1;
+        self.txn_start = self.call;
+    }
+
+    pub(crate) fn set_domain(&mut self, domain: Polygon) -> Result<(), MoveError> {
+        for &id in &self.ids {
+            let p = self.mesh.pos[self.index_of[id as usize] as usize];
+            if !domain.contains(p) {
+                return Err(MoveError::OutsideDomain { id, x: p.x, y: p.y });
+            }
+        }
+        let (lo, hi) = domain.bounding_box();
+        let old = std::mem::replace(&mut self.domain, domain);
+        self.journal.push(Undo::Domain(old));
+        if !mesh::sentinels_clear(&self.mesh.pos[..SENTINELS as usize], lo, hi) {
+            self.replace_mesh(Some(mesh::sentinels(lo, hi)));
+        }
+        self.update_all();
+        Ok(())
+    }
+
+    pub(crate) fn rebuild(&mut self) {
+        self.replace_mesh(None);
+        self.update_all();
+    }
+
+    /// Builds a fresh mesh of the live slots (with new sentinels, if
+    /// given); the old one, with its journal, goes into the journal.
+    fn replace_mesh(&mut self, sentinels: Option<[Vec2; 4]>) {
+        let mut pos = self.mesh.pos.clone();
+        if let Some(s) = sentinels {
+            pos[..SENTINELS as usize].copy_from_slice(&s);
+        }
+        let live: Vec<u32> = (SENTINELS..self.vid.len() as u32)
+            .filter(|&v| self.vid[v as usize] != NIL)
+            .collect();
+        let mut fresh = match Mesh::build(pos, live) {
+            Ok(m) => m,
+            Err(e) => panic!("Tessellation: rebuilding the mesh failed ({e:?})"),
+        };
+        fresh.start_recording();
+        let old = std::mem::replace(&mut self.mesh, fresh);
+        self.journal.push(Undo::Mesh(Box::new(old)));
+        self.counts.rebuilds += 1;
+    }
+
+    /// Updates every cell (the circumcentres are up to date).
+    fn update_all(&mut self) {
+        let mut verts = std::mem::take(&mut self.vbuf);
+        verts.clear();
+        self.mesh.refresh_dirty(|_| {});
+        verts.extend((SENTINELS..self.vid.len() as u32).filter(|&v| self.vid[v as usize] != NIL));
+        self.rebuild_cells(&verts);
+        self.vbuf = verts;
+    }
+
+    /// Recomputes the circumcentres of the changed triangles and rebuilds
+    /// the polygon of every live cell with one of them in its star.
+    fn update_geometry(&mut self) {
+        let mut verts = std::mem::take(&mut self.vbuf);
+        verts.clear();
+        self.mesh.refresh_dirty(|tv| verts.extend_from_slice(tv));
+        self.rebuild_cells(&verts);
+        self.vbuf = verts;
+    }
+
+    /// Rebuilds the polygons of the live cells among `verts` once each
+    /// (saving the committed polygon first), then lists the affected cells.
+    fn rebuild_cells(&mut self, verts: &[u32]) {
+        self.call += 1;
+        for &v in verts {
+            if v < SENTINELS || self.vid[v as usize] == NIL || self.gstamp[v as usize] == self.call {
+                continue;
+            }
+            if self.gstamp[v as usize] < self.txn_start {
+                let g = self.pool.pop().unwrap_or_default();
+                let old = std::mem::replace(&mut self.geom[v as usize], g);
+                self.saved.push((v, old));
+                self.touched.push(v);
+            }
+            self.gstamp[v as usize] = self.call;
+            self.compute(v);
+        }
+        self.affected.clear();
+        for &v in &self.touched {
+            let id = self.vid[v as usize];
+            if id != NIL {
+                self.affected.push(id);
+            }
+        }
+        self.affected.sort_unstable();
+        self.affected.dedup();
+    }
+
+    /// The clipped Voronoi cell of slot `v` from its star.
+    fn compute(&mut self, v: u32) {
+        let KineticTessellation {
+            domain,
+            mesh,
+            vid,
+            geom,
+            scratch,
+            nbuf,
+            cbuf,
+            star,
+            ..
+        } = self;
+        let site = mesh.pos[v as usize];
+        mesh.star_of(v, star);
+        nbuf.clear();
+        cbuf.clear();
+        let convex = domain.is_convex();
+        let rect = domain.is_rectangle();
+        let (lo, hi) = domain.bounding_box();
+        let mut direct = true;
+        for &r in star.iter() {
+            let a = mesh.link_a(r);
+            let c = mesh.cc[rt(r)];
+            if a < SENTINELS {
+                direct = false;
+            } else {
+                nbuf.push((vid[a as usize], mesh.pos[a as usize]));
+            }
+            if convex {
+                direct &= vertex_inside(domain, rect, true, lo, hi, c);
+                cbuf.push(c);
+            }
+        }
+        let out = &mut geom[v as usize];
+        if direct {
+            let done = if convex {
+                direct_from_vertices(scratch, domain, cbuf, nbuf, out)
+            } else {
+                voronoi_direct(scratch, domain, site, nbuf, out)
+            };
+            if done {
+                return;
+            }
+        }
+        clip_cell_with(scratch, domain, site, nbuf.iter().copied(), out);
+    }
+}

@@ -1,0 +1,1082 @@
+//! The triangle mesh of the kinetic backend: a compact triangle array (three
+//! vertices and three neighbours each, counter-clockwise), one incident
+//! corner per vertex, and the circumcentre of every triangle (the Voronoi
+//! vertices). Every change is journaled so a transaction can be undone
+//! exactly.
+//!
+//! Four *sentinel* vertices (slots 0–3) at the corners of a square far
+//! outside the domain close every generator's star: the mesh is the
+//! Delaunay triangulation of the generators and the sentinels, its convex
+//! hull is the sentinel square, and the generators never lie on it. The
+//! sentinels are so far away (more than the domain's diameter from any
+//! point of it, see [`sentinels`]) that their bisectors with any generator
+//! miss the domain, so the Voronoi cells clipped to the domain are those of
+//! the generators alone.
+//!
+//! Predicates are exact (`robust`'s adaptive orientation and in-circle
+//! tests); an edge is flipped only when the in-circle test is strictly
+//! positive, so cocircular generators (lattices) keep their diagonals.
+//!
+//! A neighbour reference packs a triangle and one of its corners as
+//! `t << 2 | corner`; for a triangle's edge `i` (the edge opposite its
+//! corner `i`) it names the triangle across and that triangle's corner
+//! opposite the shared edge. [`NIL`] marks the sentinel square's edges.
+
+use super::predicates::{incircle, orient};
+use crate::geometry::clip::circumcentre;
+use crate::geometry::Vec2;
+use serde::{Deserialize, Serialize};
+
+/// No triangle, vertex or reference.
+pub(crate) const NIL: u32 = u32::MAX;
+
+/// Number of sentinel vertices (slots `0..SENTINELS`).
+pub(crate) const SENTINELS: u32 = 4;
+
+/// The most triangles the reference packing can address.
+const MAX_TRIANGLES: usize = 1 << 30;
+
+/// A triangle: vertices counter-clockwise and, for each corner, the
+/// reference across the opposite edge. A free slot has `v == [NIL; 3]`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub(crate) struct Tri {
+    pub(crate) v: [u32; 3],
+    pub(crate) n: [u32; 3],
+}
+
+impl Tri {
+    const FREE: Tri = Tri {
+        v: [NIL; 3],
+        n: [NIL; 3],
+    };
+
+    pub(crate) fn is_free(&self) -> bool {
+        self.v[0] == NIL
+    }
+}
+
+/// Triangle of a reference.
+#[inline]
+pub(crate) fn rt(r: u32) -> usize {
+    (r >> 2) as usize
+}
+
+/// Corner of a reference.
+#[inline]
+pub(crate) fn rc(r: u32) -> usize {
+    (r & 3) as usize
+}
+
+/// The reference to corner `c` of triangle `t`.
+#[inline]
+pub(crate) fn mk(t: usize, c: usize) -> u32 {
+    ((t as u32) << 2) | c as u32
+}
+
+#[inline]
+fn next(c: usize) -> usize {
+    if c == 2 {
+        0
+    } else {
+        c + 1
+    }
+}
+
+#[inline]
+fn prev(c: usize) -> usize {
+    if c == 0 {
+        2
+    } else {
+        c - 1
+    }
+}
+
+/// The sentinel positions for a domain with bounding box `(lo, hi)`: the
+/// corners of the square of half-side `4 L` around the box centre, with `L`
+/// the box diagonal. Every point of the domain is within `L` of every
+/// other and more than `4√2 L − L/2 > 5 L` from every sentinel, so a
+/// sentinel's bisector with a generator in the domain misses the domain.
+pub(crate) fn sentinels(lo: Vec2, hi: Vec2) -> [Vec2; 4] {
+    let c = (lo + hi) * 0.5;
+    let r = 4.0 * (hi - lo).norm().max(1.0);
+    [
+        Vec2::new(c.x - r, c.y - r),
+        Vec2::new(c.x + r, c.y - r),
+        Vec2::new(c.x + r, c.y + r),
+        Vec2::new(c.x - r, c.y + r),
+    ]
+}
+
+/// Whether the sentinels `s` keep their bisectors with generators in the
+/// box `(lo, hi)` off the box (see [`sentinels`]): each is farther from the
+/// box than its diagonal.
+pub(crate) fn sentinels_clear(s: &[Vec2], lo: Vec2, hi: Vec2) -> bool {
+    let diag = (hi - lo).norm();
+    s.iter().all(|p| {
+        let dx = (lo.x - p.x).max(p.x - hi.x).max(0.0);
+        let dy = (lo.y - p.y).max(p.y - hi.y).max(0.0);
+        (dx * dx + dy * dy).sqrt() > 2.0 * diag
+    })
+}
+
+/// Coordinates smaller than this in magnitude (but not zero) are set to
+/// zero, so that the exact predicates never underflow (spade's
+/// `MIN_ALLOWED_VALUE`, 2⁻¹⁴² µm).
+const MIN_COORDINATE: f64 = 1.793_662_034_335_766e-43;
+
+/// `p` with coordinates below [`MIN_COORDINATE`] in magnitude set to zero.
+#[inline]
+pub(crate) fn mitigate(p: Vec2) -> Vec2 {
+    let f = |x: f64| {
+        if x != 0.0 && x.abs() < MIN_COORDINATE {
+            0.0
+        } else {
+            x
+        }
+    };
+    Vec2::new(f(p.x), f(p.y))
+}
+
+/// Where a point lies in the mesh.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Loc {
+    /// Strictly inside triangle `t`.
+    Inside(usize),
+    /// On the edge named by the reference (strictly between its ends).
+    OnEdge(u32),
+    /// On a vertex.
+    OnVertex(u32),
+}
+
+/// How a vertex move went.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Moved {
+    /// The star stayed valid and Delaunay: nothing but the vertex moved.
+    InPlace,
+    /// The star stayed valid; Lawson flips restored the Delaunay property.
+    Flipped,
+    /// The vertex left its star's kernel: removed and inserted again.
+    Reinserted,
+}
+
+/// Why a mesh operation did not complete (everything it did is still in
+/// the journal; the caller rolls back).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum MeshError {
+    /// The target coincides with this vertex.
+    Coincident(u32),
+    /// The exact predicates could not be relied on (coordinates beyond
+    /// their range); the caller rebuilds the mesh from scratch.
+    Degenerate,
+}
+
+/// One journal entry: what to put back.
+#[derive(Clone, Debug)]
+enum Op {
+    Tri { t: u32, tri: Tri, cc: Vec2 },
+    Vert { v: u32, pos: Vec2, vtri: u32 },
+    Alloc { t: u32, fresh: bool },
+    Free { t: u32 },
+    PushVertex,
+}
+
+/// The mesh. Vertex slots `0..4` are the sentinels; the others belong to
+/// generators (or are free, with `vtri == NIL`).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Mesh {
+    /// Vertex positions (µm).
+    pub(crate) pos: Vec<Vec2>,
+    /// A reference to one corner holding each vertex (`NIL`: detached).
+    pub(crate) vtri: Vec<u32>,
+    pub(crate) tri: Vec<Tri>,
+    /// Circumcentre of each live triangle (µm; NaN if the floating-point
+    /// formula fails for an extremely flat triangle).
+    pub(crate) cc: Vec<Vec2>,
+    /// Free triangle slots (a stack).
+    pub(crate) free: Vec<u32>,
+    journal: Vec<Op>,
+    recording: bool,
+    /// Per triangle: the save generation `gen` in which it was saved. A
+    /// generation ends at every mark and transaction boundary, so a
+    /// rollback to a mark finds everything changed since in the journal.
+    tstamp: Vec<u32>,
+    /// Per vertex: the generation in which it was saved.
+    vstamp: Vec<u32>,
+    gen: u32,
+    /// Per triangle: the transaction in which it was put on `dirty`.
+    dstamp: Vec<u32>,
+    txn: u32,
+    /// Triangles whose circumcentre must be recomputed (their vertices
+    /// changed or moved) in this transaction.
+    dirty: Vec<u32>,
+    /// Lawson's stack of edges to test.
+    stack: Vec<u32>,
+    /// Scratch: the references of a star.
+    star: Vec<u32>,
+    poly: Vec<u32>,
+    own: Vec<u32>,
+    slots: Vec<u32>,
+    /// Edge flips made (diagnostics).
+    pub(crate) flips: u64,
+    /// The last triangle an insertion or removal touched: where the next
+    /// point location starts.
+    pub(crate) last: usize,
+}
+
+/// Lawson flips allowed per operation before the predicates are declared
+/// unreliable (a local operation needs a handful).
+const FLIP_BUDGET: usize = 100_000;
+
+impl Mesh {
+    /// An empty mesh: the two triangles of the sentinel square.
+    pub(crate) fn new(s: [Vec2; 4]) -> Mesh {
+        let mut m = Mesh {
+            pos: s.to_vec(),
+            vtri: vec![mk(0, 0), mk(0, 1), mk(0, 2), mk(1, 2)],
+            tri: vec![
+                Tri {
+                    v: [0, 1, 2],
+                    n: [NIL, mk(1, 2), NIL],
+                },
+                Tri {
+                    v: [0, 2, 3],
+                    n: [NIL, NIL, mk(0, 1)],
+                },
+            ],
+            cc: vec![Vec2::ZERO; 2],
+            tstamp: vec![0; 2],
+            dstamp: vec![0; 2],
+            vstamp: vec![0; 4],
+            gen: 1,
+            txn: 1,
+            ..Mesh::default()
+        };
+        m.cc[0] = m.circumcentre_of(0);
+        m.cc[1] = m.circumcentre_of(1);
+        m
+    }
+
+    /// The Delaunay triangulation of the vertices `order` (inserted in that
+    /// order, each located from the last) among the vertex slots `pos`,
+    /// whose first four are the sentinels.
+    pub(crate) fn build(pos: Vec<Vec2>, order: Vec<u32>) -> Result<Mesh, MeshError> {
+        let mut m = Mesh::new([pos[0], pos[1], pos[2], pos[3]]);
+        let n = pos.len();
+        m.pos = pos;
+        m.vtri.resize(n, NIL);
+        m.vstamp.resize(n, 0);
+        m.tri.reserve(2 * n);
+        for v in order {
+            let hint = m.last;
+            m.insert_vertex(v, hint)?;
+        }
+        m.refresh_all();
+        Ok(m)
+    }
+
+    /// A mesh from its saved arrays (circumcentres not yet computed; check
+    /// it with [`Mesh::check`] before use).
+    pub(crate) fn from_parts(
+        pos: Vec<Vec2>,
+        vtri: Vec<u32>,
+        tri: Vec<Tri>,
+        free: Vec<u32>,
+        last: usize,
+    ) -> Mesh {
+        let (nv, nt) = (pos.len(), tri.len());
+        Mesh {
+            pos,
+            vtri,
+            cc: vec![Vec2::ZERO; nt],
+            tri,
+            free,
+            tstamp: vec![0; nt],
+            dstamp: vec![0; nt],
+            vstamp: vec![0; nv],
+            gen: 1,
+            txn: 1,
+            last,
+            ..Mesh::default()
+        }
+    }
+
+    /// Start journaling changes (transactions); before, changes are final.
+    pub(crate) fn start_recording(&mut self) {
+        self.recording = true;
+    }
+
+    /// Appends a vertex slot (detached).
+    pub(crate) fn push_vertex(&mut self, p: Vec2) -> u32 {
+        let v = self.pos.len() as u32;
+        self.pos.push(p);
+        self.vtri.push(NIL);
+        self.vstamp.push(0);
+        if self.recording {
+            self.journal.push(Op::PushVertex);
+        }
+        v
+    }
+
+    // ----- transactions ----------------------------------------------------
+
+    /// A mark to roll back to (see [`Mesh::rollback`]); starts a new save
+    /// generation.
+    pub(crate) fn mark(&mut self) -> (usize, usize) {
+        self.next_gen();
+        (self.journal.len(), self.dirty.len())
+    }
+
+    /// Undoes everything journaled since `mark`, leaving the stamps as if
+    /// it had never happened.
+    pub(crate) fn rollback(&mut self, mark: (usize, usize)) {
+        for &t in &self.dirty[mark.1..] {
+            self.dstamp[t as usize] = 0;
+        }
+        self.dirty.truncate(mark.1);
+        while self.journal.len() > mark.0 {
+            if let Some(op) = self.journal.pop() {
+                self.undo(op, true);
+            }
+        }
+    }
+
+    /// Accepts the transaction.
+    pub(crate) fn commit(&mut self) -> bool {
+        self.journal.clear();
+        self.dirty.clear();
+        self.next_txn()
+    }
+
+    /// Undoes the transaction.
+    pub(crate) fn revert(&mut self) -> bool {
+        while let Some(op) = self.journal.pop() {
+            self.undo(op, false);
+        }
+        self.dirty.clear();
+        self.next_txn()
+    }
+
+    /// Whether a transaction has changes.
+    pub(crate) fn is_dirty(&self) -> bool {
+        !self.journal.is_empty()
+    }
+
+    /// Ends a transaction (and a save generation).
+    fn next_txn(&mut self) -> bool {
+        self.next_gen();
+        self.txn += 1;
+        if self.txn == u32::MAX {
+            self.dstamp.iter_mut().for_each(|s| *s = 0);
+            self.txn = 1;
+            return true;
+        }
+        false
+    }
+
+    fn next_gen(&mut self) {
+        self.gen += 1;
+        if self.gen == u32::MAX {
+            self.tstamp.iter_mut().for_each(|s| *s = 0);
+            self.vstamp.iter_mut().for_each(|s| *s = 0);
+            self.gen = 1;
+        }
+    }
+
+    fn undo(&mut self, op: Op, clear_stamp: bool) {
+        match op {
+            Op::Tri { t, tri, cc } => {
+                self.tri[t as usize] = tri;
+                self.cc[t as usize] = cc;
+                if clear_stamp {
+                    self.tstamp[t as usize] = 0;
+                }
+            }
+            Op::Vert { v, pos, vtri } => {
+                self.pos[v as usize] = pos;
+                self.vtri[v as usize] = vtri;
+                if clear_stamp {
+                    self.vstamp[v as usize] = 0;
+                }
+            }
+            Op::Alloc { t, fresh } => {
+                if fresh {
+                    self.tri.pop();
+                    self.cc.pop();
+                    self.tstamp.pop();
+                    self.dstamp.pop();
+                } else {
+                    self.free.push(t);
+                }
+            }
+            Op::Free { t } => {
+                let back = self.free.pop();
+                debug_assert_eq!(back, Some(t));
+            }
+            Op::PushVertex => {
+                self.pos.pop();
+                self.vtri.pop();
+                self.vstamp.pop();
+            }
+        }
+    }
+
+    #[inline]
+    fn save_tri(&mut self, t: usize) {
+        if self.recording && self.tstamp[t] != self.gen {
+            self.journal.push(Op::Tri {
+                t: t as u32,
+                tri: self.tri[t],
+                cc: self.cc[t],
+            });
+            self.tstamp[t] = self.gen;
+        }
+    }
+
+    /// Saves `t` and queues its circumcentre for recomputation.
+    #[inline]
+    fn touch(&mut self, t: usize) {
+        self.save_tri(t);
+        if self.recording && self.dstamp[t] != self.txn {
+            self.dstamp[t] = self.txn;
+            self.dirty.push(t as u32);
+        }
+    }
+
+    #[inline]
+    fn save_vert(&mut self, v: usize) {
+        if self.recording && self.vstamp[v] != self.gen {
+            self.journal.push(Op::Vert {
+                v: v as u32,
+                pos: self.pos[v],
+                vtri: self.vtri[v],
+            });
+            self.vstamp[v] = self.gen;
+        }
+    }
+
+    fn set_vtri(&mut self, v: u32, r: u32) {
+        if self.vtri[v as usize] != r {
+            self.save_vert(v as usize);
+            self.vtri[v as usize] = r;
+        }
+    }
+
+    /// Moves vertex `v` to `p` in the journal without touching triangles
+    /// (for a detached vertex, or one whose triangles the caller touches).
+    pub(crate) fn set_pos(&mut self, v: u32, p: Vec2) {
+        self.save_vert(v as usize);
+        self.pos[v as usize] = p;
+    }
+
+    fn alloc(&mut self) -> usize {
+        let (t, fresh) = match self.free.pop() {
+            Some(t) => (t as usize, false),
+            None => {
+                let t = self.tri.len();
+                assert!(t < MAX_TRIANGLES, "kinetic mesh: too many triangles");
+                self.tri.push(Tri::FREE);
+                self.cc.push(Vec2::ZERO);
+                self.tstamp.push(0);
+                self.dstamp.push(0);
+                (t, true)
+            }
+        };
+        if self.recording {
+            self.journal.push(Op::Alloc { t: t as u32, fresh });
+            // A fresh slot has nothing to restore; a reused one keeps its
+            // stale contents (restored, harmlessly, on undo).
+            if fresh {
+                self.tstamp[t] = self.gen;
+            }
+        }
+        self.touch(t);
+        t
+    }
+
+    fn release(&mut self, t: usize) {
+        self.save_tri(t);
+        self.tri[t] = Tri::FREE;
+        self.free.push(t as u32);
+        if self.recording {
+            self.journal.push(Op::Free { t: t as u32 });
+        }
+    }
+
+    /// Recomputes the circumcentres of every triangle changed in this
+    /// transaction (or, outside transactions, of every triangle) and calls
+    /// `f` with each live one's vertices.
+    pub(crate) fn refresh_dirty(&mut self, mut f: impl FnMut(&[u32; 3])) {
+        for k in 0..self.dirty.len() {
+            let t = self.dirty[k] as usize;
+            if self.tri[t].is_free() {
+                continue;
+            }
+            self.cc[t] = self.circumcentre_of(t);
+            f(&self.tri[t].v);
+        }
+    }
+
+    /// Recomputes every circumcentre (after a build or a restore).
+    pub(crate) fn refresh_all(&mut self) {
+        for t in 0..self.tri.len() {
+            if !self.tri[t].is_free() {
+                self.cc[t] = self.circumcentre_of(t);
+            }
+        }
+    }
+
+    pub(crate) fn circumcentre_of(&self, t: usize) -> Vec2 {
+        let [a, b, c] = self.tri[t].v;
+        circumcentre(self.pos[a as usize], self.pos[b as usize], self.pos[c as usize])
+            .unwrap_or(Vec2::new(f64::NAN, f64::NAN))
+    }
+
+    // ----- stars -----------------------------------------------------------
+
+    /// The reference after `r` counter-clockwise around the vertex at `r`'s corner.
+    #[inline]
+    pub(crate) fn ccw(&self, r: u32) -> u32 {
+        let (t, c) = (rt(r), rc(r));
+        let n = self.tri[t].n[next(c)];
+        mk(rt(n), next(rc(n)))
+    }
+
+    /// Writes the star of `v` (references to its corners, counter-clockwise
+    /// from `vtri[v]`) into `out`.
+    pub(crate) fn star_of(&self, v: u32, out: &mut Vec<u32>) {
+        out.clear();
+        let r0 = self.vtri[v as usize];
+        let mut r = r0;
+        loop {
+            out.push(r);
+            r = self.ccw(r);
+            if r == r0 || out.len() > 100_000 {
+                break;
+            }
+        }
+    }
+
+    /// The vertex after the corner of `r` in its triangle (the star's link
+    /// vertex `a_k` of triangle `(v, a_k, a_{k+1})`).
+    #[inline]
+    pub(crate) fn link_a(&self, r: u32) -> u32 {
+        self.tri[rt(r)].v[next(rc(r))]
+    }
+
+    #[inline]
+    fn p(&self, v: u32) -> Vec2 {
+        self.pos[v as usize]
+    }
+
+    /// Links the edge `ra` (a reference to a triangle corner) to `rb`, both
+    /// ways; `NIL` on either side leaves that side alone.
+    #[inline]
+    fn link(&mut self, ra: u32, rb: u32) {
+        if ra != NIL {
+            self.save_tri(rt(ra));
+            self.tri[rt(ra)].n[rc(ra)] = rb;
+        }
+        if rb != NIL {
+            self.save_tri(rt(rb));
+            self.tri[rt(rb)].n[rc(rb)] = ra;
+        }
+    }
+
+    // ----- Lawson flips ----------------------------------------------------
+
+    /// Flips edges from the stack until every one tested is locally
+    /// Delaunay; returns how many were flipped.
+    fn lawson(&mut self) -> Result<usize, MeshError> {
+        let mut flips = 0;
+        while let Some(r) = self.stack.pop() {
+            let (t, i) = (rt(r), rc(r));
+            let n = self.tri[t].n[i];
+            if n == NIL || self.tri[t].is_free() {
+                continue;
+            }
+            let v = self.tri[t].v;
+            let s = self.tri[rt(n)].v[rc(n)];
+            if incircle(self.p(v[i]), self.p(v[next(i)]), self.p(v[prev(i)]), self.p(s)) > 0.0 {
+                self.flip(t, i);
+                flips += 1;
+                if flips > FLIP_BUDGET {
+                    self.stack.clear();
+                    return Err(MeshError::Degenerate);
+                }
+            }
+        }
+        self.flips += flips as u64;
+        Ok(flips)
+    }
+
+    /// Flips the edge opposite corner `i` of `t`: triangles `t = (p, q, r)`
+    /// and `u = (s, r, q)` become `t = (p, q, s)` and `u = (p, s, r)`; the
+    /// four outer edges go on Lawson's stack.
+    fn flip(&mut self, t: usize, i: usize) {
+        let tt = self.tri[t];
+        let ru = tt.n[i];
+        let (u, j) = (rt(ru), rc(ru));
+        let uu = self.tri[u];
+        let (p, q, r) = (tt.v[i], tt.v[next(i)], tt.v[prev(i)]);
+        let s = uu.v[j];
+        debug_assert_eq!(uu.v[next(j)], r);
+        debug_assert_eq!(uu.v[prev(j)], q);
+        let n_rp = tt.n[next(i)];
+        let n_pq = tt.n[prev(i)];
+        let n_qs = uu.n[next(j)];
+        let n_sr = uu.n[prev(j)];
+        self.touch(t);
+        self.touch(u);
+        self.tri[t] = Tri {
+            v: [p, q, s],
+            n: [n_qs, mk(u, 2), n_pq],
+        };
+        self.tri[u] = Tri {
+            v: [p, s, r],
+            n: [n_sr, n_rp, mk(t, 1)],
+        };
+        for (nr, own) in [
+            (n_qs, mk(t, 0)),
+            (n_pq, mk(t, 2)),
+            (n_sr, mk(u, 0)),
+            (n_rp, mk(u, 1)),
+        ] {
+            if nr != NIL {
+                self.save_tri(rt(nr));
+                self.tri[rt(nr)].n[rc(nr)] = own;
+            }
+        }
+        self.fix_vtri(p, t, u, mk(t, 0));
+        self.fix_vtri(q, t, u, mk(t, 1));
+        self.fix_vtri(s, t, u, mk(t, 2));
+        self.fix_vtri(r, t, u, mk(u, 2));
+        self.stack.extend([mk(t, 0), mk(t, 2), mk(u, 0), mk(u, 1)]);
+    }
+
+    /// Points `vtri[x]` at `r` if it pointed into triangle `a` or `b`.
+    #[inline]
+    fn fix_vtri(&mut self, x: u32, a: usize, b: usize, r: u32) {
+        let cur = rt(self.vtri[x as usize]);
+        if cur == a || cur == b {
+            self.set_vtri(x, r);
+        }
+    }
+
+    // ----- moves -----------------------------------------------------------
+
+    /// Moves the vertex `v` (attached, not a sentinel) to `q`, which must
+    /// lie strictly inside the sentinel square.
+    pub(crate) fn move_vertex(&mut self, v: u32, q: Vec2) -> Result<Moved, MeshError> {
+        if self.p(v) == q {
+            return Ok(Moved::InPlace);
+        }
+        let mut star = std::mem::take(&mut self.star);
+        self.star_of(v, &mut star);
+        let kernel = star.iter().all(|&r| {
+            let tv = self.tri[rt(r)].v;
+            orient(q, self.p(tv[next(rc(r))]), self.p(tv[prev(rc(r))])) > 0.0
+        });
+        let result = if kernel {
+            self.set_pos(v, q);
+            self.stack.clear();
+            for &r in &star {
+                let (t, c) = (rt(r), rc(r));
+                // The link edge and the spoke to a_k.
+                self.stack.push(mk(t, c));
+                self.stack.push(mk(t, prev(c)));
+            }
+            for &r in &star {
+                self.touch(rt(r));
+            }
+            self.lawson()
+                .map(|f| if f == 0 { Moved::InPlace } else { Moved::Flipped })
+        } else {
+            self.star = star;
+            let hint = self.remove_vertex(v)?;
+            self.set_pos(v, q);
+            self.insert_vertex(v, hint)?;
+            return Ok(Moved::Reinserted);
+        };
+        self.star = star;
+        result
+    }
+
+    /// Inserts the detached vertex `v` at its position, locating it from
+    /// the triangle `hint`.
+    pub(crate) fn insert_vertex(&mut self, v: u32, hint: usize) -> Result<(), MeshError> {
+        let q = self.p(v);
+        match self.locate(q, hint)? {
+            Loc::OnVertex(w) => Err(MeshError::Coincident(w)),
+            Loc::Inside(t) => {
+                self.split_triangle(v, t);
+                self.lawson().map(|_| ())
+            }
+            Loc::OnEdge(r) => {
+                if self.tri[rt(r)].n[rc(r)] == NIL {
+                    return Err(MeshError::Degenerate);
+                }
+                self.split_edge(v, r);
+                self.lawson().map(|_| ())
+            }
+        }
+    }
+
+    /// Splits `t = (a, b, c)` at the vertex `p` into `(p, b, c)`,
+    /// `(p, c, a)` and `(p, a, b)`.
+    fn split_triangle(&mut self, p: u32, t: usize) {
+        let tt = self.tri[t];
+        let [a, b, c] = tt.v;
+        self.touch(t);
+        let t1 = self.alloc();
+        let t2 = self.alloc();
+        self.tri[t] = Tri {
+            v: [p, b, c],
+            n: [NIL, mk(t1, 2), mk(t2, 1)],
+        };
+        self.tri[t1] = Tri {
+            v: [p, c, a],
+            n: [NIL, mk(t2, 2), mk(t, 1)],
+        };
+        self.tri[t2] = Tri {
+            v: [p, a, b],
+            n: [NIL, mk(t, 2), mk(t1, 1)],
+        };
+        self.link(mk(t, 0), tt.n[0]);
+        self.link(mk(t1, 0), tt.n[1]);
+        self.link(mk(t2, 0), tt.n[2]);
+        self.set_vtri(p, mk(t, 0));
+        self.last = t;
+        self.fix_vtri(a, t, t, mk(t1, 2));
+        self.fix_vtri(b, t, t, mk(t, 1));
+        self.fix_vtri(c, t, t, mk(t, 2));
+        self.stack.clear();
+        self.stack.extend([mk(t, 0), mk(t1, 0), mk(t2, 0)]);
+    }
+
+    /// Splits the edge `r` (of `t = (a, b, c)`, opposite `a`, shared with
+    /// `u = (d, c, b)`) at the vertex `p` into four triangles.
+    fn split_edge(&mut self, p: u32, r: u32) {
+        let (t, i) = (rt(r), rc(r));
+        let tt = self.tri[t];
+        let ru = tt.n[i];
+        let (u, j) = (rt(ru), rc(ru));
+        let uu = self.tri[u];
+        let (a, b, c) = (tt.v[i], tt.v[next(i)], tt.v[prev(i)]);
+        let d = uu.v[j];
+        let (n_ab, n_ca) = (tt.n[prev(i)], tt.n[next(i)]);
+        let (n_dc, n_bd) = (uu.n[prev(j)], uu.n[next(j)]);
+        self.touch(t);
+        self.touch(u);
+        let t1 = self.alloc();
+        let t2 = self.alloc();
+        self.tri[t] = Tri {
+            v: [p, a, b],
+            n: [NIL, mk(t2, 2), mk(t1, 1)],
+        };
+        self.tri[t1] = Tri {
+            v: [p, c, a],
+            n: [NIL, mk(t, 2), mk(u, 1)],
+        };
+        self.tri[u] = Tri {
+            v: [p, d, c],
+            n: [NIL, mk(t1, 2), mk(t2, 1)],
+        };
+        self.tri[t2] = Tri {
+            v: [p, b, d],
+            n: [NIL, mk(u, 2), mk(t, 1)],
+        };
+        self.link(mk(t, 0), n_ab);
+        self.link(mk(t1, 0), n_ca);
+        self.link(mk(u, 0), n_dc);
+        self.link(mk(t2, 0), n_bd);
+        self.set_vtri(p, mk(t, 0));
+        self.last = t;
+        self.fix_vtri(a, t, u, mk(t, 1));
+        self.fix_vtri(b, t, u, mk(t, 2));
+        self.fix_vtri(c, t, u, mk(u, 2));
+        self.fix_vtri(d, t, u, mk(u, 1));
+        self.stack.clear();
+        self.stack.extend([mk(t, 0), mk(t1, 0), mk(u, 0), mk(t2, 0)]);
+    }
+
+    /// Removes the vertex `v` (attached, not a sentinel) and fills its star
+    /// with Delaunay triangles by ear clipping: an ear of the link polygon
+    /// is cut off when it is strictly convex and no other link vertex lies
+    /// strictly inside its circumcircle (such an ear always exists, since
+    /// the Delaunay triangulation of the remaining points fills the hole).
+    /// Returns a triangle of the filled hole.
+    pub(crate) fn remove_vertex(&mut self, v: u32) -> Result<usize, MeshError> {
+        let mut star = std::mem::take(&mut self.star);
+        let mut poly = std::mem::take(&mut self.poly);
+        let mut own = std::mem::take(&mut self.own);
+        let mut slots = std::mem::take(&mut self.slots);
+        self.star_of(v, &mut star);
+        poly.clear();
+        own.clear();
+        slots.clear();
+        for &r in &star {
+            let (t, c) = (rt(r), rc(r));
+            poly.push(self.tri[t].v[next(c)]);
+            own.push(self.tri[t].n[c]);
+            slots.push(t as u32);
+            self.touch(t);
+        }
+        let result = self.fill_hole(&mut poly, &mut own, &slots);
+        if result.is_ok() {
+            self.set_vtri(v, NIL);
+        }
+        self.star = star;
+        self.poly = poly;
+        self.own = own;
+        self.slots = slots;
+        result
+    }
+
+    fn fill_hole(
+        &mut self,
+        poly: &mut Vec<u32>,
+        own: &mut Vec<u32>,
+        slots: &[u32],
+    ) -> Result<usize, MeshError> {
+        let mut used = 0;
+        while poly.len() > 3 {
+            let m = poly.len();
+            let Some(k) = (0..m).find(|&k| self.is_delaunay_ear(poly, k)) else {
+                return Err(MeshError::Degenerate);
+            };
+            let km = if k == 0 { m - 1 } else { k - 1 };
+            let kp = if k + 1 == m { 0 } else { k + 1 };
+            let t = slots[used] as usize;
+            used += 1;
+            self.tri[t] = Tri {
+                v: [poly[km], poly[k], poly[kp]],
+                n: [NIL; 3],
+            };
+            self.link(mk(t, 0), own[k]);
+            self.link(mk(t, 2), own[km]);
+            own[km] = mk(t, 1);
+            poly.remove(k);
+            own.remove(k);
+        }
+        let t = slots[used] as usize;
+        used += 1;
+        self.tri[t] = Tri {
+            v: [poly[0], poly[1], poly[2]],
+            n: [NIL; 3],
+        };
+        self.link(mk(t, 0), own[1]);
+        self.link(mk(t, 1), own[2]);
+        self.link(mk(t, 2), own[0]);
+        for &s in &slots[used..] {
+            self.release(s as usize);
+        }
+        // Link vertices whose corner reference went stale.
+        for &s in &slots[..used] {
+            for c in 0..3 {
+                let x = self.tri[s as usize].v[c];
+                let r = self.vtri[x as usize];
+                if self.tri[rt(r)].is_free() || self.tri[rt(r)].v[rc(r)] != x {
+                    self.set_vtri(x, mk(s as usize, c));
+                }
+            }
+        }
+        self.last = slots[0] as usize;
+        Ok(slots[0] as usize)
+    }
+
+    fn is_delaunay_ear(&self, poly: &[u32], k: usize) -> bool {
+        let m = poly.len();
+        let km = if k == 0 { m - 1 } else { k - 1 };
+        let kp = if k + 1 == m { 0 } else { k + 1 };
+        let (a, b, c) = (self.p(poly[km]), self.p(poly[k]), self.p(poly[kp]));
+        if orient(a, b, c) <= 0.0 {
+            return false;
+        }
+        (0..m)
+            .filter(|&w| w != km && w != k && w != kp)
+            .all(|w| incircle(a, b, c, self.p(poly[w])) <= 0.0)
+    }
+
+    // ----- point location --------------------------------------------------
+
+    /// Locates `q` (strictly inside the sentinel square) by a visibility
+    /// walk from triangle `start` (it terminates in a Delaunay
+    /// triangulation; a scan of every triangle backs it up).
+    pub(crate) fn locate(&self, q: Vec2, start: usize) -> Result<Loc, MeshError> {
+        let mut t = if start < self.tri.len() && !self.tri[start].is_free() {
+            start
+        } else {
+            self.any_live().ok_or(MeshError::Degenerate)?
+        };
+        let limit = self.tri.len() + 16;
+        'walk: for step in 0..limit {
+            let tt = self.tri[t];
+            for k in 0..3 {
+                let i = (k + step) % 3;
+                let a = self.p(tt.v[next(i)]);
+                let b = self.p(tt.v[prev(i)]);
+                if orient(a, b, q) < 0.0 {
+                    let n = tt.n[i];
+                    if n == NIL {
+                        return Err(MeshError::Degenerate);
+                    }
+                    t = rt(n);
+                    continue 'walk;
+                }
+            }
+            return Ok(self.classify(t, q));
+        }
+        (0..self.tri.len())
+            .filter(|&t| !self.tri[t].is_free())
+            .find(|&t| {
+                let v = self.tri[t].v;
+                (0..3).all(|i| orient(self.p(v[next(i)]), self.p(v[prev(i)]), q) >= 0.0)
+            })
+            .map(|t| self.classify(t, q))
+            .ok_or(MeshError::Degenerate)
+    }
+
+    fn any_live(&self) -> Option<usize> {
+        (0..self.tri.len()).find(|&t| !self.tri[t].is_free())
+    }
+
+    /// Where `q`, inside or on the closed triangle `t`, lies.
+    fn classify(&self, t: usize, q: Vec2) -> Loc {
+        let v = self.tri[t].v;
+        let zero: Vec<usize> = (0..3)
+            .filter(|&i| orient(self.p(v[next(i)]), self.p(v[prev(i)]), q) == 0.0)
+            .collect();
+        match zero.as_slice() {
+            [] => Loc::Inside(t),
+            [i] => Loc::OnEdge(mk(t, *i)),
+            // On two edges: the vertex they share (the third corner is neither).
+            [i, j] => Loc::OnVertex(v[3 - i - j]),
+            _ => Loc::OnVertex(v[0]),
+        }
+    }
+
+    /// A live triangle near vertex `v` (its own, or any).
+    #[cfg(test)]
+    pub(crate) fn triangle_near(&self, v: u32) -> usize {
+        match self.vtri.get(v as usize) {
+            Some(&r) if r != NIL => rt(r),
+            _ => self.any_live().unwrap_or(0),
+        }
+    }
+
+    // ----- checks ----------------------------------------------------------
+
+    /// Whether the mesh is a valid Delaunay triangulation of its attached
+    /// vertices in the sentinel square: references in range and
+    /// symmetric, every triangle strictly counter-clockwise and locally
+    /// Delaunay, the hull the sentinel square, the free list exactly the
+    /// free slots, every attached vertex's corner reference right and its
+    /// star closed, and Euler's count of triangles.
+    pub(crate) fn check(&self) -> Result<(), String> {
+        let nv = self.pos.len();
+        let nt = self.tri.len();
+        if self.vtri.len() != nv || self.cc.len() != nt {
+            return Err("mesh arrays of different lengths".into());
+        }
+        if nv < SENTINELS as usize {
+            return Err("the sentinels are missing".into());
+        }
+        let s = &self.pos[..4];
+        let square = s[0].x == s[3].x
+            && s[1].x == s[2].x
+            && s[0].y == s[1].y
+            && s[2].y == s[3].y
+            && s[1].x - s[0].x == s[3].y - s[0].y
+            && s[1].x > s[0].x;
+        if !square {
+            return Err("the sentinels do not form a square".into());
+        }
+        let mut free = vec![false; nt];
+        for &t in &self.free {
+            let t = t as usize;
+            if t >= nt || free[t] || !self.tri[t].is_free() {
+                return Err(format!("bad free triangle slot {t}"));
+            }
+            free[t] = true;
+        }
+        let mut live = 0usize;
+        for (t, tt) in self.tri.iter().enumerate() {
+            if tt.is_free() {
+                if !free[t] {
+                    return Err(format!("triangle {t} is free but not listed"));
+                }
+                continue;
+            }
+            live += 1;
+            if tt.v.iter().any(|&v| v as usize >= nv)
+                || tt.v[0] == tt.v[1]
+                || tt.v[1] == tt.v[2]
+                || tt.v[0] == tt.v[2]
+            {
+                return Err(format!("triangle {t} has bad vertices"));
+            }
+            if tt.v.iter().any(|&v| self.vtri[v as usize] == NIL) {
+                return Err(format!("triangle {t} uses a detached vertex"));
+            }
+            let [a, b, c] = tt.v.map(|v| self.p(v));
+            if orient(a, b, c) <= 0.0 {
+                return Err(format!("triangle {t} is not counter-clockwise"));
+            }
+            for i in 0..3 {
+                let r = tt.n[i];
+                let (x, y) = (tt.v[next(i)], tt.v[prev(i)]);
+                if r == NIL {
+                    if x >= SENTINELS || y >= SENTINELS {
+                        return Err(format!("triangle {t} has an open edge inside the hull"));
+                    }
+                    continue;
+                }
+                let (u, j) = (rt(r), rc(r));
+                if u >= nt || j > 2 || self.tri[u].is_free() || self.tri[u].n[j] != mk(t, i) {
+                    return Err(format!("triangle {t}: neighbour reference {i} is not symmetric"));
+                }
+                let uu = self.tri[u];
+                if uu.v[next(j)] != y || uu.v[prev(j)] != x {
+                    return Err(format!("triangles {t} and {u} do not share their edge"));
+                }
+                if incircle(a, b, c, self.p(uu.v[j])) > 0.0 {
+                    return Err(format!("triangles {t} and {u} are not Delaunay"));
+                }
+            }
+        }
+        let attached = (0..nv).filter(|&v| self.vtri[v] != NIL).count();
+        if live + 6 != 2 * attached {
+            return Err(format!(
+                "{live} triangles for {attached} vertices (Euler: 2V − 6)"
+            ));
+        }
+        let mut star = Vec::new();
+        let mut corners = 0usize;
+        for v in 0..nv as u32 {
+            let r = self.vtri[v as usize];
+            if r == NIL {
+                continue;
+            }
+            if rt(r) >= nt || rc(r) > 2 || self.tri[rt(r)].is_free() || self.tri[rt(r)].v[rc(r)] != v {
+                return Err(format!("vertex {v} has a bad corner reference"));
+            }
+            if v < SENTINELS {
+                continue;
+            }
+            self.star_of(v, &mut star);
+            if star.len() > 1000 || star.iter().any(|&r| self.tri[rt(r)].v[rc(r)] != v) {
+                return Err(format!("the star of vertex {v} is not closed"));
+            }
+            corners += star.len();
+        }
+        // Interior corners plus the sentinels' (two triangles share the
+        // square's diagonal at the start; every sentinel has at least one).
+        if corners > 3 * live {
+            return Err("stars overlap".into());
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests;
