@@ -19,7 +19,7 @@
 use crate::boundary::{Boundary, BoundaryContext};
 use crate::cell::{CellRecord, CellType, Mechanics};
 use crate::energy::{EnergyContext, EnergyTerm};
-use crate::geometry::{CellId, MoveError, Polygon, Tessellation, Vec2};
+use crate::geometry::{CellId, MoveError, Polygon, Tessellation, TessellationKind, Vec2};
 use crate::quantity::{self, Quantities, QuantityCounts};
 use crate::SimRng;
 use rand::RngExt;
@@ -329,6 +329,13 @@ impl Engine {
         {
             return Err(Mismatch(format!("cell {} has an unknown type", bad.id)));
         }
+        if snap.tess.kind() != self.tess.kind() {
+            return Err(Mismatch(format!(
+                "the checkpoint's tessellation is {}, the scenario's {}",
+                snap.tess.kind().name(),
+                self.tess.kind().name()
+            )));
+        }
         if let Some(b) = &snap.boundary {
             self.boundary
                 .restore_state(b)
@@ -496,6 +503,30 @@ impl Engine {
         self.terms.iter().map(|t| t.cell_energy(&ctx)).sum()
     }
 
+    /// Every live cell's id and generator position (µm), ascending ids.
+    fn generators(&self) -> Vec<(CellId, Vec2)> {
+        let t = &self.tess;
+        t.ids()
+            .iter()
+            .map(|&id| (id, t.position(id).unwrap_or_default()))
+            .collect()
+    }
+
+    /// Keep the tessellation with the given backend from now on: the
+    /// current generators are tessellated afresh and every energy is
+    /// recomputed. Call before the first step (the chain's bits depend on
+    /// the backend). Asking for the current backend changes nothing.
+    pub fn set_tessellation(&mut self, kind: TessellationKind) -> Result<(), EngineError> {
+        if self.tess.kind() == kind {
+            return Ok(());
+        }
+        let gens = self.generators();
+        self.tess = Tessellation::with_kind(kind, self.tess.domain().clone(), &gens)?;
+        self.refresh_all_energies();
+        self.recompute_quantities(self.maintained);
+        Ok(())
+    }
+
     /// Re-triangulate and recompute every cell on every proposal (`true`)
     /// instead of updating only the affected cells: the same Markov chain at
     /// O(N) cost per proposal, the baseline of `tessera bench` and of the
@@ -528,12 +559,7 @@ impl Engine {
     /// Total energy recomputed from a fresh tessellation of the current positions (ε).
     /// Slow; for tests and drift checks.
     pub fn recompute_total_energy_from_scratch(&self) -> Result<f64, MoveError> {
-        let gens: Vec<(CellId, Vec2)> = self
-            .tess
-            .ids()
-            .iter()
-            .map(|&id| (id, self.tess.position(id).unwrap_or_default()))
-            .collect();
+        let gens = self.generators();
         let fresh = Tessellation::new(self.tess.domain().clone(), &gens)?;
         let a0 = fresh.domain().area() / fresh.len() as f64;
         Ok(fresh

@@ -20,10 +20,10 @@ pub const BRIDGE_TOL: f64 = 1e-10;
 /// One ring vertex: position, label of the edge that starts at it, and for
 /// [`Neighbor::Cell`] labels the neighbour's generator (µm).
 #[derive(Clone, Copy, Debug)]
-struct RingVertex {
-    p: Vec2,
-    label: Neighbor,
-    gen: Vec2,
+pub(crate) struct RingVertex {
+    pub(crate) p: Vec2,
+    pub(crate) label: Neighbor,
+    pub(crate) gen: Vec2,
 }
 
 /// Reusable buffers for [`clip_cell`]; avoids allocation once warmed up.
@@ -184,20 +184,26 @@ fn crossing(a: &RingVertex, b: &RingVertex, sa: f64, sb: f64, walls: &[Vec2], bi
             let s0 = bis.side(w0);
             let s1 = bis.side(w1);
             if (s0 <= 0.0 && s1 > 0.0) || (s0 > 0.0 && s1 <= 0.0) {
-                // Canonical orientation: interpolate from the lexicographically
-                // smaller end (both cells of the pair get the same point).
-                let (u0, u1, t0, t1) = if w0.x < w1.x || (w0.x == w1.x && w0.y < w1.y) {
-                    (w0, w1, s0, s1)
-                } else {
-                    (w1, w0, s1, s0)
-                };
-                let t = t0 / (t0 - t1);
-                return u0 + (u1 - u0) * t;
+                return along_wall(w0, w1, s0, s1);
             }
         }
     }
     let t = sa / (sa - sb);
     a.p + (b.p - a.p) * t
+}
+
+/// Where a line with side values `s0`, `s1` at the wall ends `w0`, `w1`
+/// crosses the wall's line, interpolated from the lexicographically smaller
+/// end (canonical: both cells of a pair get the same point).
+#[inline]
+fn along_wall(w0: Vec2, w1: Vec2, s0: f64, s1: f64) -> Vec2 {
+    let (u0, u1, t0, t1) = if w0.x < w1.x || (w0.x == w1.x && w0.y < w1.y) {
+        (w0, w1, s0, s1)
+    } else {
+        (w1, w0, s1, s0)
+    };
+    let t = t0 / (t0 - t1);
+    u0 + (u1 - u0) * t
 }
 
 /// Clips ring `src` by `{x : (x − m)·d ≤ 0}` with `d = pj − pi`,
@@ -357,6 +363,118 @@ pub(crate) fn direct_from_vertices(
     finish(domain, &ring, out);
     scratch.a = ring;
     out.area > 0.0
+}
+
+impl ClipScratch {
+    /// The ring [`clip_ring_by_walls`] clips, emptied.
+    pub(crate) fn ring(&mut self) -> &mut Vec<RingVertex> {
+        self.a.clear();
+        &mut self.a
+    }
+}
+
+/// Clips the convex polygon in [`ClipScratch::ring`] (a Voronoi cell: each
+/// vertex with the label of the edge starting at it and, for
+/// [`Neighbor::Cell`] labels, the neighbour's generator) by the walls of the
+/// convex `domain`, and writes the clipped cell of `site` into `out` as
+/// [`clip_cell`] does. A wall no vertex lies beyond is skipped. Where a
+/// cell edge crosses a wall the point is computed canonically from the
+/// bisector and the wall (as in clipping), where a wall edge meets the next
+/// wall it is the domain's vertex, so neighbouring cells share their
+/// vertices bit for bit.
+///
+/// ```math
+/// C_i = V_i \cap \bigcap_k \{\mathbf x : (\mathbf x - \mathbf w_k) \times (\mathbf w_{k+1} - \mathbf w_k) \le 0\}
+/// ```
+pub(crate) fn clip_ring_by_walls(
+    scratch: &mut ClipScratch,
+    domain: &Polygon,
+    site: Vec2,
+    out: &mut CellGeometry,
+) {
+    debug_assert!(domain.is_convex());
+    let walls = domain.vertices();
+    let nw = walls.len();
+    let ClipScratch { a: cur, b: next } = scratch;
+    for k in 0..nw {
+        if cur.is_empty() {
+            break;
+        }
+        let w0 = walls[k];
+        let e = walls[if k + 1 == nw { 0 } else { k + 1 }] - w0;
+        let side = |x: Vec2| (x - w0).cross(e);
+        if cur.iter().all(|r| side(r.p) <= 0.0) {
+            continue;
+        }
+        next.clear();
+        let label = Neighbor::Wall(k as u32);
+        let mut prev = cur[cur.len() - 1];
+        let mut sp = side(prev.p);
+        for &c in cur.iter() {
+            let sc = side(c.p);
+            if sp <= 0.0 {
+                if sc <= 0.0 {
+                    next.push(prev);
+                } else if sp < 0.0 {
+                    next.push(prev);
+                    let x = wall_crossing(&prev, &c, sp, sc, k, walls, site);
+                    next.push(RingVertex {
+                        p: x,
+                        label,
+                        gen: Vec2::ZERO,
+                    });
+                } else {
+                    next.push(RingVertex { label, ..prev });
+                }
+            } else if sc < 0.0 {
+                let x = wall_crossing(&prev, &c, sp, sc, k, walls, site);
+                next.push(RingVertex { p: x, ..prev });
+            }
+            prev = c;
+            sp = sc;
+        }
+        std::mem::swap(cur, next);
+    }
+    finish(domain, cur, out);
+}
+
+/// Where the ring edge `a → b` (side values `sa`, `sb` against wall `k`)
+/// crosses wall `k`'s line: for a cell edge the crossing of the bisector
+/// with the wall, interpolated along the whole wall from its
+/// lexicographically smaller end; for an edge along the adjacent wall their
+/// shared vertex; otherwise along the edge.
+fn wall_crossing(
+    a: &RingVertex,
+    b: &RingVertex,
+    sa: f64,
+    sb: f64,
+    k: usize,
+    walls: &[Vec2],
+    site: Vec2,
+) -> Vec2 {
+    let nw = walls.len();
+    let kn = if k + 1 == nw { 0 } else { k + 1 };
+    match a.label {
+        Neighbor::Cell(_) => {
+            let bis = Bisector::new(site, a.gen);
+            let (w0, w1) = (walls[k], walls[kn]);
+            let (s0, s1) = (bis.side(w0), bis.side(w1));
+            if s0 != s1 && (s0 - s1).is_finite() {
+                return along_wall(w0, w1, s0, s1);
+            }
+        }
+        Neighbor::Wall(j) => {
+            let j = j as usize;
+            if (j + 1) % nw == k {
+                return walls[k];
+            }
+            if (k + 1) % nw == j {
+                return walls[kn];
+            }
+        }
+    }
+    let t = sa / (sa - sb);
+    a.p + (b.p - a.p) * t
 }
 
 /// Area, edges (bridges cancelled, tiny edges dropped) and perimeter.

@@ -19,18 +19,18 @@
 //! certify). A cell's polygon is a function of the mesh alone, so a
 //! checkpoint stores the mesh and recomputes the polygons.
 
+mod cell;
 mod mesh;
-mod predicates;
 #[cfg(test)]
 mod tests;
 mod wire;
 
-use super::clip::{clip_cell_with, direct_from_vertices, vertex_inside, voronoi_direct, ClipScratch};
+use super::clip::{clip_cell_with, voronoi_direct, ClipScratch};
 use super::polygon::Polygon;
 use super::tessellation::{MoveCounts, MoveError};
 use super::vec2::Vec2;
 use super::{CellGeometry, CellId};
-use mesh::{rt, Mesh, MeshError, Moved, NIL, SENTINELS};
+use mesh::{Mesh, MeshError, Moved, NIL, SENTINELS};
 
 /// How the moves of a kinetic tessellation went (diagnostics, not saved).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -46,6 +46,16 @@ pub struct KineticCounts {
     /// Times the mesh was rebuilt from scratch because the exact predicates
     /// could not be relied on (coordinates beyond their range; never seen).
     pub rebuilds: u64,
+}
+
+/// A polygon's undo record.
+#[derive(Clone, Debug)]
+enum GeomUndo {
+    /// The whole committed polygon of a slot (swapped out, not copied).
+    Swap(u32, CellGeometry),
+    /// The three edges around edge `e`, area and perimeter of a slot before
+    /// a patch ([`cell::patch`]).
+    Patch(u32, cell::PatchUndo),
 }
 
 #[derive(Clone, Debug)]
@@ -75,15 +85,18 @@ pub(crate) struct KineticTessellation {
     vid: Vec<CellId>,
     /// Clipped Voronoi cell of each vertex slot.
     geom: Vec<CellGeometry>,
-    /// Per slot: the `call` that last rebuilt its geometry.
+    /// Per slot: the `call` that last changed its geometry.
     gstamp: Vec<u32>,
+    /// Per slot: `txn_start` when its whole polygon was saved (swapped out).
+    gswap: Vec<u32>,
     /// Free vertex slots (a stack).
     vfree: Vec<u32>,
     index_of: Vec<u32>,
     ids: Vec<CellId>,
     journal: Vec<Undo>,
-    /// Geometry of slots as of the last commit, saved once per transaction.
-    saved: Vec<(u32, CellGeometry)>,
+    /// How to put the polygons back as they were at the last commit, in
+    /// the order the changes were made.
+    gjournal: Vec<GeomUndo>,
     pool: Vec<CellGeometry>,
     /// Slots whose geometry was saved in this transaction.
     touched: Vec<u32>,
@@ -94,7 +107,6 @@ pub(crate) struct KineticTessellation {
     txn_start: u32,
     scratch: ClipScratch,
     nbuf: Vec<(CellId, Vec2)>,
-    cbuf: Vec<Vec2>,
     star: Vec<u32>,
     vbuf: Vec<u32>,
     counts: KineticCounts,
@@ -169,11 +181,12 @@ impl KineticTessellation {
             vid,
             geom: vec![CellGeometry::default(); n],
             gstamp: vec![0; n],
+            gswap: vec![0; n],
             vfree,
             index_of,
             ids,
             journal: Vec::new(),
-            saved: Vec::new(),
+            gjournal: Vec::new(),
             pool: Vec::new(),
             touched: Vec::new(),
             affected: Vec::new(),
@@ -181,7 +194,6 @@ impl KineticTessellation {
             txn_start: 1,
             scratch: ClipScratch::default(),
             nbuf: Vec::new(),
-            cbuf: Vec::new(),
             star: Vec::new(),
             vbuf: Vec::new(),
             counts: KineticCounts::default(),
@@ -209,7 +221,8 @@ impl KineticTessellation {
     /// sentinels keep clear of the domain.
     fn check_tables(&self) -> Result<(), String> {
         let nv = self.mesh.pos.len();
-        if self.vid.len() != nv || self.geom.len() != nv || self.gstamp.len() != nv {
+        if self.vid.len() != nv || self.geom.len() != nv || self.gstamp.len() != nv || self.gswap.len() != nv
+        {
             return Err("slot tables of different lengths".into());
         }
         if self.vid[..SENTINELS as usize].iter().any(|&id| id != NIL) {
@@ -351,11 +364,16 @@ impl KineticTessellation {
         }
         let mark = self.marks();
         let before = self.counts;
+        let mut in_place = false;
         for &(id, p) in moves {
             let v = self.index_of[id as usize];
             let here = self.mesh.mark();
+            in_place = false;
             match self.mesh.move_vertex(v, mesh::mitigate(p)) {
-                Ok(Moved::InPlace) => self.counts.in_place += 1,
+                Ok(Moved::InPlace) => {
+                    self.counts.in_place += 1;
+                    in_place = true;
+                }
                 Ok(Moved::Flipped) => self.counts.flipped += 1,
                 Ok(Moved::Reinserted) => self.counts.reinserted += 1,
                 Err(MeshError::Coincident(w)) => {
@@ -376,7 +394,10 @@ impl KineticTessellation {
                 }
             }
         }
-        self.update_geometry();
+        match moves {
+            [(id, _)] if in_place => self.update_in_place(self.index_of[*id as usize]),
+            _ => self.update_geometry(),
+        }
         Ok(())
     }
 
@@ -398,6 +419,7 @@ impl KineticTessellation {
                 self.vid.push(NIL);
                 self.geom.push(self.pool.pop().unwrap_or_default());
                 self.gstamp.push(0);
+                self.gswap.push(0);
                 self.journal.push(Undo::Alloc { v, fresh: true, id });
                 v
             }
@@ -471,6 +493,7 @@ impl KineticTessellation {
                         self.pool.push(g);
                     }
                     self.gstamp.pop();
+                    self.gswap.pop();
                 } else {
                     self.vfree.push(v);
                 }
@@ -495,16 +518,23 @@ impl KineticTessellation {
     pub(crate) fn commit(&mut self) {
         self.mesh.commit();
         self.journal.clear();
-        for (_, g) in self.saved.drain(..) {
-            self.pool.push(g);
+        for u in self.gjournal.drain(..) {
+            if let GeomUndo::Swap(_, g) = u {
+                self.pool.push(g);
+            }
         }
         self.end_transaction();
     }
 
     pub(crate) fn revert(&mut self) {
-        while let Some((v, mut g)) = self.saved.pop() {
-            std::mem::swap(&mut self.geom[v as usize], &mut g);
-            self.pool.push(g);
+        while let Some(u) = self.gjournal.pop() {
+            match u {
+                GeomUndo::Swap(v, mut g) => {
+                    std::mem::swap(&mut self.geom[v as usize], &mut g);
+                    self.pool.push(g);
+                }
+                GeomUndo::Patch(v, p) => p.undo(&mut self.geom[v as usize]),
+            }
         }
         while let Some(u) = self.journal.pop() {
             self.undo(u);
@@ -518,6 +548,7 @@ impl KineticTessellation {
         self.affected.clear();
         if self.call > u32::MAX - 1_000_000 {
             self.gstamp.iter_mut().for_each(|s| *s = 0);
+            self.gswap.iter_mut().for_each(|s| *s = 0);
             self.call = 1;
         }
         self.call += 1;
@@ -594,15 +625,75 @@ impl KineticTessellation {
             if v < SENTINELS || self.vid[v as usize] == NIL || self.gstamp[v as usize] == self.call {
                 continue;
             }
-            if self.gstamp[v as usize] < self.txn_start {
-                let g = self.pool.pop().unwrap_or_default();
-                let old = std::mem::replace(&mut self.geom[v as usize], g);
-                self.saved.push((v, old));
-                self.touched.push(v);
-            }
-            self.gstamp[v as usize] = self.call;
-            self.compute(v);
+            self.rebuild_cell(v);
         }
+        self.list_affected();
+    }
+
+    /// Rebuilds the polygon of the live slot `v`, saving the committed one
+    /// first (by swapping a pooled buffer in, no copy) unless it was saved
+    /// whole already.
+    #[inline]
+    fn rebuild_cell(&mut self, v: u32) {
+        let vu = v as usize;
+        if self.gstamp[vu] < self.txn_start {
+            self.touched.push(v);
+        }
+        if self.gswap[vu] != self.txn_start {
+            let g = self.pool.pop().unwrap_or_default();
+            let old = std::mem::replace(&mut self.geom[vu], g);
+            self.gjournal.push(GeomUndo::Swap(v, old));
+            self.gswap[vu] = self.txn_start;
+        }
+        self.gstamp[vu] = self.call;
+        self.compute(v);
+    }
+
+    /// The geometry update after the single in-place move of slot `v`:
+    /// only the circumcentres of its star changed. Its own polygon is
+    /// rebuilt; each neighbour's is patched in the three edges touching the
+    /// two changed vertices when [`cell::patch`] can do it bit for bit as a
+    /// rebuild would, and rebuilt otherwise.
+    fn update_in_place(&mut self, v: u32) {
+        self.mesh.refresh_dirty(|_| {});
+        self.call += 1;
+        self.rebuild_cell(v);
+        let id = self.vid[v as usize];
+        let star = std::mem::take(&mut self.mesh.star);
+        let d = star.len();
+        let convex = self.domain.is_convex();
+        for k in 0..d {
+            let j = self.mesh.link_a(star[k]);
+            if j < SENTINELS {
+                continue;
+            }
+            let new_a = self.mesh.cc[mesh::rt(star[k])];
+            let new_b = self.mesh.cc[mesh::rt(star[if k == 0 { d - 1 } else { k - 1 }])];
+            let ju = j as usize;
+            let undo = if convex {
+                cell::patch(&self.domain, &mut self.geom[ju], id, new_a, new_b)
+            } else {
+                None
+            };
+            match undo {
+                Some(u) => {
+                    if self.gstamp[ju] < self.txn_start {
+                        self.touched.push(j);
+                    }
+                    if self.gswap[ju] != self.txn_start {
+                        self.gjournal.push(GeomUndo::Patch(j, u));
+                    }
+                    self.gstamp[ju] = self.call;
+                }
+                None => self.rebuild_cell(j),
+            }
+        }
+        self.mesh.star = star;
+        self.list_affected();
+    }
+
+    /// The live cells among the slots touched in this transaction, ascending.
+    fn list_affected(&mut self) {
         self.affected.clear();
         for &v in &self.touched {
             let id = self.vid[v as usize];
@@ -610,11 +701,15 @@ impl KineticTessellation {
                 self.affected.push(id);
             }
         }
+        // `touched` has each slot once.
         self.affected.sort_unstable();
-        self.affected.dedup();
     }
 
-    /// The clipped Voronoi cell of slot `v` from its star.
+    /// The clipped Voronoi cell of slot `v` from its star: straight from
+    /// the cached circumcentres when they all lie strictly inside a convex
+    /// domain; else, for a convex domain, that polygon clipped by the walls;
+    /// else (a non-convex domain, a degenerate circumcentre) the domain
+    /// clipped by the neighbours' bisectors.
     fn compute(&mut self, v: u32) {
         let KineticTessellation {
             domain,
@@ -623,41 +718,32 @@ impl KineticTessellation {
             geom,
             scratch,
             nbuf,
-            cbuf,
             star,
             ..
         } = self;
+        let out = &mut geom[v as usize];
         let site = mesh.pos[v as usize];
+        if domain.is_convex() {
+            if cell::direct(mesh, vid, domain, v, out) {
+                return;
+            }
+            if cell::wall_clipped(mesh, vid, domain, scratch, v, out) {
+                return;
+            }
+        }
         mesh.star_of(v, star);
         nbuf.clear();
-        cbuf.clear();
-        let convex = domain.is_convex();
-        let rect = domain.is_rectangle();
-        let (lo, hi) = domain.bounding_box();
-        let mut direct = true;
+        let mut surrounded = true;
         for &r in star.iter() {
             let a = mesh.link_a(r);
-            let c = mesh.cc[rt(r)];
             if a < SENTINELS {
-                direct = false;
+                surrounded = false;
             } else {
                 nbuf.push((vid[a as usize], mesh.pos[a as usize]));
             }
-            if convex {
-                direct &= vertex_inside(domain, rect, true, lo, hi, c);
-                cbuf.push(c);
-            }
         }
-        let out = &mut geom[v as usize];
-        if direct {
-            let done = if convex {
-                direct_from_vertices(scratch, domain, cbuf, nbuf, out)
-            } else {
-                voronoi_direct(scratch, domain, site, nbuf, out)
-            };
-            if done {
-                return;
-            }
+        if !domain.is_convex() && surrounded && voronoi_direct(scratch, domain, site, nbuf, out) {
+            return;
         }
         clip_cell_with(scratch, domain, site, nbuf.iter().copied(), out);
     }

@@ -6,6 +6,7 @@
 mod clip;
 mod kinetic;
 mod polygon;
+mod predicates;
 mod spade_tess;
 mod tessellation;
 mod vec2;

@@ -22,8 +22,7 @@
 //! corner `i`) it names the triangle across and that triangle's corner
 //! opposite the shared edge. [`NIL`] marks the sentinel square's edges.
 
-use super::predicates::{incircle, orient};
-use crate::geometry::clip::circumcentre;
+use crate::geometry::predicates::{incircle, orient};
 use crate::geometry::Vec2;
 use serde::{Deserialize, Serialize};
 
@@ -211,8 +210,9 @@ pub(crate) struct Mesh {
     dirty: Vec<u32>,
     /// Lawson's stack of edges to test.
     stack: Vec<u32>,
-    /// Scratch: the references of a star.
-    star: Vec<u32>,
+    /// Scratch: the references of a star (after [`Mesh::move_vertex`]
+    /// returned `InPlace`: the moved vertex's, still valid).
+    pub(crate) star: Vec<u32>,
     poly: Vec<u32>,
     own: Vec<u32>,
     slots: Vec<u32>,
@@ -525,10 +525,33 @@ impl Mesh {
         }
     }
 
+    /// The circumcentre of triangle `t`, with the origin at an end of its
+    /// shortest side (so near-duplicate generators stay accurate); NaN if
+    /// the floating-point determinant vanishes.
+    ///
+    /// ```math
+    /// \mathbf c = \mathbf o + \frac{1}{2\,\mathbf b \times \mathbf c'}
+    ///   \big(c'_y |\mathbf b|^2 - b_y |\mathbf c'|^2,\; b_x |\mathbf c'|^2 - c'_x |\mathbf b|^2\big)
+    /// ```
+    #[inline]
     pub(crate) fn circumcentre_of(&self, t: usize) -> Vec2 {
-        let [a, b, c] = self.tri[t].v;
-        circumcentre(self.pos[a as usize], self.pos[b as usize], self.pos[c as usize])
-            .unwrap_or(Vec2::new(f64::NAN, f64::NAN))
+        let [a, b, c] = self.tri[t].v.map(|v| self.pos[v as usize]);
+        let (lab, lbc, lca) = ((b - a).norm2(), (c - b).norm2(), (a - c).norm2());
+        let (o, p, q) = if lab <= lbc && lab <= lca {
+            (a, b, c)
+        } else if lbc <= lca {
+            (b, c, a)
+        } else {
+            (c, a, b)
+        };
+        let (p, q) = (p - o, q - o);
+        let d = p.cross(q);
+        if d == 0.0 {
+            return Vec2::new(f64::NAN, f64::NAN);
+        }
+        let s = 0.5 / d;
+        let (pp, qq) = (p.norm2(), q.norm2());
+        o + Vec2::new((q.y * pp - p.y * qq) * s, (p.x * qq - q.x * pp) * s)
     }
 
     // ----- stars -----------------------------------------------------------
@@ -561,6 +584,14 @@ impl Mesh {
     #[inline]
     pub(crate) fn link_a(&self, r: u32) -> u32 {
         self.tri[rt(r)].v[next(rc(r))]
+    }
+
+    /// The vertex before the corner of `r` in its triangle (`a_{k+1}` of
+    /// triangle `(v, a_k, a_{k+1})`: the neighbour across the edge between
+    /// this triangle's circumcentre and the next one's).
+    #[inline]
+    pub(crate) fn link_b(&self, r: u32) -> u32 {
+        self.tri[rt(r)].v[prev(rc(r))]
     }
 
     #[inline]
@@ -678,18 +709,33 @@ impl Mesh {
         });
         let result = if kernel {
             self.set_pos(v, q);
-            self.stack.clear();
-            for &r in &star {
-                let (t, c) = (rt(r), rc(r));
-                // The link edge and the spoke to a_k.
-                self.stack.push(mk(t, c));
-                self.stack.push(mk(t, prev(c)));
-            }
             for &r in &star {
                 self.touch(rt(r));
             }
-            self.lawson()
-                .map(|f| if f == 0 { Moved::InPlace } else { Moved::Flipped })
+            // CGAL's is_delaunay_after_displacement: every link edge keeps
+            // its apex and every spoke its far vertex outside the circle.
+            // Only edges that fail go on Lawson's stack (the others stay
+            // Delaunay until a flip next to them, which pushes them).
+            self.stack.clear();
+            let d = star.len();
+            for k in 0..d {
+                let (t, c) = (rt(star[k]), rc(star[k]));
+                let tv = self.tri[t].v;
+                let (a, b) = (self.p(tv[next(c)]), self.p(tv[prev(c)]));
+                let n = self.tri[t].n[c];
+                if n != NIL && incircle(q, a, b, self.p(self.tri[rt(n)].v[rc(n)])) > 0.0 {
+                    self.stack.push(mk(t, c));
+                }
+                let before = self.link_a(star[if k == 0 { d - 1 } else { k - 1 }]);
+                if incircle(q, a, b, self.p(before)) > 0.0 {
+                    self.stack.push(mk(t, prev(c)));
+                }
+            }
+            if self.stack.is_empty() {
+                Ok(Moved::InPlace)
+            } else {
+                self.lawson().map(|_| Moved::Flipped)
+            }
         } else {
             self.star = star;
             let hint = self.remove_vertex(v)?;

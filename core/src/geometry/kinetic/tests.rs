@@ -1,1 +1,154 @@
+//! The kinetic tessellation's own invariants: its polygons are a function
+//! of the mesh (a checkpoint round trip, which recomputes them, gives the
+//! same bits and the same future), and a decoder refuses tampered meshes.
 
+use super::*;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn random_tessellation(rng: &mut ChaCha8Rng, n: usize, l: f64) -> KineticTessellation {
+    let gens: Vec<(CellId, Vec2)> = (0..n)
+        .map(|i| {
+            (
+                i as CellId,
+                Vec2::new(rng.random_range(0.0..l), rng.random_range(0.0..l)),
+            )
+        })
+        .collect();
+    KineticTessellation::new(Polygon::rectangle(0.0, 0.0, l, l).unwrap(), &gens).unwrap()
+}
+
+/// Bits of every live cell's position and polygon.
+fn bits(t: &KineticTessellation) -> Vec<(CellId, Vec<u64>)> {
+    t.ids()
+        .iter()
+        .map(|&id| {
+            let g = t.geometry(id);
+            let p = t.position(id).unwrap();
+            let mut b = vec![
+                p.x.to_bits(),
+                p.y.to_bits(),
+                g.area.to_bits(),
+                g.perimeter.to_bits(),
+            ];
+            for e in &g.edges {
+                let n = match e.neighbor {
+                    crate::geometry::Neighbor::Cell(j) => u64::from(j),
+                    crate::geometry::Neighbor::Wall(k) => u64::from(k) | 1 << 40,
+                };
+                b.extend([
+                    n,
+                    e.a.x.to_bits(),
+                    e.a.y.to_bits(),
+                    e.b.x.to_bits(),
+                    e.b.y.to_bits(),
+                    e.length.to_bits(),
+                ]);
+            }
+            (id, b)
+        })
+        .collect()
+}
+
+/// Random small and large moves (most in place, patched), insertions and
+/// removals, committed or reverted.
+fn churn(t: &mut KineticTessellation, rng: &mut ChaCha8Rng, l: f64, steps: usize, next_id: &mut CellId) {
+    for _ in 0..steps {
+        let ids = t.ids().to_vec();
+        match rng.random_range(0..20u32) {
+            0 => {
+                let p = Vec2::new(rng.random_range(0.0..l), rng.random_range(0.0..l));
+                if t.insert_cell(*next_id, p).is_ok() {
+                    *next_id += 1;
+                }
+            }
+            1 if ids.len() > 3 => {
+                t.remove_cell(ids[rng.random_range(0..ids.len())]).unwrap();
+            }
+            _ => {
+                let id = ids[rng.random_range(0..ids.len())];
+                let s = [0.2, 0.5, 2.0][rng.random_range(0..3usize)];
+                let p = t.position(id).unwrap() + Vec2::new(rng.random_range(-s..s), rng.random_range(-s..s));
+                let p = Vec2::new(p.x.clamp(0.0, l), p.y.clamp(0.0, l));
+                let _ = t.move_cells(&[(id, p)]);
+            }
+        }
+        if rng.random_bool(0.6) {
+            t.commit();
+        } else {
+            t.revert();
+        }
+    }
+}
+
+#[test]
+fn polygons_are_a_function_of_the_mesh_and_survive_a_round_trip() {
+    let l = 120.0;
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let mut t = random_tessellation(&mut rng, 144, l);
+    let mut next_id = 1000;
+    churn(&mut t, &mut rng, l, 5000, &mut next_id);
+    assert!(
+        t.counts.in_place > 1000 && t.counts.flipped > 100 && t.counts.reinserted > 10,
+        "{:?}",
+        t.counts
+    );
+    // Recomputing every polygon from the mesh changes no bit.
+    let mut fresh = t.clone();
+    fresh.recompute_all_geometry();
+    assert_eq!(bits(&fresh), bits(&t));
+    // A checkpoint round trip (which recomputes them) neither; and both
+    // copies go on identically.
+    let bytes = postcard::to_stdvec(&t).unwrap();
+    let mut back: KineticTessellation = postcard::from_bytes(&bytes).unwrap();
+    assert_eq!(bits(&back), bits(&t));
+    let mut rng2 = rng.clone();
+    let mut next2 = next_id;
+    churn(&mut t, &mut rng, l, 500, &mut next_id);
+    churn(&mut back, &mut rng2, l, 500, &mut next2);
+    assert_eq!(bits(&back), bits(&t));
+    t.validate().unwrap();
+}
+
+#[test]
+fn decoding_refuses_a_tampered_mesh() {
+    let l = 60.0;
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let t = random_tessellation(&mut rng, 40, l);
+    let good = postcard::to_stdvec(&t).unwrap();
+    assert!(postcard::from_bytes::<KineticTessellation>(&good).is_ok());
+    // Swap two vertices of an interior triangle (clockwise), point a
+    // neighbour reference elsewhere, move a generator far off, list a cell
+    // twice: each is an error, not a tessellation.
+    type Tamper = Box<dyn Fn(&mut KineticTessellation)>;
+    let tampered: Vec<Tamper> = vec![
+        Box::new(|t| {
+            let k = (0..t.mesh.tri.len())
+                .find(|&k| t.mesh.tri[k].v.iter().all(|&v| v >= SENTINELS))
+                .unwrap();
+            t.mesh.tri[k].v.swap(0, 1);
+        }),
+        Box::new(|t| {
+            let k = (0..t.mesh.tri.len())
+                .find(|&k| t.mesh.tri[k].v.iter().all(|&v| v >= SENTINELS))
+                .unwrap();
+            t.mesh.tri[k].n[1] = t.mesh.tri[k].n[2];
+        }),
+        Box::new(|t| {
+            t.mesh.pos[10] += Vec2::new(25.0, 17.0);
+        }),
+        Box::new(|t| {
+            t.vid[12] = t.vid[11];
+        }),
+        Box::new(|t| {
+            t.mesh.vtri[9] = t.mesh.vtri[8];
+        }),
+    ];
+    for (k, f) in tampered.iter().enumerate() {
+        let mut bad = t.clone();
+        f(&mut bad);
+        let bytes = postcard::to_stdvec(&bad).unwrap();
+        let err = postcard::from_bytes::<KineticTessellation>(&bytes);
+        assert!(err.is_err(), "tampering {k} was not detected");
+    }
+}

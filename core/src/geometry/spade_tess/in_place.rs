@@ -2,6 +2,7 @@
 //! predicates) and the patch of a neighbour's polygon after such a move.
 
 use super::{CellData, NONE};
+use crate::geometry::predicates::incircle_terms;
 use crate::geometry::{CellGeometry, CellId, Neighbor, Vec2};
 use spade::Point2;
 
@@ -50,19 +51,8 @@ fn orient_ccw_certain(a: Point2<f64>, b: Point2<f64>, c: Point2<f64>) -> bool {
 /// the counter-clockwise triangle `(a, b, c)` (Shewchuk's `iccerrboundA`).
 #[inline]
 fn outside_certain(a: Point2<f64>, b: Point2<f64>, c: Point2<f64>, d: Point2<f64>) -> bool {
-    let (adx, ady) = (a.x - d.x, a.y - d.y);
-    let (bdx, bdy) = (b.x - d.x, b.y - d.y);
-    let (cdx, cdy) = (c.x - d.x, c.y - d.y);
-    let (bdxcdy, cdxbdy) = (bdx * cdy, cdx * bdy);
-    let (cdxady, adxcdy) = (cdx * ady, adx * cdy);
-    let (adxbdy, bdxady) = (adx * bdy, bdx * ady);
-    let alift = adx * adx + ady * ady;
-    let blift = bdx * bdx + bdy * bdy;
-    let clift = cdx * cdx + cdy * cdy;
-    let det = alift * (bdxcdy - cdxbdy) + blift * (cdxady - adxcdy) + clift * (adxbdy - bdxady);
-    let permanent = (bdxcdy.abs() + cdxbdy.abs()) * alift
-        + (cdxady.abs() + adxcdy.abs()) * blift
-        + (adxbdy.abs() + bdxady.abs()) * clift;
+    let v = |p: Point2<f64>| Vec2::new(p.x, p.y);
+    let (det, permanent) = incircle_terms(v(a), v(b), v(c), v(d));
     det < -1.110_223_024_625_156_6e-15 * permanent
 }
 
