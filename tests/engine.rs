@@ -3,8 +3,8 @@
 
 use tessera_core::cell::Mechanics;
 use tessera_core::energy::{EnergyContext, EnergyTerm};
-use tessera_core::engine::{Engine, MonteCarloConfig, MoveScheme, Outcome};
-use tessera_core::geometry::{clip_cell, CellGeometry, Polygon, Vec2};
+use tessera_core::engine::{Engine, MonteCarloConfig, MoveScheme, Outcome, PickOrder};
+use tessera_core::geometry::{clip_cell, CellGeometry, Polygon, TessellationKind, Vec2};
 
 fn eq1() -> Vec<Box<dyn EnergyTerm>> {
     tessera_plugins::energy::eq1()
@@ -232,12 +232,32 @@ fn quadrature_histogram(g: usize, kt: f64) -> [f64; BINS] {
 /// exp(−E/kT) over the 4-D configuration space.
 #[test]
 fn stationary_distribution_is_boltzmann() {
+    boltzmann(TessellationKind::Spade, PickOrder::Uniform);
+}
+
+/// The same with the kinetic tessellation.
+#[test]
+fn stationary_distribution_is_boltzmann_with_the_kinetic_tessellation() {
+    boltzmann(TessellationKind::Kinetic, PickOrder::Uniform);
+}
+
+/// The same with cells taking turns (a systematic scan: each step is a
+/// Metropolis step of a cell chosen independently of the state, so each
+/// leaves the distribution invariant, and so does their sequence).
+#[test]
+fn stationary_distribution_is_boltzmann_with_sweeps() {
+    boltzmann(TessellationKind::Kinetic, PickOrder::Sweep);
+}
+
+fn boltzmann(kind: TessellationKind, order: PickOrder) {
     let reference = quadrature_histogram(36, KT);
     // Quadrature error: the 36-point grid differs from a 48-point grid by at
     // most 1.6e-3 per bin (`quadrature_grid_convergence`, below); we allow 3e-3.
     let quad_err = 3e-3;
 
     let mut e = engine(2, SIDE, MECH2, mc(MoveScheme::Single, KT, 1.5), 11);
+    e.set_tessellation(kind).unwrap();
+    e.set_pick_order(order);
     let burn = 20_000;
     for _ in 0..burn {
         e.step();
@@ -266,7 +286,7 @@ fn stationary_distribution_is_boltzmann() {
         worst = worst.max(dev / tol);
         assert!(
             dev < tol,
-            "bin {b}: chain {mean:.4} vs Boltzmann {:.4} (se {se:.4})",
+            "{kind:?}, {order:?}: bin {b}: chain {mean:.4} vs Boltzmann {:.4} (se {se:.4})",
             reference[b]
         );
         // The test is only meaningful if the chain resolves the bins well.
@@ -302,6 +322,15 @@ fn quadrature_grid_convergence() {
 
 #[test]
 fn full_rebuild_is_the_same_markov_chain() {
+    full_rebuild_chain(TessellationKind::Spade);
+}
+
+#[test]
+fn full_rebuild_is_the_same_markov_chain_with_the_kinetic_tessellation() {
+    full_rebuild_chain(TessellationKind::Kinetic);
+}
+
+fn full_rebuild_chain(kind: TessellationKind) {
     // Re-triangulating everything on every proposal must change the cost,
     // not the chain: same seed, same decisions, same energies. ΔE is summed
     // over all cells instead of the affected ones, so a decision could flip
@@ -310,6 +339,8 @@ fn full_rebuild_is_the_same_markov_chain() {
     for scheme in [MoveScheme::Single, MoveScheme::Collective { fraction: 0.05 }] {
         let mut fast = engine(80, 90.0, MECH, mc(scheme, 10.0, 0.5), 17);
         let mut slow = engine(80, 90.0, MECH, mc(scheme, 10.0, 0.5), 17);
+        fast.set_tessellation(kind).unwrap();
+        slow.set_tessellation(kind).unwrap();
         slow.set_full_rebuild(true);
         for _ in 0..3000 {
             assert_eq!(fast.step(), slow.step());

@@ -3,9 +3,8 @@
 
 use tessera_core::cell::Mechanics;
 use tessera_core::engine::{Engine, FateStatus, MonteCarloConfig, MoveScheme};
-use tessera_core::fate::{FateConfig, FateSetup, ReferenceMeans};
+use tessera_core::fate::FateConfig;
 use tessera_core::run::{run, RunConfig, RunSink, Sample, StopReason};
-use tessera_plugins::fate::random::RandomFate;
 
 const MECH: Mechanics = Mechanics {
     stiffness: 1.0,
@@ -23,15 +22,8 @@ fn engine(n: usize, side: f64, seed: u64) -> Engine {
     tessera_plugins::random_box_engine(n, side, MECH, mc, seed).unwrap()
 }
 
-fn attach(e: &mut Engine, p: f64, config: FateConfig) {
-    let means = ReferenceMeans::of(e.tessellation());
-    e.set_fate(FateSetup {
-        rule: Box::new(RandomFate::new(p)),
-        config,
-        means,
-    })
-    .unwrap();
-}
+mod common;
+use common::attach_random_fate as attach;
 
 fn check_consistent(e: &Engine) {
     let t = e.tessellation();

@@ -28,7 +28,8 @@ use serde::{Deserialize, Serialize};
 /// First bytes of every checkpoint.
 pub const MAGIC: &[u8; 8] = b"TESSCKPT";
 /// Version of the checkpoint encoding; bumped whenever any saved type
-/// changes (2: the tessellation names its backend, spade or kinetic).
+/// changes (2: the tessellation names its backend, spade or kinetic; the
+/// engine saves its sweep cursor).
 pub const VERSION: u32 = 2;
 
 /// The fate cycle's state: marks and their end times, protection, the next
@@ -61,6 +62,8 @@ pub struct EngineSnapshot {
     pub(crate) rng: SimRng,
     pub(crate) stats: Stats,
     pub(crate) full_rebuild: bool,
+    /// The next cell of a sweep ([`crate::engine::PickOrder::Sweep`]).
+    pub(crate) sweep: usize,
     pub(crate) fate: Option<FateSnapshot>,
     pub(crate) failure: Option<String>,
     /// The boundary's own state (`None`: it has none).

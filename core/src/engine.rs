@@ -41,6 +41,44 @@ pub enum MoveScheme {
     Single,
 }
 
+/// The order in which cells are picked for proposals.
+///
+/// Every order picks cells independently of the tissue's state, and each
+/// proposal is a Metropolis step with a symmetric displacement, which
+/// leaves the Boltzmann distribution invariant; so does any sequence of
+/// them. The orders differ in dynamics (how cells take turns) and in speed
+/// (how often the data a proposal reads is still in the caches).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum PickOrder {
+    /// Each proposal picks its cells uniformly at random (the paper's).
+    #[default]
+    Uniform,
+    /// Cells take turns in ascending id order, cyclically (a systematic
+    /// scan): consecutive proposals move neighbouring cells when ids follow
+    /// a space-filling curve, as [`crate::placement::uniform_random`]
+    /// assigns them, so their data stay in the caches. A collective
+    /// proposal moves the next `m` cells in that order.
+    Sweep,
+}
+
+impl PickOrder {
+    /// Every order, in the order of their names.
+    pub const ALL: [PickOrder; 2] = [PickOrder::Uniform, PickOrder::Sweep];
+
+    /// The stable name (`uniform`, `sweep`).
+    pub fn name(self) -> &'static str {
+        match self {
+            PickOrder::Uniform => "uniform",
+            PickOrder::Sweep => "sweep",
+        }
+    }
+
+    /// The order of a name, if any.
+    pub fn from_name(name: &str) -> Option<PickOrder> {
+        PickOrder::ALL.into_iter().find(|k| k.name() == name)
+    }
+}
+
 /// Monte Carlo parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MonteCarloConfig {
@@ -181,6 +219,9 @@ pub struct Engine {
     /// Per-term cell energies (ε), `terms.len()` per cell id; empty unless `TERM_ENERGIES` is maintained.
     term_e: Vec<f64>,
     qcounts: QuantityCounts,
+    pick_order: PickOrder,
+    /// Index into `ids()` of the next cell of a sweep.
+    sweep: usize,
     // Scratch buffers, reused on every proposal.
     stamp: Vec<u64>,
     picked: Vec<usize>,
@@ -191,8 +232,14 @@ pub struct Engine {
 }
 
 impl Engine {
-    /// Build the engine: tessellate the initial positions and compute every cell energy.
+    /// Build the engine: tessellate the initial positions (with the default
+    /// backend, [`TessellationKind::Spade`]) and compute every cell energy.
     pub fn new(setup: EngineSetup) -> Result<Engine, EngineError> {
+        Engine::with_tessellation(setup, TessellationKind::default())
+    }
+
+    /// [`Engine::new`] with the given tessellation backend.
+    pub fn with_tessellation(setup: EngineSetup, kind: TessellationKind) -> Result<Engine, EngineError> {
         let problems = setup.monte_carlo.problems();
         if !problems.is_empty() {
             return Err(EngineError::Config(problems));
@@ -222,7 +269,7 @@ impl Engine {
         }
         let domain = setup.boundary.initial_domain();
         let gens: Vec<(CellId, Vec2)> = setup.cells.iter().map(|(r, p)| (r.id, *p)).collect();
-        let tess = Tessellation::new(domain, &gens)?;
+        let tess = Tessellation::with_kind(kind, domain, &gens)?;
         let phantoms = setup
             .cells
             .iter()
@@ -249,6 +296,8 @@ impl Engine {
             centroids: Vec::new(),
             term_e: Vec::new(),
             qcounts: QuantityCounts::default(),
+            pick_order: PickOrder::Uniform,
+            sweep: 0,
             stamp: Vec::new(),
             picked: Vec::new(),
             moves: Vec::new(),
@@ -299,6 +348,7 @@ impl Engine {
             rng: self.rng.clone(),
             stats: self.stats,
             full_rebuild: self.full_rebuild,
+            sweep: self.sweep,
             fate: self.fate_snapshot(),
             failure: self.failure.clone(),
             boundary,
@@ -352,6 +402,7 @@ impl Engine {
         self.rng = snap.rng;
         self.stats = snap.stats;
         self.full_rebuild = snap.full_rebuild;
+        self.sweep = snap.sweep;
         self.failure = snap.failure;
         // The optional quantities are not saved: recompute them from the
         // restored geometry (bit for bit what the saved run held).
@@ -512,6 +563,17 @@ impl Engine {
             .collect()
     }
 
+    /// Pick cells in this order from now on (see [`PickOrder`]; the default
+    /// is the paper's uniform pick).
+    pub fn set_pick_order(&mut self, order: PickOrder) {
+        self.pick_order = order;
+    }
+
+    /// The order in which cells are picked.
+    pub fn pick_order(&self) -> PickOrder {
+        self.pick_order
+    }
+
     /// Keep the tessellation with the given backend from now on: the
     /// current generators are tessellated afresh and every energy is
     /// recomputed. Call before the first step (the chain's bits depend on
@@ -641,6 +703,16 @@ impl Engine {
     fn pick(&mut self, m: usize) {
         let n = self.tess.len();
         self.picked.clear();
+        if self.pick_order == PickOrder::Sweep {
+            for _ in 0..m {
+                if self.sweep >= n {
+                    self.sweep = 0;
+                }
+                self.picked.push(self.sweep);
+                self.sweep += 1;
+            }
+            return;
+        }
         if m == 1 {
             // Floyd's loop for m = 1: one draw, nothing to dedupe (the same
             // draw as below, without touching the stamp array).

@@ -110,6 +110,8 @@ pub(crate) struct KineticTessellation {
     star: Vec<u32>,
     vbuf: Vec<u32>,
     counts: KineticCounts,
+    /// Why a decoded tessellation was refused (it is then empty).
+    invalid: Option<String>,
 }
 
 impl KineticTessellation {
@@ -197,6 +199,7 @@ impl KineticTessellation {
             star: Vec::new(),
             vbuf: Vec::new(),
             counts: KineticCounts::default(),
+            invalid: None,
         }
     }
 
@@ -210,6 +213,9 @@ impl KineticTessellation {
     }
 
     pub(crate) fn validate(&self) -> Result<(), String> {
+        if let Some(e) = &self.invalid {
+            return Err(e.clone());
+        }
         if !self.journal.is_empty() || self.mesh.is_dirty() {
             return Err("a transaction is open".into());
         }

@@ -173,6 +173,14 @@ impl Tessellation {
         Ok(Tessellation { inner })
     }
 
+    /// A tessellation around a kinetic backend (tests build broken ones).
+    #[cfg(test)]
+    pub(crate) fn from_kinetic(k: KineticTessellation) -> Tessellation {
+        Tessellation {
+            inner: Inner::Kinetic(k),
+        }
+    }
+
     /// Which backend this is.
     pub fn kind(&self) -> TessellationKind {
         match self.inner {

@@ -116,7 +116,10 @@ fn decoding_refuses_a_tampered_mesh() {
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     let t = random_tessellation(&mut rng, 40, l);
     let good = postcard::to_stdvec(&t).unwrap();
-    assert!(postcard::from_bytes::<KineticTessellation>(&good).is_ok());
+    postcard::from_bytes::<KineticTessellation>(&good)
+        .unwrap()
+        .validate()
+        .unwrap();
     // Swap two vertices of an interior triangle (clockwise), point a
     // neighbour reference elsewhere, move a generator far off, list a cell
     // twice: each is an error, not a tessellation.
@@ -148,7 +151,72 @@ fn decoding_refuses_a_tampered_mesh() {
         let mut bad = t.clone();
         f(&mut bad);
         let bytes = postcard::to_stdvec(&bad).unwrap();
-        let err = postcard::from_bytes::<KineticTessellation>(&bytes);
-        assert!(err.is_err(), "tampering {k} was not detected");
+        let back = postcard::from_bytes::<KineticTessellation>(&bytes);
+        assert!(
+            back.is_err() || back.unwrap().validate().is_err(),
+            "tampering {k} was not detected"
+        );
+    }
+}
+
+/// A checkpoint whose kinetic mesh was tampered with (an inverted triangle)
+/// and whose checksum was then computed afresh is refused by the decoder,
+/// with the reason; the untampered one decodes.
+#[test]
+fn a_checkpoint_with_a_tampered_mesh_and_a_fixed_up_checksum_is_an_error() {
+    use crate::cell::{CellRecord, Mechanics};
+    use crate::checkpoint::{Checkpoint, CheckpointError, EngineSnapshot, LoopState, PluginState};
+    use crate::geometry::Tessellation;
+    let mut rng = ChaCha8Rng::seed_from_u64(17);
+    let good = random_tessellation(&mut rng, 30, 50.0);
+    let n = 30;
+    let cp = |t: KineticTessellation| Checkpoint {
+        run: LoopState::default(),
+        engine: EngineSnapshot {
+            tess: Tessellation::from_kinetic(t),
+            type_names: vec!["a".into()],
+            records: (0..n)
+                .map(|id| {
+                    Some(CellRecord {
+                        id,
+                        cell_type: 0,
+                        parent: None,
+                        birth: 0,
+                    })
+                })
+                .collect(),
+            mechanics: vec![
+                Mechanics {
+                    stiffness: 1.0,
+                    adhesion: 1.0,
+                    pressure: 1.0
+                };
+                n as usize
+            ],
+            energies: vec![0.0; n as usize],
+            total: 0.0,
+            reference_area: 1.0,
+            phantoms: 0,
+            rng: crate::rng_from_seed(1),
+            stats: Default::default(),
+            full_rebuild: false,
+            sweep: 0,
+            fate: None,
+            failure: None,
+            boundary: None,
+        },
+        observers: Vec::new(),
+        extra: PluginState::default(),
+    };
+    assert!(Checkpoint::from_bytes(&cp(good.clone()).to_bytes().unwrap()).is_ok());
+    let mut bad = good;
+    let k = (0..bad.mesh.tri.len())
+        .find(|&k| bad.mesh.tri[k].v.iter().all(|&v| v >= SENTINELS))
+        .unwrap();
+    bad.mesh.tri[k].v.swap(1, 2);
+    // to_bytes computes the checksum of the tampered body.
+    match Checkpoint::from_bytes(&cp(bad).to_bytes().unwrap()) {
+        Err(CheckpointError::Codec(m)) => assert!(m.contains("kinetic"), "{m}"),
+        other => panic!("a tampered mesh decoded: {:?}", other.map(|_| ())),
     }
 }

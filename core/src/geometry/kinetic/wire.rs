@@ -58,10 +58,27 @@ impl Serialize for KineticTessellation {
     }
 }
 
+/// A mesh that fails its checks decodes into an empty tessellation that
+/// remembers why ([`KineticTessellation::validate`] returns the reason;
+/// the checkpoint decoder always calls it): serde error messages do not
+/// survive every format.
 impl<'de> Deserialize<'de> for KineticTessellation {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         let w = Wire::deserialize(d)?;
-        from_wire(w).map_err(|e| D::Error::custom(format!("invalid kinetic tessellation: {e}")))
+        let domain = w.domain.clone();
+        match from_wire(w) {
+            Ok(t) => Ok(t),
+            Err(e) => {
+                let mut t = KineticTessellation::new(domain, &[])
+                    .or_else(|_| {
+                        let unit = Polygon::rectangle(0.0, 0.0, 1.0, 1.0).map_err(|e| e.to_string())?;
+                        KineticTessellation::new(unit, &[]).map_err(|e| e.to_string())
+                    })
+                    .map_err(D::Error::custom)?;
+                t.invalid = Some(format!("invalid kinetic tessellation: {e}"));
+                Ok(t)
+            }
+        }
     }
 }
 

@@ -1,0 +1,191 @@
+//! The kinetic tessellation inside the engine: its polygons against spade's
+//! and its running energy against a fresh recomputation after a long run
+//! with deaths and divisions, and a checkpoint that resumes bit for bit.
+//! (Stationarity and the full-rebuild chain are in `engine.rs`, per backend.)
+
+use tessera_core::cell::Mechanics;
+use tessera_core::checkpoint::{Checkpoint, LoopState, PluginState};
+use tessera_core::engine::{Engine, MonteCarloConfig, MoveScheme, PickOrder};
+use tessera_core::fate::FateConfig;
+use tessera_core::geometry::{CellId, Neighbor, Tessellation, TessellationKind, Vec2};
+
+mod common;
+
+const MECH: Mechanics = Mechanics {
+    stiffness: 1.0,
+    adhesion: 24.0,
+    pressure: 1.0,
+};
+
+/// `n` random cells (100 µm² each) with a `random` fate rule of
+/// probability `p` per cycle, kinetic tessellation.
+fn engine(n: usize, scheme: MoveScheme, mean_step: f64, p: f64, seed: u64) -> Engine {
+    let mc = MonteCarloConfig {
+        temperature: 10.0,
+        scheme,
+        mean_step,
+        minutes_per_acceptance: 1.5,
+    };
+    let side = (n as f64 * 100.0).sqrt();
+    let mut e = tessera_plugins::random_box_engine(n, side, MECH, mc, seed).unwrap();
+    e.set_tessellation(TessellationKind::Kinetic).unwrap();
+    let config = FateConfig {
+        cycle: 50,
+        transition: 10,
+        population_min: 0.0,
+        population_max: 100.0,
+        ..FateConfig::default()
+    };
+    common::attach_random_fate(&mut e, p, config);
+    e
+}
+
+fn close(a: f64, r: f64) -> bool {
+    (a - r).abs() <= 1e-9 * r.abs().max(1.0)
+}
+
+/// Every live cell's polygon (area, perimeter, length shared with each
+/// neighbour, length on the walls) equals the one spade's tessellation of
+/// the same generators gives, to 1e-9; and the running energy equals a fresh
+/// recomputation to 1e-9.
+fn check_against_spade(e: &Engine, what: &str) {
+    let t = e.tessellation();
+    assert_eq!(t.kind(), TessellationKind::Kinetic);
+    let gens: Vec<(CellId, Vec2)> = t.ids().iter().map(|&id| (id, t.position(id).unwrap())).collect();
+    let spade = Tessellation::with_kind(TessellationKind::Spade, t.domain().clone(), &gens).unwrap();
+    let shared = |edges: &[tessera_core::geometry::Edge]| {
+        let mut v: Vec<(Neighbor, f64)> = Vec::new();
+        for x in edges {
+            let n = match x.neighbor {
+                Neighbor::Wall(_) => Neighbor::Wall(0),
+                n => n,
+            };
+            match v.iter_mut().find(|(m, _)| *m == n) {
+                Some(s) => s.1 += x.length,
+                None => v.push((n, x.length)),
+            }
+        }
+        v.sort_by_key(|&(n, _)| n);
+        v
+    };
+    for &id in t.ids() {
+        let (g, s) = (t.geometry(id), spade.geometry(id));
+        for (q, a, b) in [("area", g.area, s.area), ("perimeter", g.perimeter, s.perimeter)] {
+            assert!(close(a, b), "{what}: cell {id} {q} {a} vs spade {b}");
+        }
+        let (a, b) = (shared(&g.edges), shared(&s.edges));
+        assert_eq!(
+            a.len(),
+            b.len(),
+            "{what}: cell {id} neighbours {a:?} vs spade {b:?}"
+        );
+        for ((na, la), (nb, lb)) in a.iter().zip(&b) {
+            assert_eq!(na, nb, "{what}: cell {id}");
+            assert!(
+                close(*la, *lb),
+                "{what}: cell {id} edge with {na:?}: {la} vs spade {lb}"
+            );
+        }
+    }
+    let fresh = e.recompute_total_energy_from_scratch().unwrap();
+    let rel = ((e.total_energy() - fresh) / fresh).abs();
+    assert!(
+        rel < 1e-9,
+        "{what}: running {} vs fresh {fresh}",
+        e.total_energy()
+    );
+}
+
+/// 10⁶ proposals (accepted and rejected) of single-cell moves with a mean
+/// step of 1 µm (so that a few per cent leave their star and are
+/// re-inserted), with deaths and divisions throughout: at ten points along
+/// the run every polygon equals spade's and the energy a recomputation.
+#[test]
+fn polygons_and_energy_stay_exact_over_a_million_proposals_with_turnover() {
+    let mut e = engine(300, MoveScheme::Single, 1.0, 0.004, 3);
+    for k in 1..=10 {
+        for _ in 0..100_000 {
+            e.step();
+        }
+        check_against_spade(&e, &format!("after {}e5 proposals", k));
+    }
+    let f = e.fate_counts().unwrap();
+    let c = e.tessellation().kinetic_counts().unwrap();
+    // The run must have exercised every path, or it proves little.
+    assert!(f.deaths > 200 && f.divisions > 200, "{f:?}");
+    assert!(
+        e.stats().accepted > 200_000 && e.stats().rejected_metropolis > 100_000,
+        "{:?}",
+        e.stats()
+    );
+    assert!(
+        c.in_place > 100_000 && c.flipped > 100_000 && c.reinserted > 5_000,
+        "{c:?}"
+    );
+}
+
+/// The same for the paper's collective move (1 % of the cells) and for a
+/// sweep in id order.
+#[test]
+fn collective_moves_and_sweeps_stay_exact() {
+    let mut e = engine(400, MoveScheme::Collective { fraction: 0.01 }, 0.5, 0.004, 8);
+    for _ in 0..40_000 {
+        e.step();
+    }
+    check_against_spade(&e, "collective");
+    assert!(e.fate_counts().unwrap().divisions > 10);
+    let mut e = engine(400, MoveScheme::Single, 0.5, 0.004, 9);
+    e.set_pick_order(PickOrder::Sweep);
+    for _ in 0..100_000 {
+        e.step();
+    }
+    check_against_spade(&e, "sweep");
+}
+
+/// A checkpoint of a kinetic engine (mesh, fate timers, RNG, sweep cursor)
+/// restored into a fresh engine from the same setup continues bit for bit:
+/// the same positions, energies and counters as the uninterrupted run.
+#[test]
+fn a_checkpoint_resumes_bit_for_bit() {
+    let state = |e: &Engine| {
+        let t = e.tessellation();
+        let cells: Vec<(CellId, u64, u64, u64)> = t
+            .ids()
+            .iter()
+            .map(|&id| {
+                let p = t.position(id).unwrap();
+                (id, p.x.to_bits(), p.y.to_bits(), t.geometry(id).area.to_bits())
+            })
+            .collect();
+        (cells, e.total_energy().to_bits(), *e.stats(), e.fate_counts())
+    };
+    for order in [PickOrder::Uniform, PickOrder::Sweep] {
+        let mut a = engine(200, MoveScheme::Single, 0.8, 0.01, 21);
+        a.set_pick_order(order);
+        for _ in 0..30_000 {
+            a.step();
+        }
+        let cp = Checkpoint {
+            run: LoopState::default(),
+            engine: a.snapshot().unwrap(),
+            observers: Vec::new(),
+            extra: PluginState::default(),
+        };
+        let bytes = cp.to_bytes().unwrap();
+        let back = Checkpoint::from_bytes(&bytes).unwrap();
+        let mut b = engine(200, MoveScheme::Single, 0.8, 0.01, 21);
+        b.set_pick_order(order);
+        b.restore(back.engine).unwrap();
+        assert_eq!(state(&a), state(&b), "{order:?}: right after the restore");
+        for _ in 0..30_000 {
+            a.step();
+            b.step();
+        }
+        assert_eq!(state(&a), state(&b), "{order:?}: 30 000 proposals later");
+        assert!(a.fate_counts().unwrap().divisions > 0);
+        // A spade engine refuses the kinetic checkpoint.
+        let mut s = engine(200, MoveScheme::Single, 0.8, 0.01, 21);
+        s.set_tessellation(TessellationKind::Spade).unwrap();
+        assert!(s.restore(Checkpoint::from_bytes(&bytes).unwrap().engine).is_err());
+    }
+}
