@@ -4,51 +4,79 @@
 //! turn) and checking that a change leaves the chain alone.
 //!
 //! ```text
-//! cargo run --release --example throughput -- N PROPOSALS [MEAN_STEP_UM] [spade|kinetic]
+//! cargo run --release --example throughput -- N PROPOSALS [MEAN_STEP_UM] [spade|kinetic] [collective] [sweep]
 //! ```
 //!
 //! It warms up with PROPOSALS / 5 proposals, then times PROPOSALS. The
 //! mean step defaults to the benchmark's 0.5 µm, the tessellation to the
-//! engine's default. With `kinetic` it also prints how the moves went (in
-//! place, with flips, re-inserted) and the flips per move.
+//! engine's default, the move to a single cell (`collective`: 1 % of the
+//! cells, the paper's), the pick order to uniform (`sweep`: cells in id
+//! order). With `kinetic` it also prints how the moves went (in place,
+//! with flips, re-inserted) and the flips per move.
 
 use tessera_campaign::bench::{
     benchmark_engine, warm_up_and_time, Timing, MEAN_STEP, MECHANICS, TEMPERATURE,
 };
-use tessera_core::engine::MoveScheme;
+use tessera_core::engine::{MoveScheme, PickOrder};
 use tessera_core::geometry::TessellationKind;
 
-fn parse(args: &[String]) -> Option<(usize, u64, f64, Option<TessellationKind>)> {
+struct Args {
+    n: usize,
+    count: u64,
+    step: f64,
+    kind: Option<TessellationKind>,
+    scheme: MoveScheme,
+    order: PickOrder,
+}
+
+fn parse(args: &[String]) -> Option<Args> {
     let (n, count, rest) = match args {
-        [n, c, rest @ ..] if rest.len() <= 2 => (n, c, rest),
+        [n, c, rest @ ..] if rest.len() <= 4 => (n, c, rest),
         _ => return None,
     };
-    let n: usize = n.parse().ok()?;
-    let count: u64 = count.parse().ok()?;
-    let mut step = MEAN_STEP;
-    let mut kind = None;
-    for a in rest {
-        match TessellationKind::from_name(a) {
-            Some(k) if kind.is_none() => kind = Some(k),
-            Some(_) => return None,
-            None => step = a.parse().ok()?,
+    let mut a = Args {
+        n: n.parse().ok()?,
+        count: count.parse().ok()?,
+        step: MEAN_STEP,
+        kind: None,
+        scheme: MoveScheme::Single,
+        order: PickOrder::Uniform,
+    };
+    for x in rest {
+        if let Some(k) = TessellationKind::from_name(x) {
+            a.kind = Some(k);
+        } else if x == "collective" {
+            a.scheme = MoveScheme::Collective { fraction: 0.01 };
+        } else if let Some(o) = PickOrder::from_name(x) {
+            a.order = o;
+        } else {
+            a.step = x.parse().ok()?;
         }
     }
-    (n > 0 && count > 0 && step.is_finite() && step > 0.0).then_some((n, count, step, kind))
+    (a.n > 0 && a.count > 0 && a.step.is_finite() && a.step > 0.0).then_some(a)
 }
 
 fn main() -> std::process::ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let Some((n, count, step, kind)) = parse(&args) else {
+    let Some(Args {
+        n,
+        count,
+        step,
+        kind,
+        scheme,
+        order,
+    }) = parse(&args)
+    else {
         eprintln!(
-            "usage: throughput N PROPOSALS [MEAN_STEP_UM] [spade|kinetic] (positive whole numbers; a positive step in µm)"
+            "usage: throughput N PROPOSALS [MEAN_STEP_UM] [spade|kinetic] [collective] [sweep] (positive whole numbers; a positive step in µm)"
         );
         return std::process::ExitCode::from(2);
     };
-    let mut e = benchmark_engine(n, MoveScheme::Single, MECHANICS, TEMPERATURE, step);
+    let mut e = benchmark_engine(n, scheme, MECHANICS, TEMPERATURE, step);
     if let Some(k) = kind {
         e.set_tessellation(k).expect("the benchmark tissue tessellates");
     }
+    e.set_pick_order(order);
     let before = e.tessellation().kinetic_counts();
     let Timing {
         seconds,
@@ -56,8 +84,9 @@ fn main() -> std::process::ExitCode {
         in_place,
     } = warm_up_and_time(&mut e, count);
     println!(
-        "n={n} step={step} tessellation={} {:.0} proposals/s acceptance={acceptance:.3} in_place={} total_energy={:.17e} bits={:016x}",
+        "n={n} step={step} tessellation={} scheme={scheme:?} order={} {:.0} proposals/s acceptance={acceptance:.3} in_place={} total_energy={:.17e} bits={:016x}",
         e.tessellation().kind().name(),
+        order.name(),
         count as f64 / seconds,
         in_place.map(|x| format!("{x:.3}")).unwrap_or_else(|| "-".into()),
         e.total_energy(),

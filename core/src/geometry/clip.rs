@@ -376,8 +376,10 @@ impl ClipScratch {
 /// Clips the convex polygon in [`ClipScratch::ring`] (a Voronoi cell: each
 /// vertex with the label of the edge starting at it and, for
 /// [`Neighbor::Cell`] labels, the neighbour's generator) by the walls of the
-/// convex `domain`, and writes the clipped cell of `site` into `out` as
-/// [`clip_cell`] does. A wall no vertex lies beyond is skipped. Where a
+/// convex `domain` whose bit is set in `walls` (bit `k`: domain edge `k`;
+/// the caller may leave out walls no vertex lies beyond), and writes the
+/// clipped cell of `site` into `out` as [`clip_cell`] does. A wall no
+/// vertex lies beyond is skipped. Where a
 /// cell edge crosses a wall the point is computed canonically from the
 /// bisector and the wall (as in clipping), where a wall edge meets the next
 /// wall it is the domain's vertex, so neighbouring cells share their
@@ -390,6 +392,7 @@ pub(crate) fn clip_ring_by_walls(
     scratch: &mut ClipScratch,
     domain: &Polygon,
     site: Vec2,
+    mask: u64,
     out: &mut CellGeometry,
 ) {
     debug_assert!(domain.is_convex());
@@ -399,6 +402,9 @@ pub(crate) fn clip_ring_by_walls(
     for k in 0..nw {
         if cur.is_empty() {
             break;
+        }
+        if k < 64 && mask & (1 << k) == 0 {
+            continue;
         }
         let w0 = walls[k];
         let e = walls[if k + 1 == nw { 0 } else { k + 1 }] - w0;

@@ -30,7 +30,7 @@ use super::polygon::Polygon;
 use super::tessellation::{MoveCounts, MoveError};
 use super::vec2::Vec2;
 use super::{CellGeometry, CellId};
-use mesh::{Mesh, MeshError, Moved, NIL, SENTINELS};
+use mesh::{Mark, Mesh, MeshError, Moved, NIL, SENTINELS};
 
 /// How the moves of a kinetic tessellation went (diagnostics, not saved).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -85,7 +85,8 @@ pub(crate) struct KineticTessellation {
     vid: Vec<CellId>,
     /// Clipped Voronoi cell of each vertex slot.
     geom: Vec<CellGeometry>,
-    /// Per slot: the `call` that last changed its geometry.
+    /// Per slot: the `call` that last rebuilt its geometry, or `call + 1`
+    /// if it last patched it.
     gstamp: Vec<u32>,
     /// Per slot: `txn_start` when its whole polygon was saved (swapped out).
     gswap: Vec<u32>,
@@ -101,14 +102,15 @@ pub(crate) struct KineticTessellation {
     /// Slots whose geometry was saved in this transaction.
     touched: Vec<u32>,
     affected: Vec<CellId>,
-    /// Counts the geometry updates (one per changing call); `txn_start` is
-    /// its value when the transaction began.
+    /// Counts the geometry updates in steps of two (one per changing
+    /// call); `txn_start` is its value when the transaction began.
     call: u32,
     txn_start: u32,
     scratch: ClipScratch,
     nbuf: Vec<(CellId, Vec2)>,
     star: Vec<u32>,
     vbuf: Vec<u32>,
+    moved: Vec<u32>,
     counts: KineticCounts,
     /// Why a decoded tessellation was refused (it is then empty).
     invalid: Option<String>,
@@ -192,12 +194,13 @@ impl KineticTessellation {
             pool: Vec::new(),
             touched: Vec::new(),
             affected: Vec::new(),
-            call: 1,
-            txn_start: 1,
+            call: 2,
+            txn_start: 2,
             scratch: ClipScratch::default(),
             nbuf: Vec::new(),
             star: Vec::new(),
             vbuf: Vec::new(),
+            moved: Vec::new(),
             counts: KineticCounts::default(),
             invalid: None,
         }
@@ -348,7 +351,7 @@ impl KineticTessellation {
     /// Undoes the mesh and slot changes since the marks. A mesh replaced
     /// since then is rolled back whole and the one before it restored,
     /// whose journal then holds the rest.
-    fn rollback(&mut self, mark: ((usize, usize), usize)) {
+    fn rollback(&mut self, mark: (Mark, usize)) {
         while self.journal.len() > mark.1 {
             if let Some(u) = self.journal.pop() {
                 self.undo(u);
@@ -357,7 +360,7 @@ impl KineticTessellation {
         self.mesh.rollback(mark.0);
     }
 
-    fn marks(&mut self) -> ((usize, usize), usize) {
+    fn marks(&mut self) -> (Mark, usize) {
         (self.mesh.mark(), self.journal.len())
     }
 
@@ -370,21 +373,19 @@ impl KineticTessellation {
         }
         let mark = self.marks();
         let before = self.counts;
-        let mut in_place = false;
+        let mut moved = std::mem::take(&mut self.moved);
+        moved.clear();
         for &(id, p) in moves {
             let v = self.index_of[id as usize];
             let here = self.mesh.mark();
-            in_place = false;
             match self.mesh.move_vertex(v, mesh::mitigate(p)) {
-                Ok(Moved::InPlace) => {
-                    self.counts.in_place += 1;
-                    in_place = true;
-                }
+                Ok(Moved::InPlace) => self.counts.in_place += 1,
                 Ok(Moved::Flipped) => self.counts.flipped += 1,
                 Ok(Moved::Reinserted) => self.counts.reinserted += 1,
                 Err(MeshError::Coincident(w)) => {
                     self.rollback(mark);
                     self.counts = before;
+                    self.moved = moved;
                     return Err(MoveError::Coincident {
                         id,
                         other: self.vid[w as usize],
@@ -399,11 +400,14 @@ impl KineticTessellation {
                     self.counts.reinserted += 1;
                 }
             }
+            moved.push(v);
         }
-        match moves {
-            [(id, _)] if in_place => self.update_in_place(self.index_of[*id as usize]),
-            _ => self.update_geometry(),
+        if self.counts.rebuilds == before.rebuilds {
+            self.update_after_moves(&moved);
+        } else {
+            self.update_all();
         }
+        self.moved = moved;
         Ok(())
     }
 
@@ -515,7 +519,7 @@ impl KineticTessellation {
             Undo::Domain(d) => self.domain = d,
             Undo::Mesh(old) => {
                 // The newer mesh's whole journal is later than the swap.
-                self.mesh.rollback((0, 0));
+                self.mesh.rollback(Mark::START);
                 self.mesh = *old;
             }
         }
@@ -555,9 +559,9 @@ impl KineticTessellation {
         if self.call > u32::MAX - 1_000_000 {
             self.gstamp.iter_mut().for_each(|s| *s = 0);
             self.gswap.iter_mut().for_each(|s| *s = 0);
-            self.call = 1;
+            self.call = 2;
         }
-        self.call += 1;
+        self.call += 2;
         self.txn_start = self.call;
     }
 
@@ -626,14 +630,18 @@ impl KineticTessellation {
     /// Rebuilds the polygons of the live cells among `verts` once each
     /// (saving the committed polygon first), then lists the affected cells.
     fn rebuild_cells(&mut self, verts: &[u32]) {
-        self.call += 1;
-        for &v in verts {
-            if v < SENTINELS || self.vid[v as usize] == NIL || self.gstamp[v as usize] == self.call {
-                continue;
-            }
-            self.rebuild_cell(v);
-        }
+        self.call += 2;
+        self.rebuild_each(verts);
         self.list_affected();
+    }
+
+    /// Rebuilds each live slot among `verts` not rebuilt in this call yet.
+    fn rebuild_each(&mut self, verts: &[u32]) {
+        for &v in verts {
+            if v >= SENTINELS && self.vid[v as usize] != NIL && self.gstamp[v as usize] != self.call {
+                self.rebuild_cell(v);
+            }
+        }
     }
 
     /// Rebuilds the polygon of the live slot `v`, saving the committed one
@@ -655,46 +663,73 @@ impl KineticTessellation {
         self.compute(v);
     }
 
-    /// The geometry update after the single in-place move of slot `v`:
-    /// only the circumcentres of its star changed. Its own polygon is
-    /// rebuilt; each neighbour's is patched in the three edges touching the
-    /// two changed vertices when [`cell::patch`] can do it bit for bit as a
-    /// rebuild would, and rebuilt otherwise.
-    fn update_in_place(&mut self, v: u32) {
+    /// The geometry update after moves of the slots `moved`: the moved
+    /// cells and every vertex of a triangle whose vertex set changed (flips,
+    /// removals, insertions) are rebuilt; every other neighbour of a moved
+    /// cell has kept its star, and only the circumcentres of its triangles
+    /// with moved cells changed, so its polygon is patched in the three
+    /// edges around the two it shares with each moved neighbour, when
+    /// [`cell::patch`] can do it bit for bit as a rebuild would (rebuilt
+    /// otherwise).
+    fn update_after_moves(&mut self, moved: &[u32]) {
         self.mesh.refresh_dirty(|_| {});
-        self.call += 1;
-        self.rebuild_cell(v);
-        let id = self.vid[v as usize];
-        let star = std::mem::take(&mut self.mesh.star);
-        let d = star.len();
-        let convex = self.domain.is_convex();
-        for k in 0..d {
-            let j = self.mesh.link_a(star[k]);
-            if j < SENTINELS {
-                continue;
-            }
-            let new_a = self.mesh.cc[mesh::rt(star[k])];
-            let new_b = self.mesh.cc[mesh::rt(star[if k == 0 { d - 1 } else { k - 1 }])];
-            let ju = j as usize;
-            let undo = if convex {
-                cell::patch(&self.domain, &mut self.geom[ju], id, new_a, new_b)
-            } else {
-                None
-            };
-            match undo {
-                Some(u) => {
-                    if self.gstamp[ju] < self.txn_start {
-                        self.touched.push(j);
-                    }
-                    if self.gswap[ju] != self.txn_start {
-                        self.gjournal.push(GeomUndo::Patch(j, u));
-                    }
-                    self.gstamp[ju] = self.call;
-                }
-                None => self.rebuild_cell(j),
+        self.call += 2;
+        self.rebuild_each(moved);
+        let mut verts = std::mem::take(&mut self.vbuf);
+        verts.clear();
+        for &t in &self.mesh.reshaped {
+            let tri = &self.mesh.tri[t as usize];
+            if !tri.is_free() {
+                verts.extend_from_slice(&tri.v);
             }
         }
-        self.mesh.star = star;
+        self.rebuild_each(&verts);
+        self.vbuf = verts;
+        let convex = self.domain.is_convex();
+        let mut star = std::mem::take(&mut self.star);
+        for &v in moved {
+            let id = self.vid[v as usize];
+            self.mesh.star_of(v, &mut star);
+            let d = star.len();
+            for k in 0..d {
+                let j = self.mesh.link_a(star[k]);
+                let ju = j as usize;
+                if j < SENTINELS || self.gstamp[ju] == self.call {
+                    continue;
+                }
+                // j = a_k between the star triangles (v, a_{k-1}, a_k) and
+                // (v, a_k, a_{k+1}); in j's polygon the edge with v runs
+                // from the latter's circumcentre to the former's, after
+                // the edge with a_{k+1} and before the one with a_{k-1}.
+                let km = if k == 0 { d - 1 } else { k - 1 };
+                let new_a = self.mesh.cc[mesh::rt(star[k])];
+                let new_b = self.mesh.cc[mesh::rt(star[km])];
+                let slot_id = |x: u32| if x < SENTINELS { NIL } else { self.vid[x as usize] };
+                let around = [
+                    slot_id(self.mesh.link_b(star[k])),
+                    id,
+                    slot_id(self.mesh.link_a(star[km])),
+                ];
+                let undo = if convex {
+                    cell::patch(&self.domain, &mut self.geom[ju], around, new_a, new_b)
+                } else {
+                    None
+                };
+                match undo {
+                    Some(u) => {
+                        if self.gstamp[ju] < self.txn_start {
+                            self.touched.push(j);
+                        }
+                        if self.gswap[ju] != self.txn_start {
+                            self.gjournal.push(GeomUndo::Patch(j, u));
+                        }
+                        self.gstamp[ju] = self.call + 1;
+                    }
+                    None => self.rebuild_cell(j),
+                }
+            }
+        }
+        self.star = star;
         self.list_affected();
     }
 

@@ -6,6 +6,18 @@ use super::mesh::{rt, Mesh, NIL, SENTINELS};
 use crate::geometry::clip::{clip_ring_by_walls, vertex_inside, ClipScratch, RingVertex, EDGE_TOL};
 use crate::geometry::{CellGeometry, CellId, Edge, Neighbor, Polygon, Vec2};
 
+/// Whether `c` lies strictly inside the convex `domain` (as
+/// [`vertex_inside`] decides), with the rectangle's four comparisons
+/// written out.
+#[inline(always)]
+fn strictly_inside(domain: &Polygon, lo: Vec2, hi: Vec2, c: Vec2) -> bool {
+    if domain.is_rectangle() {
+        c.x > lo.x && c.x < hi.x && c.y > lo.y && c.y < hi.y
+    } else {
+        vertex_inside(domain, false, true, lo, hi, c)
+    }
+}
+
 /// The cell of `v` straight from the circumcentres of its star, if they all
 /// lie strictly inside the convex `domain` and no neighbour is a sentinel:
 /// the edge between the circumcentres of star triangles `k` and `k + 1` is
@@ -19,9 +31,8 @@ use crate::geometry::{CellGeometry, CellId, Edge, Neighbor, Polygon, Vec2};
 /// \qquad P = \sum_k |\mathbf c_{k+1} - \mathbf c_k|
 /// ```
 pub(super) fn direct(mesh: &Mesh, vid: &[CellId], domain: &Polygon, v: u32, out: &mut CellGeometry) -> bool {
-    let rect = domain.is_rectangle();
     let (lo, hi) = domain.bounding_box();
-    let inside = |c| vertex_inside(domain, rect, true, lo, hi, c);
+    let inside = |c| strictly_inside(domain, lo, hi, c);
     let tol = EDGE_TOL * domain.scale();
     out.edges.clear();
     let r0 = mesh.vtri[v as usize];
@@ -78,11 +89,17 @@ pub(super) fn wall_clipped(
     let ring = scratch.ring();
     let r0 = mesh.vtri[v as usize];
     let mut r = r0;
+    let (mut lo, mut hi) = (
+        Vec2::new(f64::INFINITY, f64::INFINITY),
+        Vec2::new(f64::NEG_INFINITY, f64::NEG_INFINITY),
+    );
     loop {
         let c = mesh.cc[rt(r)];
         if !c.is_finite() {
             return false;
         }
+        lo = Vec2::new(lo.x.min(c.x), lo.y.min(c.y));
+        hi = Vec2::new(hi.x.max(c.x), hi.y.max(c.y));
         let b = mesh.link_b(r);
         let id = if b < SENTINELS { NIL } else { vid[b as usize] };
         ring.push(RingVertex {
@@ -95,7 +112,26 @@ pub(super) fn wall_clipped(
             break;
         }
     }
-    clip_ring_by_walls(scratch, domain, mesh.pos[v as usize], out);
+    // The walls the polygon may cross: all, or in a rectangle those its
+    // bounding box crosses (edge k of the rectangle: bottom, right, top, left).
+    let walls = if domain.is_rectangle() {
+        let (dl, dh) = domain.bounding_box();
+        let mut m = 0u64;
+        for (k, out) in [lo.y < dl.y, hi.x > dh.x, hi.y > dh.y, lo.x < dl.x]
+            .into_iter()
+            .enumerate()
+        {
+            if out {
+                m |= 1 << k;
+            }
+        }
+        // Vertices in the stored (counter-clockwise) order: find which
+        // edge is the bottom one.
+        rect_wall_mask(domain, m)
+    } else {
+        u64::MAX
+    };
+    clip_ring_by_walls(scratch, domain, mesh.pos[v as usize], walls, out);
     !out.edges.iter().any(|e| e.neighbor == Neighbor::Cell(NIL))
 }
 
@@ -124,21 +160,31 @@ impl PatchUndo {
     }
 }
 
-/// Patches the polygon `g` of a neighbour of the moved cell `moved` after
-/// an in-place move: its edge with `moved` becomes `new_a → new_b`, the
-/// edges before and after it end and start there. Done only when the
-/// result is bit for bit what [`direct`] would build from the mesh: `g` is
-/// a closed ring of cell edges with every vertex strictly inside the convex
-/// domain (each edge ending where the next starts, so it was built by
-/// `direct` and dropped no edge of non-zero length), both new vertices lie
-/// strictly inside too, and the three new lengths exceed the edge
-/// tolerance; area and perimeter are then summed again over all edges in
-/// `direct`'s order. Returns what it overwrote, or `None`, having changed
+/// Patches the polygon `g` of a neighbour of the moved cell `moved` (whose
+/// star kept its triangles): its edge with `moved` becomes
+/// `new_a → new_b`, the edges before and after it, shared with `before`
+/// and `after` (the neighbours around `moved` in the star), end and start
+/// there. Done only when the result is bit for bit what a rebuild from the
+/// mesh ([`direct`] or [`wall_clipped`]) would give:
+///
+/// - `g` is a closed ring (each edge ends where the next starts, so no edge
+///   of non-zero length was dropped) and the edges around the one with
+///   `moved` are cell edges with `before` and `after` (no zero-length edge
+///   was dropped there, which the move could lengthen);
+/// - the four vertices of those three edges and both new vertices lie
+///   strictly inside the domain, so none of these edges crosses a wall
+///   before or after; in a rectangle that is enough (the crossings
+///   elsewhere lie exactly on the walls and are unchanged), in another
+///   convex domain every vertex must lie strictly inside (no wall edge);
+/// - the three new lengths exceed the edge tolerance.
+///
+/// Area and perimeter are then summed again over all edges in the
+/// rebuild's order. Returns what it overwrote, or `None`, having changed
 /// nothing, when it does not apply.
 pub(super) fn patch(
     domain: &Polygon,
     g: &mut CellGeometry,
-    moved: CellId,
+    [before, moved, after]: [CellId; 3],
     new_a: Vec2,
     new_b: Vec2,
 ) -> Option<PatchUndo> {
@@ -148,34 +194,50 @@ pub(super) fn patch(
     }
     let rect = domain.is_rectangle();
     let (lo, hi) = domain.bounding_box();
-    let inside = |c| vertex_inside(domain, rect, true, lo, hi, c);
-    if !inside(new_a) || !inside(new_b) {
-        return None;
-    }
-    let mut e = n;
-    let mut prev = g.edges[n - 1].b;
-    for (k, x) in g.edges.iter().enumerate() {
-        match x.neighbor {
-            Neighbor::Cell(j) if prev == x.a && inside(x.a) => {
-                if j == moved {
-                    e = k;
-                }
-            }
-            _ => return None,
-        }
-        prev = x.b;
-    }
-    if e == n {
-        return None;
-    }
+    let inside = |c| strictly_inside(domain, lo, hi, c);
+    let e = g.edges.iter().position(|x| x.neighbor == Neighbor::Cell(moved))?;
     let ep = if e == 0 { n - 1 } else { e - 1 };
     let en = if e + 1 == n { 0 } else { e + 1 };
+    let (xp, xe, xn) = (&g.edges[ep], &g.edges[e], &g.edges[en]);
+    if xp.neighbor != Neighbor::Cell(before)
+        || xn.neighbor != Neighbor::Cell(after)
+        || !(inside(new_a) && inside(new_b) && inside(xp.a) && inside(xe.a) && inside(xe.b) && inside(xn.b))
+    {
+        return None;
+    }
     let tol = EDGE_TOL * domain.scale();
-    let len_p = (new_a - g.edges[ep].a).norm2().sqrt();
+    let len_p = (new_a - xp.a).norm2().sqrt();
     let len_e = (new_b - new_a).norm2().sqrt();
-    let len_n = (g.edges[en].b - new_b).norm2().sqrt();
+    let len_n = (xn.b - new_b).norm2().sqrt();
     if !(len_p > tol && len_e > tol && len_n > tol) {
         return None;
+    }
+    // The ring closes, and outside a rectangle has no wall edge; the new
+    // area and perimeter in the same pass (the three patched edges with
+    // their new ends and lengths).
+    let at = |k: usize, x: &crate::geometry::Edge| -> (Vec2, Vec2, f64) {
+        if k == ep {
+            (x.a, new_a, len_p)
+        } else if k == e {
+            (new_a, new_b, len_e)
+        } else if k == en {
+            (new_b, x.b, len_n)
+        } else {
+            (x.a, x.b, x.length)
+        }
+    };
+    let o = at(0, &g.edges[0]).0;
+    let (mut area2, mut perimeter) = (0.0, 0.0);
+    let mut end = g.edges[n - 1].b;
+    for (k, x) in g.edges.iter().enumerate() {
+        let clear_of_walls = rect || (matches!(x.neighbor, Neighbor::Cell(_)) && inside(x.a));
+        if end != x.a || !clear_of_walls {
+            return None;
+        }
+        end = x.b;
+        let (a, b, length) = at(k, x);
+        area2 += (a - o).cross(b - o);
+        perimeter += length;
     }
     let undo = PatchUndo {
         e: e as u32,
@@ -190,13 +252,31 @@ pub(super) fn patch(
     g.edges[e].length = len_e;
     g.edges[en].a = new_b;
     g.edges[en].length = len_n;
-    let o = g.edges[0].a;
-    let (mut area2, mut perimeter) = (0.0, 0.0);
-    for x in &g.edges {
-        area2 += (x.a - o).cross(x.b - o);
-        perimeter += x.length;
-    }
     g.area = (0.5 * area2).max(0.0);
     g.perimeter = perimeter;
     Some(undo)
+}
+
+/// The domain-edge bitmask of the rectangle's sides in `sides` (bit 0
+/// bottom, 1 right, 2 top, 3 left), whatever vertex the rectangle starts at.
+fn rect_wall_mask(domain: &Polygon, sides: u64) -> u64 {
+    let (lo, hi) = domain.bounding_box();
+    let w = domain.vertices();
+    let mut m = 0u64;
+    for k in 0..w.len() {
+        let (a, b) = (w[k], w[(k + 1) % w.len()]);
+        let side = if a.y == lo.y && b.y == lo.y {
+            0
+        } else if a.x == hi.x && b.x == hi.x {
+            1
+        } else if a.y == hi.y && b.y == hi.y {
+            2
+        } else {
+            3
+        };
+        if sides & (1 << side) != 0 {
+            m |= 1 << k;
+        }
+    }
+    m
 }

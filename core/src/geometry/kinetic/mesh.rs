@@ -169,6 +169,23 @@ pub(crate) enum MeshError {
     Degenerate,
 }
 
+/// A point of a transaction to roll back to.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Mark {
+    journal: usize,
+    dirty: usize,
+    reshaped: usize,
+}
+
+impl Mark {
+    /// The start of a fresh journal (a mesh replaced in the transaction).
+    pub(crate) const START: Mark = Mark {
+        journal: 0,
+        dirty: 0,
+        reshaped: 0,
+    };
+}
+
 /// One journal entry: what to put back.
 #[derive(Clone, Debug)]
 enum Op {
@@ -208,11 +225,14 @@ pub(crate) struct Mesh {
     /// Triangles whose circumcentre must be recomputed (their vertices
     /// changed or moved) in this transaction.
     dirty: Vec<u32>,
+    /// Triangles whose vertex set changed (flips, splits, filled holes) in
+    /// this transaction: every vertex of theirs has a new star. (A triangle
+    /// whose vertex only moved keeps its vertex set.)
+    pub(crate) reshaped: Vec<u32>,
     /// Lawson's stack of edges to test.
     stack: Vec<u32>,
-    /// Scratch: the references of a star (after [`Mesh::move_vertex`]
-    /// returned `InPlace`: the moved vertex's, still valid).
-    pub(crate) star: Vec<u32>,
+    /// Scratch: the references of a star.
+    star: Vec<u32>,
     poly: Vec<u32>,
     own: Vec<u32>,
     slots: Vec<u32>,
@@ -321,19 +341,24 @@ impl Mesh {
 
     /// A mark to roll back to (see [`Mesh::rollback`]); starts a new save
     /// generation.
-    pub(crate) fn mark(&mut self) -> (usize, usize) {
+    pub(crate) fn mark(&mut self) -> Mark {
         self.next_gen();
-        (self.journal.len(), self.dirty.len())
+        Mark {
+            journal: self.journal.len(),
+            dirty: self.dirty.len(),
+            reshaped: self.reshaped.len(),
+        }
     }
 
     /// Undoes everything journaled since `mark`, leaving the stamps as if
     /// it had never happened.
-    pub(crate) fn rollback(&mut self, mark: (usize, usize)) {
-        for &t in &self.dirty[mark.1..] {
+    pub(crate) fn rollback(&mut self, mark: Mark) {
+        for &t in &self.dirty[mark.dirty..] {
             self.dstamp[t as usize] = 0;
         }
-        self.dirty.truncate(mark.1);
-        while self.journal.len() > mark.0 {
+        self.dirty.truncate(mark.dirty);
+        self.reshaped.truncate(mark.reshaped);
+        while self.journal.len() > mark.journal {
             if let Some(op) = self.journal.pop() {
                 self.undo(op, true);
             }
@@ -344,6 +369,7 @@ impl Mesh {
     pub(crate) fn commit(&mut self) -> bool {
         self.journal.clear();
         self.dirty.clear();
+        self.reshaped.clear();
         self.next_txn()
     }
 
@@ -353,6 +379,7 @@ impl Mesh {
             self.undo(op, false);
         }
         self.dirty.clear();
+        self.reshaped.clear();
         self.next_txn()
     }
 
@@ -442,6 +469,15 @@ impl Mesh {
         }
     }
 
+    /// [`Mesh::touch`] for a triangle whose vertex set changes.
+    #[inline]
+    fn reshape(&mut self, t: usize) {
+        self.touch(t);
+        if self.recording {
+            self.reshaped.push(t as u32);
+        }
+    }
+
     #[inline]
     fn save_vert(&mut self, v: usize) {
         if self.recording && self.vstamp[v] != self.gen {
@@ -489,7 +525,7 @@ impl Mesh {
                 self.tstamp[t] = self.gen;
             }
         }
-        self.touch(t);
+        self.reshape(t);
         t
     }
 
@@ -656,8 +692,8 @@ impl Mesh {
         let n_pq = tt.n[prev(i)];
         let n_qs = uu.n[next(j)];
         let n_sr = uu.n[prev(j)];
-        self.touch(t);
-        self.touch(u);
+        self.reshape(t);
+        self.reshape(u);
         self.tri[t] = Tri {
             v: [p, q, s],
             n: [n_qs, mk(u, 2), n_pq],
@@ -772,7 +808,7 @@ impl Mesh {
     fn split_triangle(&mut self, p: u32, t: usize) {
         let tt = self.tri[t];
         let [a, b, c] = tt.v;
-        self.touch(t);
+        self.reshape(t);
         let t1 = self.alloc();
         let t2 = self.alloc();
         self.tri[t] = Tri {
@@ -811,8 +847,8 @@ impl Mesh {
         let d = uu.v[j];
         let (n_ab, n_ca) = (tt.n[prev(i)], tt.n[next(i)]);
         let (n_dc, n_bd) = (uu.n[prev(j)], uu.n[next(j)]);
-        self.touch(t);
-        self.touch(u);
+        self.reshape(t);
+        self.reshape(u);
         let t1 = self.alloc();
         let t2 = self.alloc();
         self.tri[t] = Tri {
@@ -865,7 +901,7 @@ impl Mesh {
             poly.push(self.tri[t].v[next(c)]);
             own.push(self.tri[t].n[c]);
             slots.push(t as u32);
-            self.touch(t);
+            self.reshape(t);
         }
         let result = self.fill_hole(&mut poly, &mut own, &slots);
         if result.is_ok() {

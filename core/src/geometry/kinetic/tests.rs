@@ -220,3 +220,52 @@ fn a_checkpoint_with_a_tampered_mesh_and_a_fixed_up_checksum_is_an_error() {
         other => panic!("a tampered mesh decoded: {:?}", other.map(|_| ())),
     }
 }
+
+/// After every move on a square lattice (cocircular: zero-length edges
+/// dropped, appearing when a cell moves by 1e-9 µm) and every collective
+/// move of five cells, the patched and rebuilt polygons are bit for bit
+/// what a rebuild of every polygon from the mesh gives.
+#[test]
+fn patches_equal_rebuilds_bit_for_bit_after_every_move() {
+    let mut gens = Vec::new();
+    for i in 0..12 {
+        for j in 0..12 {
+            gens.push((
+                (i * 12 + j) as CellId,
+                Vec2::new(5.0 + 10.0 * i as f64, 5.0 + 10.0 * j as f64),
+            ));
+        }
+    }
+    let mut t = KineticTessellation::new(Polygon::rectangle(0.0, 0.0, 120.0, 120.0).unwrap(), &gens).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(17);
+    for step in 0..3000 {
+        let ids = t.ids().to_vec();
+        let k = if step % 4 == 3 { 5 } else { 1 };
+        let mut moves = Vec::new();
+        while moves.len() < k {
+            let id = ids[rng.random_range(0..ids.len())];
+            if moves.iter().any(|m: &(CellId, Vec2)| m.0 == id) {
+                continue;
+            }
+            let q = t.position(id).unwrap();
+            let scale = [1e-9, 1e-3, 1.0][step % 3];
+            let to = q + Vec2::new(rng.random_range(-scale..scale), rng.random_range(-scale..scale));
+            moves.push((id, Vec2::new(to.x.clamp(0.0, 120.0), to.y.clamp(0.0, 120.0))));
+        }
+        if t.move_cells(&moves).is_ok() {
+            let mut fresh = t.clone();
+            fresh.recompute_all_geometry();
+            assert_eq!(bits(&t), bits(&fresh), "step {step}: {moves:?}");
+            if rng.random_bool(0.5) {
+                t.commit();
+            } else {
+                t.revert();
+            }
+        }
+    }
+    assert!(
+        t.counts.flipped > 100 && t.counts.in_place > 1000,
+        "{:?}",
+        t.counts
+    );
+}
