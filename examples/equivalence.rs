@@ -82,8 +82,9 @@ struct RunRecord {
     proposals: u64,
     accepted: u64,
     columns: Vec<String>,
-    rows: Vec<Vec<f64>>,
-    summaries: BTreeMap<String, f64>,
+    /// JSON has no NaN: `null` stands for it.
+    rows: Vec<Vec<Option<f64>>>,
+    summaries: BTreeMap<String, Option<f64>>,
     /// MSD of the generators (µm²) at lags of 1, 2, 4, 8, 16 samples.
     msd_lags: Vec<f64>,
     msd: Vec<f64>,
@@ -141,7 +142,7 @@ fn run_one(scenario: &Path, kind: TessellationKind, seed: u64, out: &Path) -> Re
     let mut summaries = BTreeMap::new();
     for (o, n) in observers.iter().zip(&names) {
         for (k, v) in o.summary(&ctx) {
-            summaries.insert(format!("{n}.{k}"), v);
+            summaries.insert(format!("{n}.{k}"), v.is_finite().then_some(v));
         }
     }
     let frames = frames.lock().map(|f| f.clone()).unwrap_or_default();
@@ -155,7 +156,11 @@ fn run_one(scenario: &Path, kind: TessellationKind, seed: u64, out: &Path) -> Re
         proposals: engine.stats().proposals,
         accepted: engine.stats().accepted,
         columns,
-        rows: sink.rows,
+        rows: sink
+            .rows
+            .iter()
+            .map(|r| r.iter().map(|v| v.is_finite().then_some(*v)).collect())
+            .collect(),
         summaries,
         msd_lags,
         msd: msd_values,
@@ -174,7 +179,7 @@ fn mean_se(x: &[f64]) -> (f64, f64) {
 
 fn column(r: &RunRecord, name: &str) -> Option<Vec<f64>> {
     let k = r.columns.iter().position(|c| c == name)?;
-    Some(r.rows.iter().map(|row| row[k]).collect())
+    Some(r.rows.iter().map(|row| row[k].unwrap_or(f64::NAN)).collect())
 }
 
 /// The quantities compared for one run, by name.
@@ -193,8 +198,12 @@ fn quantities(r: &RunRecord) -> Vec<(String, f64)> {
     }
     q.push(("acceptance ratio".into(), r.accepted as f64 / r.proposals as f64));
     let windows: Vec<f64> = (1..=8)
-        .filter_map(|w| r.summaries.get(&format!("msd.window{w}.alpha")).copied())
-        .filter(|a| a.is_finite())
+        .filter_map(|w| {
+            r.summaries
+                .get(&format!("msd.window{w}.alpha"))
+                .copied()
+                .flatten()
+        })
         .collect();
     if !windows.is_empty() {
         q.push((

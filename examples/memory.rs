@@ -3,16 +3,19 @@
 //! given number of proposals: does memory level off over a long run?
 //!
 //! ```text
-//! cargo run --release --example memory -- N PROPOSALS [PROPOSALS ...]
+//! cargo run --release --example memory -- N PROPOSALS [PROPOSALS ...] [spade|kinetic] [sweep]
 //! ```
 //!
 //! The proposal counts are cumulative (e.g. `10000 600000 2400000 9600000`).
 //! "Held" counts the bytes the program has allocated (a counting wrapper around
 //! the system allocator); "resident" is what the kernel gives the process.
+//! The engine is built with the given tessellation backend (default: the
+//! engine's default) directly, and picks cells in the given order; it also
+//! prints the peak resident memory (`VmHWM`) of the whole process, per cell.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
-use tessera_campaign::bench::{benchmark_engine, rss_bytes, MEAN_STEP, MECHANICS, TEMPERATURE};
+use tessera_campaign::bench::{rss_bytes, MEAN_STEP, MECHANICS, TEMPERATURE};
 
 /// The system allocator, counting the bytes currently allocated.
 struct Counting;
@@ -38,20 +41,54 @@ static GLOBAL: Counting = Counting;
 fn live_mib() -> f64 {
     LIVE.load(Ordering::Relaxed) as f64 / 1048576.0
 }
-use tessera_core::engine::MoveScheme;
+use tessera_core::engine::{MonteCarloConfig, MoveScheme, PickOrder};
+use tessera_core::geometry::TessellationKind;
+
+/// Peak resident memory of the process (bytes), from `VmHWM`.
+fn peak_bytes() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024.0)
+}
 
 fn main() -> std::process::ExitCode {
-    let args: Result<Vec<u64>, _> = std::env::args().skip(1).map(|a| a.parse()).collect();
+    let mut kind = TessellationKind::default();
+    let mut order = PickOrder::Uniform;
+    let mut nums = Vec::new();
+    for a in std::env::args().skip(1) {
+        if let Some(k) = TessellationKind::from_name(&a) {
+            kind = k;
+        } else if let Some(o) = PickOrder::from_name(&a) {
+            order = o;
+        } else {
+            nums.push(a.parse::<u64>());
+        }
+    }
+    let args: Result<Vec<u64>, _> = nums.into_iter().collect();
     let (n, counts) = match args.as_deref() {
         Ok([n, counts @ ..]) if *n > 0 && !counts.is_empty() => (*n, counts.to_vec()),
         _ => {
-            eprintln!("usage: memory N PROPOSALS [PROPOSALS ...] (positive whole numbers)");
+            eprintln!(
+                "usage: memory N PROPOSALS [PROPOSALS ...] [spade|kinetic] [sweep] (positive whole numbers)"
+            );
             return std::process::ExitCode::from(2);
         }
     };
     let mib = |b: Option<f64>| b.map_or("?".to_string(), |b| format!("{:.1} MiB", b / 1048576.0));
-    println!("before building: {}", mib(rss_bytes()));
-    let mut e = benchmark_engine(n as usize, MoveScheme::Single, MECHANICS, TEMPERATURE, MEAN_STEP);
+    let before = rss_bytes();
+    println!("before building: {}", mib(before));
+    // The benchmark tissue (`tessera bench`'s: seed 42, 100 µm² per cell).
+    let mc = MonteCarloConfig {
+        temperature: TEMPERATURE,
+        scheme: MoveScheme::Single,
+        mean_step: MEAN_STEP,
+        minutes_per_acceptance: 1.5,
+    };
+    let side = (n as f64 * 100.0).sqrt();
+    let mut e = tessera_plugins::random_box_engine_with(n as usize, side, MECHANICS, mc, 42, kind)
+        .expect("benchmark tissue");
+    e.set_pick_order(order);
     println!(
         "built, {n} cells: {} resident, {:.1} MiB held",
         mib(rss_bytes()),
@@ -67,6 +104,14 @@ fn main() -> std::process::ExitCode {
             "after {done} proposals: {} resident, {:.1} MiB held",
             mib(rss_bytes()),
             live_mib()
+        );
+    }
+    if let (Some(p), Some(b)) = (peak_bytes(), before) {
+        println!(
+            "{} tessellation: peak {} resident, {:.0} B per cell above the start",
+            e.tessellation().kind().name(),
+            mib(Some(p)),
+            (p - b) / n as f64
         );
     }
     std::process::ExitCode::SUCCESS

@@ -16,8 +16,10 @@ pub mod energy;
 pub mod fate;
 pub mod observer;
 
+use tessera_core::boundary::Boundary;
 use tessera_core::cell::{CellType, Mechanics};
 use tessera_core::engine::{Engine, EngineError, EngineSetup, MonteCarloConfig};
+use tessera_core::geometry::TessellationKind;
 use tessera_core::placement::{self, PlacementError};
 use tessera_core::registry::{Registry, RegistryError};
 
@@ -61,8 +63,24 @@ pub fn random_box_engine(
     monte_carlo: MonteCarloConfig,
     seed: u64,
 ) -> Result<Engine, SetupError> {
+    random_box_engine_with(n, side, mechanics, monte_carlo, seed, TessellationKind::default())
+}
+
+/// [`random_box_engine`] with the given tessellation backend (built with
+/// it directly, not converted).
+pub fn random_box_engine_with(
+    n: usize,
+    side: f64,
+    mechanics: Mechanics,
+    monte_carlo: MonteCarloConfig,
+    seed: u64,
+    kind: TessellationKind,
+) -> Result<Engine, SetupError> {
     let walls = boundary::box_walls::BoxWalls::new(side, side).map_err(SetupError::Box)?;
-    random_engine(Box::new(walls), n, mechanics, monte_carlo, seed)
+    let mut rng = tessera_core::rng_from_seed(seed);
+    let points = placement::uniform_random(&walls.initial_domain(), n, &mut rng)?;
+    let setup = eq1_setup(Box::new(walls), points, mechanics, monte_carlo, rng);
+    Ok(Engine::with_tessellation(setup, kind)?)
 }
 
 /// An engine with `n` cells of one type placed uniformly at random in the
@@ -88,14 +106,31 @@ pub fn engine_from_points(
     monte_carlo: MonteCarloConfig,
     rng: tessera_core::SimRng,
 ) -> Result<Engine, SetupError> {
-    Ok(Engine::new(EngineSetup {
+    Ok(Engine::new(eq1_setup(
+        boundary,
+        points,
+        mechanics,
+        monte_carlo,
+        rng,
+    ))?)
+}
+
+/// One cell of one type at each of `points`, with the Eq. 1 energy.
+fn eq1_setup(
+    boundary: Box<dyn tessera_core::boundary::Boundary>,
+    points: Vec<tessera_core::geometry::Vec2>,
+    mechanics: Mechanics,
+    monte_carlo: MonteCarloConfig,
+    rng: tessera_core::SimRng,
+) -> EngineSetup {
+    EngineSetup {
         boundary,
         energy_terms: energy::eq1(),
         cell_types: vec![CellType::new("epithelial", mechanics)],
         cells: placement::initial_cells(points, 0),
         monte_carlo,
         rng,
-    })?)
+    }
 }
 
 #[cfg(test)]

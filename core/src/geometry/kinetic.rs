@@ -51,8 +51,9 @@ pub struct KineticCounts {
 /// A polygon's undo record.
 #[derive(Clone, Debug)]
 enum GeomUndo {
-    /// The whole committed polygon of a slot (swapped out, not copied).
-    Swap(u32, CellGeometry),
+    /// A copy of the whole committed polygon of a slot (in a pooled
+    /// buffer: a cell keeps its own buffer, sized to its own polygons).
+    Whole(u32, CellGeometry),
     /// The three edges around edge `e`, area and perimeter of a slot before
     /// a patch ([`cell::patch`]).
     Patch(u32, cell::PatchUndo),
@@ -114,7 +115,13 @@ pub(crate) struct KineticTessellation {
     counts: KineticCounts,
     /// Why a decoded tessellation was refused (it is then empty).
     invalid: Option<String>,
+    /// Cells inserted or removed since the slots were last laid out along
+    /// the Hilbert curve (see [`KineticTessellation::relayout`]).
+    churn: usize,
 }
+
+/// Below this many cells the tables fit the caches and no re-layout is made.
+const RELAYOUT_MIN_CELLS: usize = 4096;
 
 impl KineticTessellation {
     /// See [`Tessellation::new`](super::Tessellation::new).
@@ -203,6 +210,7 @@ impl KineticTessellation {
             moved: Vec::new(),
             counts: KineticCounts::default(),
             invalid: None,
+            churn: 0,
         }
     }
 
@@ -427,7 +435,7 @@ impl KineticTessellation {
             None => {
                 let v = self.mesh.push_vertex(pos);
                 self.vid.push(NIL);
-                self.geom.push(self.pool.pop().unwrap_or_default());
+                self.geom.push(CellGeometry::default());
                 self.gstamp.push(0);
                 self.gswap.push(0);
                 self.journal.push(Undo::Alloc { v, fresh: true, id });
@@ -435,6 +443,7 @@ impl KineticTessellation {
             }
         };
         self.attach_id(v, id);
+        self.churn += 1;
         let hint = self.mesh.last;
         let here = self.mesh.mark();
         match self.mesh.insert_vertex(v, hint) {
@@ -487,6 +496,7 @@ impl KineticTessellation {
         }
         self.vfree.push(v);
         self.journal.push(Undo::Free { v, id });
+        self.churn += 1;
     }
 
     fn undo(&mut self, u: Undo) {
@@ -499,9 +509,7 @@ impl KineticTessellation {
                 }
                 if fresh {
                     self.vid.pop();
-                    if let Some(g) = self.geom.pop() {
-                        self.pool.push(g);
-                    }
+                    self.geom.pop();
                     self.gstamp.pop();
                     self.gswap.pop();
                 } else {
@@ -529,18 +537,62 @@ impl KineticTessellation {
         self.mesh.commit();
         self.journal.clear();
         for u in self.gjournal.drain(..) {
-            if let GeomUndo::Swap(_, g) = u {
+            if let GeomUndo::Whole(_, g) = u {
                 self.pool.push(g);
             }
         }
         self.end_transaction();
+        if self.len() >= RELAYOUT_MIN_CELLS && 4 * self.churn > self.len() {
+            self.relayout();
+        }
+    }
+
+    /// Lays the vertex slots out along a Hilbert curve over the domain
+    /// again (deaths leave free slots, and a daughter takes a free slot
+    /// wherever it is) and the triangles after them, dropping free slots.
+    /// Nothing computed from the tessellation changes (every star is walked
+    /// from the same corner; `tests.rs` checks the bits). Between
+    /// transactions only; [`commit`](Self::commit) calls it when a quarter
+    /// of the cells were inserted or removed since the last time.
+    pub(crate) fn relayout(&mut self) {
+        self.churn = 0;
+        let nv = self.vid.len();
+        let mut live: Vec<u32> = (SENTINELS..nv as u32)
+            .filter(|&v| self.vid[v as usize] != NIL)
+            .collect();
+        let (lo, hi) = self.domain.bounding_box();
+        let pos = &self.mesh.pos;
+        crate::placement::sort_hilbert_by(&mut live, lo, hi, |&v| pos[v as usize]);
+        let mut vmap = vec![NIL; nv];
+        for v in 0..SENTINELS {
+            vmap[v as usize] = v;
+        }
+        for (k, &v) in live.iter().enumerate() {
+            vmap[v as usize] = SENTINELS + k as u32;
+        }
+        let n = SENTINELS as usize + live.len();
+        self.mesh.relayout(&vmap, n);
+        let mut vid = vec![NIL; n];
+        let mut geom = vec![CellGeometry::default(); n];
+        for (v, &to) in vmap.iter().enumerate().skip(SENTINELS as usize) {
+            if to != NIL {
+                vid[to as usize] = self.vid[v];
+                geom[to as usize] = std::mem::take(&mut self.geom[v]);
+                self.index_of[self.vid[v] as usize] = to;
+            }
+        }
+        self.vid = vid;
+        self.geom = geom;
+        self.gstamp = vec![0; n];
+        self.gswap = vec![0; n];
+        self.vfree.clear();
     }
 
     pub(crate) fn revert(&mut self) {
         while let Some(u) = self.gjournal.pop() {
             match u {
-                GeomUndo::Swap(v, mut g) => {
-                    std::mem::swap(&mut self.geom[v as usize], &mut g);
+                GeomUndo::Whole(v, g) => {
+                    copy_geometry(&g, &mut self.geom[v as usize]);
                     self.pool.push(g);
                 }
                 GeomUndo::Patch(v, p) => p.undo(&mut self.geom[v as usize]),
@@ -594,9 +646,15 @@ impl KineticTessellation {
         if let Some(s) = sentinels {
             pos[..SENTINELS as usize].copy_from_slice(&s);
         }
-        let live: Vec<u32> = (SENTINELS..self.vid.len() as u32)
+        // Inserted along a Hilbert curve by position, ties by id: the
+        // order does not depend on the slots.
+        let mut live: Vec<u32> = (SENTINELS..self.vid.len() as u32)
             .filter(|&v| self.vid[v as usize] != NIL)
             .collect();
+        let vid = &self.vid;
+        live.sort_unstable_by_key(|&v| vid[v as usize]);
+        let (lo, hi) = self.domain.bounding_box();
+        crate::placement::sort_hilbert_by(&mut live, lo, hi, |&v| pos[v as usize]);
         let mut fresh = match Mesh::build(pos, live) {
             Ok(m) => m,
             Err(e) => panic!("Tessellation: rebuilding the mesh failed ({e:?})"),
@@ -644,9 +702,8 @@ impl KineticTessellation {
         }
     }
 
-    /// Rebuilds the polygon of the live slot `v`, saving the committed one
-    /// first (by swapping a pooled buffer in, no copy) unless it was saved
-    /// whole already.
+    /// Rebuilds the polygon of the live slot `v`, saving a copy of the
+    /// committed one first unless it was saved whole already.
     #[inline]
     fn rebuild_cell(&mut self, v: u32) {
         let vu = v as usize;
@@ -654,9 +711,9 @@ impl KineticTessellation {
             self.touched.push(v);
         }
         if self.gswap[vu] != self.txn_start {
-            let g = self.pool.pop().unwrap_or_default();
-            let old = std::mem::replace(&mut self.geom[vu], g);
-            self.gjournal.push(GeomUndo::Swap(v, old));
+            let mut g = self.pool.pop().unwrap_or_default();
+            copy_geometry(&self.geom[vu], &mut g);
+            self.gjournal.push(GeomUndo::Whole(v, g));
             self.gswap[vu] = self.txn_start;
         }
         self.gstamp[vu] = self.call;
@@ -752,6 +809,17 @@ impl KineticTessellation {
     /// else (a non-convex domain, a degenerate circumcentre) the domain
     /// clipped by the neighbours' bisectors.
     fn compute(&mut self, v: u32) {
+        self.compute_polygon(v);
+        // Keep the edge buffer close to its length: a `Vec` grows by
+        // doubling, and buffers pass between cells, so without this they
+        // would end up with room for twice the largest polygon they held.
+        let edges = &mut self.geom[v as usize].edges;
+        if edges.capacity() > edges.len() + 1 {
+            edges.shrink_to(edges.len() + 1);
+        }
+    }
+
+    fn compute_polygon(&mut self, v: u32) {
         let KineticTessellation {
             domain,
             mesh,
@@ -788,4 +856,13 @@ impl KineticTessellation {
         }
         clip_cell_with(scratch, domain, site, nbuf.iter().copied(), out);
     }
+}
+
+/// Copies `from` into `to`, reusing `to`'s edge buffer.
+#[inline]
+fn copy_geometry(from: &CellGeometry, to: &mut CellGeometry) {
+    to.area = from.area;
+    to.perimeter = from.perimeter;
+    to.edges.clear();
+    to.edges.extend_from_slice(&from.edges);
 }

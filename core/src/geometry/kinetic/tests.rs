@@ -269,3 +269,59 @@ fn patches_equal_rebuilds_bit_for_bit_after_every_move() {
         t.counts
     );
 }
+
+/// A re-layout after every commit changes nothing: two copies making the
+/// same insertions, removals and moves (committed or reverted), one laid
+/// out again each time, hold the same bits throughout; the laid-out one is
+/// valid and has no free slots left.
+#[test]
+fn relayout_changes_no_bit() {
+    let l = 100.0;
+    let mut rng = ChaCha8Rng::seed_from_u64(23);
+    let mut a = random_tessellation(&mut rng, 100, l);
+    let mut b = a.clone();
+    let mut next_id = 500;
+    for step in 0..3000 {
+        let ids = a.ids().to_vec();
+        let op = rng.random_range(0..10u32);
+        let r =
+            |t: &mut KineticTessellation, rng: &mut ChaCha8Rng, next_id: CellId| -> Result<(), MoveError> {
+                match op {
+                    0 | 1 => t.insert_cell(
+                        next_id,
+                        Vec2::new(rng.random_range(0.0..l), rng.random_range(0.0..l)),
+                    ),
+                    2 if ids.len() > 10 => t.remove_cell(ids[rng.random_range(0..ids.len())]),
+                    _ => {
+                        let id = ids[rng.random_range(0..ids.len())];
+                        let s = [0.3, 3.0][rng.random_range(0..2usize)];
+                        let p = t.position(id).unwrap()
+                            + Vec2::new(rng.random_range(-s..s), rng.random_range(-s..s));
+                        t.move_cells(&[(id, Vec2::new(p.x.clamp(0.0, l), p.y.clamp(0.0, l)))])
+                    }
+                }
+            };
+        let mut rng_b = rng.clone();
+        let ra = r(&mut a, &mut rng, next_id);
+        let rb = r(&mut b, &mut rng_b, next_id);
+        assert_eq!(ra, rb, "step {step}");
+        if op < 2 && ra.is_ok() {
+            next_id += 1;
+        }
+        if rng.random_bool(0.7) {
+            a.commit();
+            b.commit();
+        } else {
+            a.revert();
+            b.revert();
+        }
+        b.relayout();
+        assert_eq!(bits(&a), bits(&b), "step {step}");
+    }
+    b.validate().unwrap();
+    assert!(b.vfree.is_empty() && b.mesh.free.is_empty());
+    assert!(
+        !a.vfree.is_empty() || !a.mesh.free.is_empty(),
+        "the run made no holes to lay out"
+    );
+}

@@ -23,6 +23,7 @@ struct WireRef<'a> {
     vid: &'a [CellId],
     vfree: &'a [u32],
     index_of: &'a [u32],
+    churn: usize,
 }
 
 #[derive(Deserialize)]
@@ -36,6 +37,7 @@ struct Wire {
     vid: Vec<CellId>,
     vfree: Vec<u32>,
     index_of: Vec<u32>,
+    churn: usize,
 }
 
 impl Serialize for KineticTessellation {
@@ -53,6 +55,7 @@ impl Serialize for KineticTessellation {
             vid: &self.vid,
             vfree: &self.vfree,
             index_of: &self.index_of,
+            churn: self.churn,
         }
         .serialize(s)
     }
@@ -105,6 +108,7 @@ fn from_wire(w: Wire) -> Result<KineticTessellation, String> {
         return Err("the sentinels are missing".into());
     }
     let mut t = KineticTessellation::from_parts(w.domain, mesh, w.vid, w.vfree);
+    t.churn = w.churn;
     t.check_tables()?;
     t.mesh.refresh_all();
     t.recompute_all_geometry();
