@@ -814,7 +814,7 @@ impl KineticTessellation {
         // doubling, and buffers pass between cells, so without this they
         // would end up with room for twice the largest polygon they held.
         let edges = &mut self.geom[v as usize].edges;
-        if edges.capacity() > edges.len() + 1 {
+        if edges.capacity() > edges.len() + 3 {
             edges.shrink_to(edges.len() + 1);
         }
     }

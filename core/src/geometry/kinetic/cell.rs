@@ -194,16 +194,17 @@ pub(super) fn patch(
     }
     let rect = domain.is_rectangle();
     let (lo, hi) = domain.bounding_box();
-    let inside = |c| strictly_inside(domain, lo, hi, c);
     let e = g.edges.iter().position(|x| x.neighbor == Neighbor::Cell(moved))?;
     let ep = if e == 0 { n - 1 } else { e - 1 };
     let en = if e + 1 == n { 0 } else { e + 1 };
-    let (xp, xe, xn) = (&g.edges[ep], &g.edges[e], &g.edges[en]);
-    if xp.neighbor != Neighbor::Cell(before)
-        || xn.neighbor != Neighbor::Cell(after)
-        || !(inside(new_a) && inside(new_b) && inside(xp.a) && inside(xe.a) && inside(xe.b) && inside(xn.b))
-    {
+    let (xp, xe, xn) = (g.edges[ep], g.edges[e], g.edges[en]);
+    if xp.neighbor != Neighbor::Cell(before) || xn.neighbor != Neighbor::Cell(after) {
         return None;
+    }
+    for c in [new_a, new_b, xp.a, xe.a, xe.b, xn.b] {
+        if !strictly_inside(domain, lo, hi, c) {
+            return None;
+        }
     }
     let tol = EDGE_TOL * domain.scale();
     let len_p = (new_a - xp.a).norm2().sqrt();
@@ -212,36 +213,9 @@ pub(super) fn patch(
     if !(len_p > tol && len_e > tol && len_n > tol) {
         return None;
     }
-    // The ring closes, and outside a rectangle has no wall edge; the new
-    // area and perimeter in the same pass (the three patched edges with
-    // their new ends and lengths).
-    let at = |k: usize, x: &crate::geometry::Edge| -> (Vec2, Vec2, f64) {
-        if k == ep {
-            (x.a, new_a, len_p)
-        } else if k == e {
-            (new_a, new_b, len_e)
-        } else if k == en {
-            (new_b, x.b, len_n)
-        } else {
-            (x.a, x.b, x.length)
-        }
-    };
-    let o = at(0, &g.edges[0]).0;
-    let (mut area2, mut perimeter) = (0.0, 0.0);
-    let mut end = g.edges[n - 1].b;
-    for (k, x) in g.edges.iter().enumerate() {
-        let clear_of_walls = rect || (matches!(x.neighbor, Neighbor::Cell(_)) && inside(x.a));
-        if end != x.a || !clear_of_walls {
-            return None;
-        }
-        end = x.b;
-        let (a, b, length) = at(k, x);
-        area2 += (a - o).cross(b - o);
-        perimeter += length;
-    }
     let undo = PatchUndo {
         e: e as u32,
-        edges: [g.edges[ep], g.edges[e], g.edges[en]],
+        edges: [xp, xe, xn],
         area: g.area,
         perimeter: g.perimeter,
     };
@@ -252,6 +226,23 @@ pub(super) fn patch(
     g.edges[e].length = len_e;
     g.edges[en].a = new_b;
     g.edges[en].length = len_n;
+    // The ring closes (at the patched junctions by construction), and
+    // outside a rectangle has no wall edge; area and perimeter in the same
+    // pass. On failure the three edges are put back.
+    let o = g.edges[0].a;
+    let (mut area2, mut perimeter) = (0.0, 0.0);
+    let mut end = g.edges[n - 1].b;
+    for x in &g.edges {
+        let clear_of_walls =
+            rect || (matches!(x.neighbor, Neighbor::Cell(_)) && strictly_inside(domain, lo, hi, x.a));
+        if end != x.a || !clear_of_walls {
+            undo.undo(g);
+            return None;
+        }
+        end = x.b;
+        area2 += (x.a - o).cross(x.b - o);
+        perimeter += x.length;
+    }
     g.area = (0.5 * area2).max(0.0);
     g.perimeter = perimeter;
     Some(undo)
