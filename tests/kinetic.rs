@@ -142,6 +142,66 @@ fn collective_moves_and_sweeps_stay_exact() {
     check_against_spade(&e, "sweep");
 }
 
+/// The non-convex channel domain (a box with a channel on its right wall:
+/// cells whose polygons the domain's reflex corners cut are clipped in
+/// full) and the compressing wall (the domain changes every acceptance,
+/// the wall pushes generators): the polygons stay those of spade.
+#[test]
+fn the_channel_and_the_moving_wall_stay_exact() {
+    use tessera_plugins::boundary::channel::{Channel, ChannelShape};
+    let mc = MonteCarloConfig {
+        temperature: 10.0,
+        scheme: MoveScheme::Collective { fraction: 0.02 },
+        mean_step: 0.5,
+        minutes_per_acceptance: 1.5,
+    };
+    let shape = ChannelShape {
+        width: 120.0,
+        height: 120.0,
+        width_fraction: 0.4,
+        length: 40.0,
+    };
+    let channel = Box::new(Channel::new(shape).unwrap());
+    let mut e = tessera_plugins::random_engine(channel, 150, MECH, mc, 5).unwrap();
+    e.set_tessellation(TessellationKind::Kinetic).unwrap();
+    assert!(!e.domain().is_convex());
+    for k in 0..4 {
+        for _ in 0..5_000 {
+            e.step();
+        }
+        check_against_spade(&e, &format!("channel, {k}"));
+    }
+    assert!(e.stats().accepted > 1000);
+
+    let reg = tessera_plugins::builtin_registry();
+    let entry = reg.boundary("compressing_wall").unwrap();
+    let given: std::collections::BTreeMap<String, f64> = [
+        ("width", 60.0),
+        ("height", 60.0),
+        ("rate", 20.0),
+        ("max_strain", 0.5),
+    ]
+    .iter()
+    .map(|&(k, v)| (k.to_string(), v))
+    .collect();
+    let wall =
+        (entry.factory)(&tessera_core::registry::Params::resolve(&entry.info, &given).unwrap()).unwrap();
+    let mc = MonteCarloConfig {
+        scheme: MoveScheme::Single,
+        ..mc
+    };
+    let mut e = tessera_plugins::random_engine(wall, 36, MECH, mc, 6).unwrap();
+    e.set_tessellation(TessellationKind::Kinetic).unwrap();
+    for k in 0..4 {
+        for _ in 0..1_000 {
+            e.step();
+        }
+        check_against_spade(&e, &format!("compression, {k}"));
+    }
+    assert!(e.stats().repositioned > 0, "the wall pushed generators");
+    assert!(e.domain().bounding_box().0.x > 10.0, "the wall moved");
+}
+
 /// A checkpoint of a kinetic engine (mesh, fate timers, RNG, sweep cursor)
 /// restored into a fresh engine from the same setup continues bit for bit:
 /// the same positions, energies and counters as the uninterrupted run.
