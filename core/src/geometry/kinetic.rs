@@ -810,11 +810,10 @@ impl KineticTessellation {
     /// clipped by the neighbours' bisectors.
     fn compute(&mut self, v: u32) {
         self.compute_polygon(v);
-        // Keep the edge buffer close to its length: a `Vec` grows by
-        // doubling, and buffers pass between cells, so without this they
-        // would end up with room for twice the largest polygon they held.
+        // Keep the edge buffer close to its polygon (the clipping paths
+        // grow it by doubling; the direct one by one edge at a time).
         let edges = &mut self.geom[v as usize].edges;
-        if edges.capacity() > edges.len() + 3 {
+        if edges.capacity() > edges.len() + 2 {
             edges.shrink_to(edges.len() + 1);
         }
     }

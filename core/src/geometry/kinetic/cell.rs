@@ -55,6 +55,10 @@ pub(super) fn direct(mesh: &Mesh, vid: &[CellId], domain: &Polygon, v: u32, out:
         area2 += (ca - c0).cross(cb - c0);
         let length = (cb - ca).norm2().sqrt();
         if length > tol {
+            // Grow by one edge, not by doubling: a cell keeps its buffer.
+            if out.edges.len() == out.edges.capacity() {
+                out.edges.reserve_exact(1);
+            }
             out.edges.push(Edge {
                 neighbor: Neighbor::Cell(vid[b as usize]),
                 a: ca,
