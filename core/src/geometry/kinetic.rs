@@ -456,6 +456,8 @@ impl KineticTessellation {
             Err(MeshError::Degenerate) => {
                 self.mesh.rollback(here);
                 self.replace_mesh(None);
+                self.update_all();
+                return Ok(());
             }
         }
         self.update_geometry();
@@ -471,10 +473,11 @@ impl KineticTessellation {
             self.mesh.rollback(m);
             self.detach_id(v, id);
             self.replace_mesh(None);
+            self.update_all();
         } else {
             self.detach_id(v, id);
+            self.update_geometry();
         }
-        self.update_geometry();
         Ok(())
     }
 

@@ -240,6 +240,10 @@ pub(crate) struct Mesh {
     slots: Vec<u32>,
     /// Edge flips made (diagnostics).
     pub(crate) flips: u64,
+    /// Tests: the next Lawson pass or hole filling reports unreliable
+    /// predicates.
+    #[cfg(test)]
+    pub(crate) fail_next: bool,
     /// The last triangle an insertion or removal touched: where the next
     /// point location starts.
     pub(crate) last: usize,
@@ -671,6 +675,11 @@ impl Mesh {
     /// Flips edges from the stack until every one tested is locally
     /// Delaunay; returns how many were flipped.
     fn lawson(&mut self) -> Result<usize, MeshError> {
+        #[cfg(test)]
+        if std::mem::take(&mut self.fail_next) {
+            self.stack.clear();
+            return Err(MeshError::Degenerate);
+        }
         let mut flips = 0;
         while let Some(r) = self.stack.pop() {
             let (t, i) = (rt(r), rc(r));

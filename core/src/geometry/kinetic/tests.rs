@@ -325,3 +325,78 @@ fn relayout_changes_no_bit() {
         "the run made no holes to lay out"
     );
 }
+
+/// Every polygon against a fresh spade tessellation of the same generators.
+fn matches_spade(t: &KineticTessellation, what: &str) {
+    let gens: Vec<(CellId, Vec2)> = t.ids().iter().map(|&id| (id, t.position(id).unwrap())).collect();
+    let s = crate::geometry::Tessellation::new(t.domain().clone(), &gens).unwrap();
+    for &id in t.ids() {
+        let (a, b) = (t.geometry(id), s.geometry(id));
+        assert!(
+            (a.area - b.area).abs() <= 1e-9 * b.area.max(1.0),
+            "{what}: cell {id}"
+        );
+        assert!(
+            (a.perimeter - b.perimeter).abs() <= 1e-9 * b.perimeter.max(1.0),
+            "{what}: cell {id}"
+        );
+    }
+}
+
+/// A domain grown past what the sentinels allow gets a new mesh with new
+/// sentinels; a revert puts the old mesh back bit for bit.
+#[test]
+fn a_grown_domain_gets_new_sentinels() {
+    let mut rng = ChaCha8Rng::seed_from_u64(31);
+    let mut t = random_tessellation(&mut rng, 60, 50.0);
+    let before = bits(&t);
+    let old_sentinels = t.mesh.pos[..4].to_vec();
+    t.set_domain(Polygon::rectangle(0.0, 0.0, 5000.0, 5000.0).unwrap())
+        .unwrap();
+    assert_ne!(t.mesh.pos[..4], old_sentinels[..], "the sentinels must move");
+    matches_spade(&t, "grown");
+    t.revert();
+    assert_eq!(bits(&t), before);
+    assert_eq!(t.mesh.pos[..4], old_sentinels[..]);
+    t.validate().unwrap();
+    t.set_domain(Polygon::rectangle(0.0, 0.0, 5000.0, 5000.0).unwrap())
+        .unwrap();
+    t.commit();
+    t.validate().unwrap();
+    matches_spade(&t, "grown, committed");
+}
+
+/// When the exact predicates cannot be relied on (never seen; forced
+/// here), a move, an insertion and a removal fall back to a fresh mesh:
+/// the result is valid and spade's, and a revert is exact.
+#[test]
+fn unreliable_predicates_fall_back_to_a_fresh_mesh() {
+    let l = 50.0;
+    let mut rng = ChaCha8Rng::seed_from_u64(37);
+    let mut t = random_tessellation(&mut rng, 60, l);
+    let before = bits(&t);
+    let ids = t.ids().to_vec();
+    // A far move: removal (whose hole filling fails), insertion, flips.
+    t.mesh.fail_next = true;
+    let p = t.position(ids[5]).unwrap();
+    t.move_cells(&[(ids[5], Vec2::new(l - p.x, l - p.y))]).unwrap();
+    assert_eq!(t.kinetic_counts().rebuilds, 1);
+    matches_spade(&t, "move");
+    t.revert();
+    assert_eq!(bits(&t), before);
+    t.mesh.fail_next = true;
+    t.insert_cell(999, Vec2::new(12.3, 45.6)).unwrap();
+    matches_spade(&t, "insert");
+    t.commit();
+    t.validate().unwrap();
+    // A move in place (no flip, no hole) leaves the failure for the removal.
+    t.mesh.fail_next = true;
+    t.move_cells(&[(ids[7], t.position(ids[7]).unwrap() + Vec2::new(0.01, 0.0))])
+        .unwrap();
+    assert_eq!(t.kinetic_counts().rebuilds, 2);
+    t.remove_cell(ids[9]).unwrap();
+    matches_spade(&t, "move and remove");
+    t.commit();
+    t.validate().unwrap();
+    assert_eq!(t.kinetic_counts().rebuilds, 3);
+}

@@ -142,6 +142,10 @@ impl Mesh {
         own: &mut Vec<u32>,
         slots: &[u32],
     ) -> Result<usize, MeshError> {
+        #[cfg(test)]
+        if std::mem::take(&mut self.fail_next) {
+            return Err(MeshError::Degenerate);
+        }
         let mut used = 0;
         while poly.len() > 3 {
             let m = poly.len();
