@@ -114,11 +114,11 @@ fn run_one(scenario: &Path, kind: TessellationKind, seed: u64, out: &Path) -> Re
     let text = std::fs::read_to_string(scenario).map_err(|e| format!("{}: {e}", scenario.display()))?;
     let base = scenario.parent().unwrap_or(Path::new("."));
     let registry = tessera_plugins::builtin_registry();
-    let loaded = tessera::scenario::load_str_edited(&text, scenario, base, &registry, |s| s.seed = seed)
+    let loaded = tessera_scenario::load_str_edited(&text, scenario, base, &registry, |s| s.seed = seed)
         .map_err(|e| e.to_string())?;
     let name = loaded.resolved.name.clone();
     let mut engine = Engine::with_tessellation(loaded.setup, kind).map_err(|e| e.to_string())?;
-    tessera::scenario::attach_fate(
+    tessera_scenario::attach_fate(
         &mut engine,
         loaded.fate,
         loaded.fate_is_none,

@@ -85,10 +85,8 @@ const MAX_LINES: usize = 1000;
 /// The largest module of the CLI (`src/`).
 const MAX_CLI_LINES: usize = 400;
 /// Files allowed above [`MAX_LINES`] for now, with the reason.
-const LONG_FILES: &[(&str, &str)] = &[(
-    "core/src/geometry/tessellation.rs",
-    "the triangulation is being rewritten and split (issue 18)",
-)];
+/// (None today: `core/src/geometry/tessellation.rs` was split by issue 18.)
+const LONG_FILES: &[(&str, &str)] = &[];
 
 struct Package {
     name: String,

@@ -25,28 +25,12 @@ mod mesh;
 mod tests;
 mod wire;
 
+use super::change::{check_generators, KineticCounts, MoveCounts, MoveError};
 use super::clip::{clip_cell_with, voronoi_direct, ClipScratch};
 use super::polygon::Polygon;
-use super::tessellation::{MoveCounts, MoveError};
 use super::vec2::Vec2;
 use super::{CellGeometry, CellId};
 use mesh::{Mark, Mesh, MeshError, Moved, NIL, SENTINELS};
-
-/// How the moves of a kinetic tessellation went (diagnostics, not saved).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct KineticCounts {
-    /// Moves that kept the star valid and Delaunay (no flip).
-    pub in_place: u64,
-    /// Moves that stayed in the star's kernel and needed Lawson flips.
-    pub flipped: u64,
-    /// Moves that left the kernel: removal and re-insertion.
-    pub reinserted: u64,
-    /// Edge flips made (by moves, insertions and removals).
-    pub flips: u64,
-    /// Times the mesh was rebuilt from scratch because the exact predicates
-    /// could not be relied on (coordinates beyond their range; never seen).
-    pub rebuilds: u64,
-}
 
 /// A polygon's undo record.
 #[derive(Clone, Debug)]
@@ -129,7 +113,7 @@ impl KineticTessellation {
         domain: Polygon,
         generators: &[(CellId, Vec2)],
     ) -> Result<KineticTessellation, MoveError> {
-        super::tessellation::check_generators(&domain, generators)?;
+        check_generators(&domain, generators)?;
         let mut gens: Vec<(CellId, Vec2)> = generators
             .iter()
             .map(|&(id, p)| (id, mesh::mitigate(p)))
@@ -156,7 +140,7 @@ impl KineticTessellation {
         }
         // Vertex slots along a Hilbert curve over the domain, so that
         // neighbouring cells are neighbours in memory.
-        crate::placement::sort_hilbert_by(&mut gens, lo, hi, |g| g.1);
+        super::hilbert::sort_hilbert_by(&mut gens, lo, hi, |g| g.1);
         let mut pos: Vec<Vec2> = s.to_vec();
         pos.extend(gens.iter().map(|g| g.1));
         let mesh = Mesh::build(pos, (SENTINELS..SENTINELS + gens.len() as u32).collect()).map_err(|_| {
@@ -565,7 +549,7 @@ impl KineticTessellation {
             .collect();
         let (lo, hi) = self.domain.bounding_box();
         let pos = &self.mesh.pos;
-        crate::placement::sort_hilbert_by(&mut live, lo, hi, |&v| pos[v as usize]);
+        super::hilbert::sort_hilbert_by(&mut live, lo, hi, |&v| pos[v as usize]);
         let mut vmap = vec![NIL; nv];
         for v in 0..SENTINELS {
             vmap[v as usize] = v;
@@ -657,7 +641,7 @@ impl KineticTessellation {
         let vid = &self.vid;
         live.sort_unstable_by_key(|&v| vid[v as usize]);
         let (lo, hi) = self.domain.bounding_box();
-        crate::placement::sort_hilbert_by(&mut live, lo, hi, |&v| pos[v as usize]);
+        super::hilbert::sort_hilbert_by(&mut live, lo, hi, |&v| pos[v as usize]);
         let mut fresh = match Mesh::build(pos, live) {
             Ok(m) => m,
             Err(e) => panic!("Tessellation: rebuilding the mesh failed ({e:?})"),

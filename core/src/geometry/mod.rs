@@ -3,7 +3,9 @@
 //!
 //! Units: every length is in µm, every area in µm².
 
+mod change;
 mod clip;
+mod hilbert;
 mod kinetic;
 mod polygon;
 mod predicates;
@@ -11,9 +13,11 @@ mod spade_tess;
 mod tessellation;
 mod vec2;
 
+pub use change::{KineticCounts, MoveCounts, MoveError};
 pub use clip::{clip_cell, BRIDGE_TOL, EDGE_TOL};
+pub use hilbert::{sort_hilbert, sort_hilbert_by};
 pub use polygon::{Polygon, PolygonError, BOUNDARY_TOL};
-pub use tessellation::{KineticCounts, MoveCounts, MoveError, Tessellation, TessellationKind};
+pub use tessellation::{Tessellation, TessellationKind};
 pub use vec2::Vec2;
 
 use serde::{Deserialize, Serialize};

@@ -2,11 +2,11 @@
 //! Delaunay triangulation, vertices moved in place when a certified test
 //! allows it and removed and re-inserted otherwise.
 
+use super::change::{check_generators, MoveCounts, MoveError};
 use super::clip::{
     circumcentre, clip_cell_with, direct_from_vertices, vertex_inside, voronoi_direct, ClipScratch, EDGE_TOL,
 };
 use super::polygon::Polygon;
-use super::tessellation::{MoveCounts, MoveError};
 use super::vec2::Vec2;
 use super::{CellGeometry, CellId};
 use serde::{Deserialize, Serialize};
@@ -140,7 +140,7 @@ impl SpadeTessellation {
     /// `domain`. All positions must be finite, inside the closed domain and
     /// pairwise distinct; ids must be distinct (they may be sparse).
     pub fn new(domain: Polygon, generators: &[(CellId, Vec2)]) -> Result<SpadeTessellation, MoveError> {
-        super::tessellation::check_generators(&domain, generators)?;
+        check_generators(&domain, generators)?;
         let mut by_id: Vec<CellId> = generators.iter().map(|g| g.0).collect();
         by_id.sort_unstable();
         let mut by_pos: Vec<Site> = generators.iter().map(|&(id, p)| Site::new(id, p)).collect();

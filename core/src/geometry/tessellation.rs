@@ -1,73 +1,13 @@
 //! The incrementally updated, domain-clipped Voronoi tessellation: one
 //! interface over the triangulation backends.
 
-pub use super::kinetic::KineticCounts;
+use super::change::{KineticCounts, MoveCounts, MoveError};
 use super::kinetic::KineticTessellation;
 use super::polygon::Polygon;
 use super::spade_tess::SpadeTessellation;
 use super::vec2::Vec2;
 use super::{CellGeometry, CellId};
 use serde::{Deserialize, Serialize};
-
-/// Why a change to the tessellation was refused. On error nothing changed.
-#[derive(thiserror::Error, Debug, Clone, PartialEq)]
-pub enum MoveError {
-    /// The generator would lie outside the (closed) domain.
-    #[error("cell {id}: position ({x}, {y}) µm is outside the domain")]
-    OutsideDomain {
-        /// The cell.
-        id: CellId,
-        /// Requested x (µm).
-        x: f64,
-        /// Requested y (µm).
-        y: f64,
-    },
-    /// The generator would coincide exactly with another generator.
-    #[error("cell {id}: position coincides with the generator of cell {other}")]
-    Coincident {
-        /// The cell.
-        id: CellId,
-        /// The cell already at that position.
-        other: CellId,
-    },
-    /// A coordinate is NaN or infinite (or beyond spade's range, |x| > 3e60 µm).
-    #[error("cell {id}: non-finite position")]
-    NonFinite {
-        /// The cell.
-        id: CellId,
-    },
-    /// No live cell has this id.
-    #[error("unknown cell {id}")]
-    UnknownCell {
-        /// The id.
-        id: CellId,
-    },
-    /// A live cell already has this id.
-    #[error("cell id {id} is already in use")]
-    DuplicateId {
-        /// The id.
-        id: CellId,
-    },
-}
-
-/// How the generator moves made through [`Tessellation::move_cells`] went,
-/// counted since the tessellation was built: rejected proposals count too
-/// (their cost was paid), undo moves do not.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct MoveCounts {
-    /// Moves that kept the Delaunay connectivity: the vertex moved in place.
-    pub in_place: u64,
-    /// Moves that changed it: the vertex was removed and re-inserted.
-    pub retriangulated: u64,
-}
-
-impl MoveCounts {
-    /// The share of moves made in place, in [0, 1]; `None` before any move.
-    pub fn in_place_share(&self) -> Option<f64> {
-        let all = self.in_place + self.retriangulated;
-        (all > 0).then(|| self.in_place as f64 / all as f64)
-    }
-}
 
 /// Which triangulation keeps a [`Tessellation`] up to date. Both give the
 /// same cells (to rounding) for the same generators; they differ in speed
@@ -310,25 +250,5 @@ impl Tessellation {
     /// affected; `revert` restores the previous cached geometry).
     pub fn rebuild(&mut self) {
         each!(mut self, t => t.rebuild())
-    }
-}
-
-/// The checks every backend makes of its initial generators, in this
-/// order: each position finite and inside the closed domain, then no id
-/// twice.
-pub(super) fn check_generators(domain: &Polygon, generators: &[(CellId, Vec2)]) -> Result<(), MoveError> {
-    for &(id, p) in generators {
-        if !p.is_finite() {
-            return Err(MoveError::NonFinite { id });
-        }
-        if !domain.contains(p) {
-            return Err(MoveError::OutsideDomain { id, x: p.x, y: p.y });
-        }
-    }
-    let mut by_id: Vec<CellId> = generators.iter().map(|g| g.0).collect();
-    by_id.sort_unstable();
-    match by_id.windows(2).find(|w| w[0] == w[1]) {
-        Some(w) => Err(MoveError::DuplicateId { id: w[0] }),
-        None => Ok(()),
     }
 }

@@ -59,7 +59,7 @@ fn relayout_keeps_geometry_and_later_moves_exact() {
     while pts.len() < n {
         pts.push(Vec2::new(rng.random_range(0.0..l), rng.random_range(0.0..l)));
     }
-    crate::placement::sort_hilbert(&mut pts, Vec2::ZERO, Vec2::new(l, l));
+    crate::geometry::sort_hilbert(&mut pts, Vec2::ZERO, Vec2::new(l, l));
     let gens: Vec<(CellId, Vec2)> = pts.iter().enumerate().map(|(i, &p)| (i as CellId, p)).collect();
     let mut t = SpadeTessellation::new(domain.clone(), &gens).unwrap();
     let mut relayouts = 0;
