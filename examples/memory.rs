@@ -84,11 +84,12 @@ fn main() -> std::process::ExitCode {
         scheme: MoveScheme::Single,
         mean_step: MEAN_STEP,
         minutes_per_acceptance: 1.5,
+        pick: order,
+        tessellation: kind,
     };
     let side = (n as f64 * 100.0).sqrt();
-    let mut e = tessera_plugins::random_box_engine_with(n as usize, side, MECHANICS, mc, 42, kind)
-        .expect("benchmark tissue");
-    e.set_pick_order(order);
+    let mut e =
+        tessera_plugins::random_box_engine(n as usize, side, MECHANICS, mc, 42).expect("benchmark tissue");
     println!(
         "built, {n} cells: {} resident, {:.1} MiB held",
         mib(rss_bytes()),

@@ -12,10 +12,12 @@
 //! engine's default, the move to a single cell (`collective`: 1 % of the
 //! cells, the paper's), the pick order to uniform (`sweep`: cells in id
 //! order). With `kinetic` it also prints how the moves went (in place,
-//! with flips, re-inserted) and the flips per move.
+//! with flips, re-inserted) and the flips per move; for single-cell moves
+//! it then times PROPOSALS / 10 more one by one and prints each path's
+//! share and mean cost.
 
 use tessera_campaign::bench::{
-    benchmark_engine, warm_up_and_time, Timing, MEAN_STEP, MECHANICS, TEMPERATURE,
+    benchmark_engine, time_paths, warm_up_and_time, Backend, Timing, MEAN_STEP, MECHANICS, TEMPERATURE,
 };
 use tessera_core::engine::{MoveScheme, PickOrder};
 use tessera_core::geometry::TessellationKind;
@@ -72,11 +74,11 @@ fn main() -> std::process::ExitCode {
         );
         return std::process::ExitCode::from(2);
     };
-    let mut e = benchmark_engine(n, scheme, MECHANICS, TEMPERATURE, step);
-    if let Some(k) = kind {
-        e.set_tessellation(k).expect("the benchmark tissue tessellates");
-    }
-    e.set_pick_order(order);
+    let backend = Backend {
+        tessellation: kind.unwrap_or_default(),
+        pick: order,
+    };
+    let mut e = benchmark_engine(n, scheme, backend, MECHANICS, TEMPERATURE, step);
     let before = e.tessellation().kinetic_counts();
     let Timing {
         seconds,
@@ -103,6 +105,14 @@ fn main() -> std::process::ExitCode {
             (b.flips - a.flips) as f64 / moves,
             b.rebuilds - a.rebuilds
         );
+    }
+    if scheme == MoveScheme::Single {
+        let paths = time_paths(&mut e, (count / 10).max(1))
+            .iter()
+            .map(|p| format!("{} {:.4} {:.0} ns", p.path, p.share, p.ns))
+            .collect::<Vec<_>>()
+            .join(", ");
+        println!("paths (timed one by one, share, ns per proposal): {paths}");
     }
     std::process::ExitCode::SUCCESS
 }

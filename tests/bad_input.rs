@@ -140,6 +140,22 @@ fn each_bad_scenario_reports_what_is_wrong() {
             vec!["bad.ron:7:", "Grid", "Random", "FromState"],
         ),
         (
+            "unknown pick order",
+            edit(&[(
+                "scheme: Collective(fraction: 0.05))",
+                "scheme: Collective(fraction: 0.05), pick: random)",
+            )]),
+            vec!["bad.ron:10:", "random", "uniform", "sweep"],
+        ),
+        (
+            "unknown tessellation",
+            edit(&[(
+                "scheme: Collective(fraction: 0.05))",
+                "scheme: Collective(fraction: 0.05), tessellation: cgal)",
+            )]),
+            vec!["bad.ron:10:", "cgal", "spade", "kinetic"],
+        ),
+        (
             "unknown energy plugin",
             edit(&[("(name: \"adhesion\")", "(name: \"adhesionx\")")]),
             vec![
@@ -265,7 +281,7 @@ fn each_bad_scenario_reports_what_is_wrong() {
         (
             "too many cells",
             edit(&[("count: 60", "count: 100000000")]),
-            vec!["initial.count", "at most"],
+            vec!["initial.count", "at most 10000000", "memory"],
         ),
         (
             "undefined cell type",
@@ -458,7 +474,12 @@ fn truncated_and_garbled_scenarios_never_panic() {
     let mut failures = Vec::new();
     let mut variants = 0;
     for path in &shipped {
-        let original = std::fs::read(path).unwrap();
+        // The text is what is fuzzed: `large_tissue.ron` is fuzzed with 10³
+        // cells, or every variant that stays valid would place 10⁶ (0.7 s).
+        let original = std::fs::read_to_string(path)
+            .unwrap()
+            .replace("count: 1000000,", "count: 1000,")
+            .into_bytes();
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
         for cut in (0..original.len()).step_by(7) {
             check_never_panics(

@@ -21,6 +21,8 @@ fn write_box_state(dir: &Path) {
         scheme: MoveScheme::Single,
         mean_step: 0.5,
         minutes_per_acceptance: 1.5,
+        pick: Default::default(),
+        tessellation: Default::default(),
     };
     let mech = Mechanics {
         stiffness: 1.0,

@@ -28,6 +28,8 @@ fn engine(params: &[(&str, f64)], n: usize, scheme: MoveScheme, seed: u64) -> En
         scheme,
         mean_step: 0.5,
         minutes_per_acceptance: 1.5,
+        pick: Default::default(),
+        tessellation: Default::default(),
     };
     random_engine(wall(params), n, MECH, mc, seed).unwrap()
 }

@@ -491,6 +491,8 @@ fn the_engine_rejects_invalid_probabilities_of_any_rule() {
         scheme: MoveScheme::Collective { fraction: 0.05 },
         mean_step: 0.5,
         minutes_per_acceptance: 1.5,
+        pick: Default::default(),
+        tessellation: Default::default(),
     };
     let mut e = tessera_plugins::random_box_engine(40, 60.0, mech, mc, 2).unwrap();
     let means = ReferenceMeans::of(e.tessellation());

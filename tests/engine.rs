@@ -20,6 +20,8 @@ fn mc(scheme: MoveScheme, temperature: f64, mean_step: f64) -> MonteCarloConfig 
         scheme,
         mean_step,
         minutes_per_acceptance: 1.5,
+        pick: Default::default(),
+        tessellation: Default::default(),
     }
 }
 

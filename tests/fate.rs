@@ -18,6 +18,8 @@ fn engine(n: usize, side: f64, seed: u64) -> Engine {
         scheme: MoveScheme::Collective { fraction: 0.05 },
         mean_step: 0.5,
         minutes_per_acceptance: 1.5,
+        pick: Default::default(),
+        tessellation: Default::default(),
     };
     tessera_plugins::random_box_engine(n, side, MECH, mc, seed).unwrap()
 }

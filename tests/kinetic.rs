@@ -25,6 +25,8 @@ fn engine(n: usize, scheme: MoveScheme, mean_step: f64, p: f64, seed: u64) -> En
         scheme,
         mean_step,
         minutes_per_acceptance: 1.5,
+        pick: Default::default(),
+        tessellation: Default::default(),
     };
     let side = (n as f64 * 100.0).sqrt();
     let mut e = tessera_plugins::random_box_engine(n, side, MECH, mc, seed).unwrap();
@@ -154,6 +156,8 @@ fn the_channel_and_the_moving_wall_stay_exact() {
         scheme: MoveScheme::Collective { fraction: 0.02 },
         mean_step: 0.5,
         minutes_per_acceptance: 1.5,
+        pick: Default::default(),
+        tessellation: Default::default(),
     };
     let shape = ChannelShape {
         width: 120.0,
@@ -247,5 +251,131 @@ fn a_checkpoint_resumes_bit_for_bit() {
         let mut s = engine(200, MoveScheme::Single, 0.8, 0.01, 21);
         s.set_tessellation(TessellationKind::Spade).unwrap();
         assert!(s.restore(Checkpoint::from_bytes(&bytes).unwrap().engine).is_err());
+    }
+}
+
+/// A scenario's `monte_carlo` with `extra` options: 100 cells in a
+/// 100 × 100 µm box, the area fate rule (so the backends also divide and
+/// remove cells), Eq. 1 with the shipped mechanics.
+fn options_scenario(scheme: &str, extra: &str, seed: u64) -> String {
+    format!(
+        r#"Scenario(
+    name: "options", seed: {seed},
+    boundary: (name: "box_walls", params: (width: 100.0, height: 100.0)),
+    cell_types: {{ "epithelial": (stiffness: 1.0, adhesion: 24.0, pressure: 1.0) }},
+    initial: Random(count: 100, cell_type: "epithelial"),
+    energy: [(name: "perimeter_elasticity"), (name: "adhesion"), (name: "pressure")],
+    fate: (name: "area", params: (p: 0.05)),
+    fate_cycle: (cycle: 100, transition: 20),
+    monte_carlo: (temperature: 10.0, scheme: {scheme}{extra}),
+    stop: (max_iterations: 1000),
+)"#
+    )
+}
+
+/// The engine a scenario text builds, with its fate rule attached.
+fn engine_of(text: &str) -> Engine {
+    let l = tessera_scenario::load_str(
+        text,
+        std::path::Path::new("options.ron"),
+        std::path::Path::new("."),
+        &tessera_scenario::Overrides::default(),
+        &tessera_plugins::builtin_registry(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let mut e = Engine::new(l.setup).unwrap();
+    tessera_scenario::attach_fate(&mut e, l.fate, l.fate_is_none, l.fate_cycle, l.reference_means).unwrap();
+    e
+}
+
+/// Mean shape index P/√A over the live cells.
+fn mean_shape(e: &Engine) -> f64 {
+    let t = e.tessellation();
+    let s: f64 = t
+        .ids()
+        .iter()
+        .map(|&id| {
+            let g = t.geometry(id);
+            g.perimeter / g.area.sqrt()
+        })
+        .sum();
+    s / t.len() as f64
+}
+
+/// `monte_carlo.tessellation` and `monte_carlo.pick` reach the engine. Left
+/// out, the engine is spade with uniform picks (the defaults). Named, the
+/// engine reports the backend and order it was given, its run (same seed)
+/// differs in bytes from the default's, and it samples the same tissue:
+/// the mean shape index time-averaged over the run agrees with the
+/// default's. `pick: sweep` is accepted with either scheme and either
+/// backend (the book: a sweep picks cells independently of the state, so
+/// nothing needs refusing); an unknown name is refused, naming the valid
+/// choices.
+#[test]
+fn the_scenario_options_choose_the_backend_and_the_pick_order() {
+    let run = |scheme: &str, extra: &str, seed: u64| {
+        let mut e = engine_of(&options_scenario(scheme, extra, seed));
+        let kind = (e.tessellation().kind(), e.pick_order());
+        let (mut sum, mut samples) = (0.0, 0);
+        for k in 1..=20_000 {
+            e.step();
+            if k > 5_000 && k % 100 == 0 {
+                sum += mean_shape(&e);
+                samples += 1;
+            }
+        }
+        assert!(e.fate_counts().unwrap().divisions > 0, "the fate rule ran");
+        (kind, tessera_report::state_json(&e), sum / samples as f64)
+    };
+    use PickOrder::{Sweep, Uniform};
+    use TessellationKind::{Kinetic, Spade};
+    // Tolerances: over seeds 11–15 the time-averaged mean shape index of
+    // these runs spreads with a standard deviation of 0.005 (single-cell
+    // moves) and 0.010 (collective), for the defaults and for kinetic with
+    // sweeps alike; two independent runs then differ by √2 times that, and
+    // we allow four such deviations. (The schemes themselves differ by 0.13.)
+    for (scheme, tolerance) in [("Single", 0.03), ("Collective(fraction: 0.05)", 0.06)] {
+        let (kind, default_state, default_shape) = run(scheme, "", 11);
+        assert_eq!(kind, (Spade, Uniform), "{scheme}: the defaults");
+        let (kind, state, _) = run(scheme, ", tessellation: spade, pick: uniform", 11);
+        assert_eq!(kind, (Spade, Uniform), "{scheme}: the defaults named");
+        assert_eq!(
+            state, default_state,
+            "{scheme}: naming the defaults changes no bit"
+        );
+        for (extra, want) in [
+            (", tessellation: kinetic", (Kinetic, Uniform)),
+            (", pick: sweep", (Spade, Sweep)),
+            (", tessellation: kinetic, pick: sweep", (Kinetic, Sweep)),
+        ] {
+            let (kind, state, shape) = run(scheme, extra, 11);
+            assert_eq!(kind, want, "{scheme}{extra}");
+            assert_ne!(
+                state, default_state,
+                "{scheme}{extra}: the option changed the run"
+            );
+            assert!(
+                (shape - default_shape).abs() < tolerance,
+                "{scheme}{extra}: mean shape index {shape} against {default_shape}"
+            );
+        }
+    }
+    for (extra, valid) in [
+        (", pick: random", "`uniform` or `sweep`"),
+        (", tessellation: cgal", "`spade` or `kinetic`"),
+    ] {
+        let err = tessera_scenario::load_str(
+            &options_scenario("Single", extra, 1),
+            std::path::Path::new("options.ron"),
+            std::path::Path::new("."),
+            &tessera_scenario::Overrides::default(),
+            &tessera_plugins::builtin_registry(),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            err.contains("options.ron:9:") && err.contains(valid),
+            "{extra}: {err}"
+        );
     }
 }

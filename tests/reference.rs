@@ -7,7 +7,9 @@
 use serde_json::Value;
 use std::collections::BTreeSet;
 use std::path::Path;
+use tessera_core::engine::PickOrder;
 use tessera_core::fate::FateConfig;
+use tessera_core::geometry::TessellationKind;
 use tessera_core::registry::{ParamKind, ParamSpec, DIMENSIONLESS};
 use tessera_scenario::catalog;
 use tessera_scenario::fields::{FieldDoc, FIELDS};
@@ -130,6 +132,9 @@ fn maximal(initial: Initial, scheme: Scheme, means: MeansSpec) -> Scenario {
             scheme,
             mean_step: 1.0,
             minutes_per_acceptance: 1.0,
+            // Not the defaults, which are left out when serialised.
+            pick: PickOrder::Sweep,
+            tessellation: TessellationKind::Kinetic,
         },
         stop: Stop {
             max_iterations: 1,
@@ -304,7 +309,9 @@ fn documented_defaults_are_what_the_parser_fills_in() {
         .map(|t| serde_json::to_value(parse_str(t, Path::new("minimal.ron")).expect("parses")).unwrap())
         .collect();
     // Fields a serialiser leaves out when they hold their default.
-    let omitted = ["None", "false", "\"\"", "()"];
+    // Named choices at their default are left out too (`monte_carlo.pick`,
+    // `monte_carlo.tessellation`).
+    let omitted = ["None", "false", "\"\"", "()", "uniform", "spade"];
     let mut wrong = Vec::new();
     for d in FIELDS.iter().filter(|d| d.default.is_some()) {
         let want = d.default.unwrap_or_default();

@@ -24,6 +24,8 @@ fn engine(n: usize, side: f64, temperature: f64, mean_step: f64, scheme: MoveSch
         scheme,
         mean_step,
         minutes_per_acceptance: 1.5,
+        pick: Default::default(),
+        tessellation: Default::default(),
     };
     tessera_plugins::random_box_engine(n, side, MECH, mc, seed).unwrap()
 }
@@ -249,6 +251,8 @@ fn divisions_of_tiny_cells_make_near_duplicate_generators_safely() {
         scheme: MoveScheme::Single,
         mean_step: 0.5,
         minutes_per_acceptance: 1.5,
+        pick: Default::default(),
+        tessellation: Default::default(),
     };
     let mut e = tessera_plugins::engine_from_points(Box::new(walls), points, MECH, mc, rng).unwrap();
     let min_area = |e: &Engine| {

@@ -48,7 +48,9 @@ pub enum MoveScheme {
 /// leaves the Boltzmann distribution invariant; so does any sequence of
 /// them. The orders differ in dynamics (how cells take turns) and in speed
 /// (how often the data a proposal reads is still in the caches).
+/// A scenario names one (`monte_carlo.pick: uniform | sweep`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum PickOrder {
     /// Each proposal picks its cells uniformly at random (the paper's).
     #[default]
@@ -90,6 +92,10 @@ pub struct MonteCarloConfig {
     pub mean_step: f64,
     /// Physical time of one accepted configuration (minutes).
     pub minutes_per_acceptance: f64,
+    /// How cells are picked (the paper's uniform pick by default).
+    pub pick: PickOrder,
+    /// Which triangulation keeps the tessellation up to date.
+    pub tessellation: TessellationKind,
 }
 
 /// What happened to one proposal.
@@ -219,7 +225,6 @@ pub struct Engine {
     /// Per-term cell energies (ε), `terms.len()` per cell id; empty unless `TERM_ENERGIES` is maintained.
     term_e: Vec<f64>,
     qcounts: QuantityCounts,
-    pick_order: PickOrder,
     /// Index into `ids()` of the next cell of a sweep.
     sweep: usize,
     // Scratch buffers, reused on every proposal.
@@ -232,14 +237,10 @@ pub struct Engine {
 }
 
 impl Engine {
-    /// Build the engine: tessellate the initial positions (with the default
-    /// backend, [`TessellationKind::Spade`]) and compute every cell energy.
+    /// Build the engine: tessellate the initial positions (with the backend
+    /// `setup.monte_carlo.tessellation`) and compute every cell energy.
     pub fn new(setup: EngineSetup) -> Result<Engine, EngineError> {
-        Engine::with_tessellation(setup, TessellationKind::default())
-    }
-
-    /// [`Engine::new`] with the given tessellation backend.
-    pub fn with_tessellation(setup: EngineSetup, kind: TessellationKind) -> Result<Engine, EngineError> {
+        let kind = setup.monte_carlo.tessellation;
         let problems = setup.monte_carlo.problems();
         if !problems.is_empty() {
             return Err(EngineError::Config(problems));
@@ -296,7 +297,6 @@ impl Engine {
             centroids: Vec::new(),
             term_e: Vec::new(),
             qcounts: QuantityCounts::default(),
-            pick_order: PickOrder::Uniform,
             sweep: 0,
             stamp: Vec::new(),
             picked: Vec::new(),
@@ -563,15 +563,22 @@ impl Engine {
             .collect()
     }
 
+    /// [`Engine::new`] with the given tessellation backend (whatever
+    /// `setup.monte_carlo.tessellation` says).
+    pub fn with_tessellation(mut setup: EngineSetup, kind: TessellationKind) -> Result<Engine, EngineError> {
+        setup.monte_carlo.tessellation = kind;
+        Engine::new(setup)
+    }
+
     /// Pick cells in this order from now on (see [`PickOrder`]; the default
     /// is the paper's uniform pick).
     pub fn set_pick_order(&mut self, order: PickOrder) {
-        self.pick_order = order;
+        self.cfg.pick = order;
     }
 
     /// The order in which cells are picked.
     pub fn pick_order(&self) -> PickOrder {
-        self.pick_order
+        self.cfg.pick
     }
 
     /// Keep the tessellation with the given backend from now on: the
@@ -584,6 +591,7 @@ impl Engine {
         }
         let gens = self.generators();
         self.tess = Tessellation::with_kind(kind, self.tess.domain().clone(), &gens)?;
+        self.cfg.tessellation = kind;
         self.refresh_all_energies();
         self.recompute_quantities(self.maintained);
         Ok(())
@@ -703,7 +711,7 @@ impl Engine {
     fn pick(&mut self, m: usize) {
         let n = self.tess.len();
         self.picked.clear();
-        if self.pick_order == PickOrder::Sweep {
+        if self.cfg.pick == PickOrder::Sweep {
             for _ in 0..m {
                 if self.sweep >= n {
                     self.sweep = 0;

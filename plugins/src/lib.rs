@@ -19,7 +19,6 @@ pub mod observer;
 use tessera_core::boundary::Boundary;
 use tessera_core::cell::{CellType, Mechanics};
 use tessera_core::engine::{Engine, EngineError, EngineSetup, MonteCarloConfig};
-use tessera_core::geometry::TessellationKind;
 use tessera_core::placement::{self, PlacementError};
 use tessera_core::registry::{Registry, RegistryError};
 
@@ -63,24 +62,11 @@ pub fn random_box_engine(
     monte_carlo: MonteCarloConfig,
     seed: u64,
 ) -> Result<Engine, SetupError> {
-    random_box_engine_with(n, side, mechanics, monte_carlo, seed, TessellationKind::default())
-}
-
-/// [`random_box_engine`] with the given tessellation backend (built with
-/// it directly, not converted).
-pub fn random_box_engine_with(
-    n: usize,
-    side: f64,
-    mechanics: Mechanics,
-    monte_carlo: MonteCarloConfig,
-    seed: u64,
-    kind: TessellationKind,
-) -> Result<Engine, SetupError> {
     let walls = boundary::box_walls::BoxWalls::new(side, side).map_err(SetupError::Box)?;
     let mut rng = tessera_core::rng_from_seed(seed);
     let points = placement::uniform_random(&walls.initial_domain(), n, &mut rng)?;
     let setup = eq1_setup(Box::new(walls), points, mechanics, monte_carlo, rng);
-    Ok(Engine::with_tessellation(setup, kind)?)
+    Ok(Engine::new(setup)?)
 }
 
 /// An engine with `n` cells of one type placed uniformly at random in the

@@ -6,7 +6,7 @@
 //! All of them use the run's seeded RNG before the engine does, so a scenario
 //! and a seed give the same initial state every time.
 
-use crate::model::{Initial, PhantomFill, TypeAssignment, MAX_CELLS};
+use crate::model::{Initial, PhantomFill, TypeAssignment, MAX_CELLS, MAX_CELLS_REASON};
 use rand::seq::SliceRandom;
 use rand::RngExt;
 use std::path::Path;
@@ -110,7 +110,7 @@ pub(crate) fn initial_cells(
             } else if *count > MAX_CELLS {
                 push(
                     "initial.count".into(),
-                    format!("must be at most {MAX_CELLS}, got {count}"),
+                    format!("must be at most {MAX_CELLS}, got {count}: {MAX_CELLS_REASON}"),
                 );
                 ok = false;
             }
@@ -165,7 +165,10 @@ pub(crate) fn initial_cells(
                             if c.len() as u64 > MAX_CELLS {
                                 push(
                                     "initial.path".into(),
-                                    format!("{}: more than {MAX_CELLS} cells", full.display()),
+                                    format!(
+                                        "{}: more than {MAX_CELLS} cells: {MAX_CELLS_REASON}",
+                                        full.display()
+                                    ),
                                 );
                             } else if let Some(domain) = &domain {
                                 let outside: Vec<String> = c

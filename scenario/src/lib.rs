@@ -55,7 +55,7 @@ pub use initial::read_state;
 pub use load::{load, load_str, load_str_edited, load_with, parse_str, Overrides};
 pub use model::{
     ConvergenceSpec, Initial, MeansSpec, MonteCarlo, OutputOptions, PhantomFill, PluginRef, Scenario, Scheme,
-    Stop, TypeAssignment, TypeSpec, MAX_CELLS,
+    Stop, TypeAssignment, TypeSpec, MAX_CELLS, MAX_CELLS_REASON,
 };
 pub use params::ParamMap;
 pub use resolve::{attach_fate, Loaded};

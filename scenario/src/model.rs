@@ -5,10 +5,19 @@ use crate::params::ParamMap;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use tessera_core::cell::Mechanics;
+use tessera_core::engine::PickOrder;
 use tessera_core::fate::FateConfig;
+use tessera_core::geometry::TessellationKind;
 
-/// Largest number of initial cells a scenario may ask for.
-pub const MAX_CELLS: u64 = 100_000;
+/// Largest number of initial cells a scenario may ask for: 10⁷, set by
+/// memory ([`MAX_CELLS_REASON`]). `scenarios/large_tissue.ron` runs 10⁶.
+pub const MAX_CELLS: u64 = 10_000_000;
+
+/// Why [`MAX_CELLS`] is 10⁷, as the error says it (measured peaks: the book's
+/// Performance page).
+pub const MAX_CELLS_REASON: &str = "a run holds about 650 B per cell at its peak with \
+     `monte_carlo.tessellation: kinetic` and about 1.3 kB with spade, so 10⁷ cells need about 6.5 GB \
+     (13 GB with spade), what a workstation's memory allows";
 
 /// A whole scenario file. See `scenarios/initial_optimization.ron` for a
 /// commented example.
@@ -177,6 +186,19 @@ pub struct MonteCarlo {
     /// Physical time of one acceptance (minutes), > 0.
     #[serde(default = "default_minutes")]
     pub minutes_per_acceptance: f64,
+    /// The order cells are picked in: `uniform` (the paper's) or `sweep`.
+    /// Left out of the resolved scenario at its default, so that the digest
+    /// of a scenario that does not name it is what it was before it existed.
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub pick: PickOrder,
+    /// The triangulation behind the tessellation: `spade` or `kinetic`
+    /// (left out at its default, like `pick`).
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub tessellation: TessellationKind,
+}
+
+fn is_default<T: Default + PartialEq>(v: &T) -> bool {
+    *v == T::default()
 }
 
 /// Move scheme.

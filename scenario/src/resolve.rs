@@ -244,6 +244,8 @@ impl Scenario {
             scheme,
             mean_step: self.monte_carlo.mean_step,
             minutes_per_acceptance: self.monte_carlo.minutes_per_acceptance,
+            pick: self.monte_carlo.pick,
+            tessellation: self.monte_carlo.tessellation,
         };
         for p in monte_carlo.problems() {
             let field = if p.starts_with("temperature") {

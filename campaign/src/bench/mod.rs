@@ -4,10 +4,15 @@
 //!
 //! Throughput:
 //!
-//! Measures proposals per second of the incremental engine at several N
-//! (cells at the paper's density, 100 µm² each, Eq. 1 with the default
-//! mechanics), the collective (1 %) move at N = 10³, and a full-rebuild
-//! baseline that re-triangulates and recomputes every cell on every proposal.
+//! Measures proposals per second of the incremental engine with each
+//! tessellation backend at several N (cells at the paper's density, 100 µm²
+//! each, Eq. 1 with the default mechanics; spade to 10⁵, kinetic to 10⁶,
+//! there also with the sweep pick order), the collective (1 %) move at
+//! N = 10³, and a full-rebuild baseline that re-triangulates and recomputes
+//! every cell on every proposal. For the single-cell rows it also times
+//! proposals one by one and reports the share of each path a move takes
+//! (kept in place, Lawson flips, re-inserted; spade: in place or removed
+//! and re-inserted) and its mean cost.
 //! With `--plugin LIB` it also times one fate-probability call of the
 //! built-in `clock` rule against the same rule from the plugin library.
 
@@ -16,8 +21,8 @@ pub mod quantities;
 
 use std::time::Instant;
 use tessera_core::cell::Mechanics;
-use tessera_core::engine::{Engine, MonteCarloConfig, MoveScheme};
-use tessera_core::geometry::MoveCounts;
+use tessera_core::engine::{Engine, MonteCarloConfig, MoveScheme, PickOrder};
+use tessera_core::geometry::{MoveCounts, Tessellation, TessellationKind};
 
 /// The benchmark's default mechanics (the shipped scenarios' calibrated
 /// k : γ : λ = 1 ε/µm² : 24 ε/µm : 1 ε).
@@ -162,7 +167,7 @@ pub fn fate_calls(a: &BenchOptions) -> Option<Result<Vec<FateCallRow>, tessera_l
         Err(e) => return Some(Err(e)),
     };
     let reps = if a.quick { 200 } else { 2_000 };
-    let e = build(1_000, MoveScheme::Single, a);
+    let e = build(1_000, MoveScheme::Single, Backend::default(), a);
     let builtin = tessera_plugins::fate::clock::ClockFate(tessera_plugins::fate::clock::Clock::default());
     let mut rows = Vec::new();
     // Twice each, interleaved, so that neither profits from running second.
@@ -199,6 +204,10 @@ pub fn fate_table(rows: &[FateCallRow]) -> String {
 pub struct BenchRow {
     /// What was measured.
     pub case: String,
+    /// The tessellation backend (`spade`, `kinetic`).
+    pub tessellation: String,
+    /// The pick order (`uniform`, `sweep`).
+    pub pick: String,
     /// Number of cells.
     pub n: usize,
     /// Proposals timed.
@@ -214,12 +223,53 @@ pub struct BenchRow {
     /// Share of the cell moves in the timed window that kept the Delaunay
     /// connectivity (the cheap path); `None` if no move was made.
     pub in_place: Option<f64>,
+    /// The paths the moves took (single-cell rows): share of the moves and
+    /// mean wall time of a proposal that took it, timed one by one.
+    pub paths: Vec<PathTime>,
     /// Resident memory added by building the engine, per cell (bytes), where measured.
     pub bytes_per_cell: Option<f64>,
     /// Peak resident memory while building and running this row, above the
     /// resident memory before it, per cell (bytes); `None` where the kernel
     /// cannot reset the peak (not Linux).
     pub peak_bytes_per_cell: Option<f64>,
+}
+
+/// One path a move can take through the tessellation, with its cost.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct PathTime {
+    /// `in place`, `flipped`, `re-inserted` (kinetic) or `in place`,
+    /// `re-triangulated` (spade); `no move` for proposals that moved no
+    /// generator (the target lay outside the domain).
+    pub path: String,
+    /// Share of the proposals timed one by one.
+    pub share: f64,
+    /// Mean wall time of such a proposal (ns), the clock's own cost (the
+    /// mean of an empty timed interval) subtracted.
+    pub ns: f64,
+}
+
+/// The backend and pick order of a benchmark engine.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Backend {
+    /// Tessellation backend.
+    pub tessellation: TessellationKind,
+    /// Pick order.
+    pub pick: PickOrder,
+}
+
+impl Backend {
+    const SPADE: Backend = Backend {
+        tessellation: TessellationKind::Spade,
+        pick: PickOrder::Uniform,
+    };
+    const KINETIC: Backend = Backend {
+        tessellation: TessellationKind::Kinetic,
+        pick: PickOrder::Uniform,
+    };
+    const KINETIC_SWEEP: Backend = Backend {
+        tessellation: TessellationKind::Kinetic,
+        pick: PickOrder::Sweep,
+    };
 }
 
 /// Resident memory of this process (bytes), from `/proc/self/statm`.
@@ -248,13 +298,13 @@ fn vm_hwm_bytes(status: &str) -> Option<f64> {
     (parts.next()? == "kB").then_some(value * 1024.0)
 }
 
-fn build(n: usize, scheme: MoveScheme, a: &BenchOptions) -> Engine {
-    benchmark_engine(n, scheme, mech(a), a.temperature, a.mean_step)
+fn build(n: usize, scheme: MoveScheme, backend: Backend, a: &BenchOptions) -> Engine {
+    benchmark_engine(n, scheme, backend, mech(a), a.temperature, a.mean_step)
 }
 
 /// The benchmark tissue: `n` cells placed at random (seed 42) in a square
 /// box of 100 µm² per cell, moves of mean `mean_step` µm
-/// ([`MEAN_STEP`] by default).
+/// ([`MEAN_STEP`] by default), with the given backend and pick order.
 ///
 /// # Panics
 /// On values [`BenchOptions::problems`] rejects (negative stiffness or
@@ -263,12 +313,15 @@ fn build(n: usize, scheme: MoveScheme, a: &BenchOptions) -> Engine {
 pub fn benchmark_engine(
     n: usize,
     scheme: MoveScheme,
+    backend: Backend,
     mechanics: Mechanics,
     temperature: f64,
     mean_step: f64,
 ) -> Engine {
     let side = (n as f64 * 100.0).sqrt();
-    let mc = monte_carlo(scheme, temperature, mean_step);
+    let mut mc = monte_carlo(scheme, temperature, mean_step);
+    mc.tessellation = backend.tessellation;
+    mc.pick = backend.pick;
     tessera_plugins::random_box_engine(n, side, mechanics, mc, 42).expect("benchmark tissue")
 }
 
@@ -280,6 +333,8 @@ fn monte_carlo(scheme: MoveScheme, temperature: f64, mean_step: f64) -> MonteCar
         scheme,
         mean_step,
         minutes_per_acceptance: 1.5,
+        pick: Default::default(),
+        tessellation: Default::default(),
     }
 }
 
@@ -329,20 +384,76 @@ pub struct Timing {
     pub in_place: Option<f64>,
 }
 
+/// How many moves took each path so far: (name, count) for each path of
+/// the backend.
+fn path_counts(t: &Tessellation) -> [(&'static str, u64); 3] {
+    match t.kinetic_counts() {
+        Some(k) => [
+            ("in place", k.in_place),
+            ("flipped", k.flipped),
+            ("re-inserted", k.reinserted),
+        ],
+        None => {
+            let m = t.move_counts();
+            [
+                ("in place", m.in_place),
+                ("re-triangulated", m.retriangulated),
+                ("", 0),
+            ]
+        }
+    }
+}
+
+/// Times `count` proposals one by one and sorts them by the path the move
+/// took ([`path_counts`]; a proposal that moved nothing is `no move`).
+pub fn time_paths(e: &mut Engine, count: u64) -> Vec<PathTime> {
+    // The clock's own cost: the mean of an empty interval.
+    let reps = 10_000u32;
+    let t0 = Instant::now();
+    for _ in 0..reps {
+        std::hint::black_box(Instant::now());
+    }
+    let clock_ns = t0.elapsed().as_nanos() as f64 / f64::from(reps);
+    let names = path_counts(e.tessellation()).map(|(n, _)| n);
+    // Per path (and `no move` last): proposals and nanoseconds.
+    let mut sums = [(0u64, 0f64); 4];
+    for _ in 0..count {
+        let before = path_counts(e.tessellation());
+        let t = Instant::now();
+        e.step();
+        let ns = t.elapsed().as_nanos() as f64;
+        let after = path_counts(e.tessellation());
+        let k = (0..3).find(|&k| after[k].1 > before[k].1).unwrap_or(3);
+        sums[k].0 += 1;
+        sums[k].1 += ns;
+    }
+    let label = |k: usize| if k == 3 { "no move" } else { names[k] };
+    (0..4)
+        .filter(|&k| sums[k].0 > 0)
+        .map(|k| PathTime {
+            path: label(k).into(),
+            share: sums[k].0 as f64 / count as f64,
+            ns: (sums[k].1 / sums[k].0 as f64 - clock_ns).max(0.0),
+        })
+        .collect()
+}
+
 /// Time `count` proposals of the engine; with `full_rebuild` it re-triangulates
 /// all N generators and recomputes every cell on every proposal (the baseline:
-/// the same Markov chain, [`Engine::set_full_rebuild`]).
+/// the same Markov chain, [`Engine::set_full_rebuild`]). Single-cell rows
+/// then time `count / 10` more one by one ([`time_paths`]).
 fn time_engine(
     case: &str,
     n: usize,
     scheme: MoveScheme,
+    backend: Backend,
     count: u64,
     full_rebuild: bool,
     a: &BenchOptions,
 ) -> BenchRow {
     let peak_reset = reset_peak_rss();
     let before = rss_bytes();
-    let mut e = build(n, scheme, a);
+    let mut e = build(n, scheme, backend, a);
     let after = rss_bytes();
     e.set_full_rebuild(full_rebuild);
     let Timing {
@@ -351,12 +462,19 @@ fn time_engine(
         in_place,
     } = warm_up_and_time(&mut e, count);
     let peak = if peak_reset { peak_rss_bytes() } else { None };
+    let paths = if scheme == MoveScheme::Single && !full_rebuild {
+        time_paths(&mut e, (count / 10).max(1))
+    } else {
+        Vec::new()
+    };
     let per = match scheme {
         MoveScheme::Single => 1.0,
         MoveScheme::Collective { fraction } => (fraction * n as f64).round().max(1.0),
     };
     BenchRow {
         case: case.into(),
+        tessellation: backend.tessellation.name().into(),
+        pick: backend.pick.name().into(),
         n,
         proposals: count,
         proposals_per_s: count as f64 / dt,
@@ -364,40 +482,61 @@ fn time_engine(
         us_per_proposal: dt / count as f64 * 1e6,
         acceptance,
         in_place,
+        paths,
         bytes_per_cell: before.zip(after).map(|(b, a)| (a - b) / n as f64),
         peak_bytes_per_cell: before.zip(peak).map(|(b, p)| (p - b) / n as f64),
     }
 }
 
-/// Run every measurement in one process.
+/// Run every measurement in one process: single-cell moves with spade at
+/// N = 10³…10⁵ and with the kinetic backend at 10³…10⁶ (at 10⁶ also with
+/// the sweep pick), collective moves at 10³ with each, the full rebuild.
 pub fn run(a: &BenchOptions) -> Vec<BenchRow> {
     let k = if a.quick { 10 } else { 1 };
+    let single = "incremental, single-cell";
     let mut rows = Vec::new();
-    for (n, count) in [(1_000, 2_000_000), (10_000, 2_000_000), (100_000, 2_000_000)] {
-        tracing::info!("single-cell moves at N = {n}");
+    let mut cases: Vec<(usize, Backend)> = Vec::new();
+    for backend in [Backend::SPADE, Backend::KINETIC] {
+        for n in [1_000, 10_000, 100_000] {
+            cases.push((n, backend));
+        }
+    }
+    cases.push((1_000_000, Backend::KINETIC));
+    cases.push((1_000_000, Backend::KINETIC_SWEEP));
+    for (n, backend) in cases {
+        tracing::info!(
+            "single-cell moves at N = {n} ({}, {})",
+            backend.tessellation.name(),
+            backend.pick.name()
+        );
         rows.push(time_engine(
-            "incremental, single-cell",
+            single,
             n,
             MoveScheme::Single,
-            count / k,
+            backend,
+            2_000_000 / k,
             false,
             a,
         ));
     }
-    tracing::info!("collective moves at N = 1000");
-    rows.push(time_engine(
-        "incremental, collective 1 %",
-        1_000,
-        MoveScheme::Collective { fraction: 0.01 },
-        400_000 / k,
-        false,
-        a,
-    ));
+    for backend in [Backend::SPADE, Backend::KINETIC] {
+        tracing::info!("collective moves at N = 1000 ({})", backend.tessellation.name());
+        rows.push(time_engine(
+            "incremental, collective 1 %",
+            1_000,
+            MoveScheme::Collective { fraction: 0.01 },
+            backend,
+            400_000 / k,
+            false,
+            a,
+        ));
+    }
     tracing::info!("full rebuild at N = 1000");
     rows.push(time_engine(
         "full rebuild, single-cell",
         1_000,
         MoveScheme::Single,
+        Backend::SPADE,
         20_000 / k,
         true,
         a,
@@ -409,47 +548,78 @@ fn bytes(b: Option<f64>) -> String {
     b.map(|b| format!("{b:.0}")).unwrap_or_else(|| "–".into())
 }
 
-/// Markdown table of the rows, with the ratio of per-proposal cost at the
-/// largest N to N = 10³ and the speed-up over the full rebuild.
+fn share(x: Option<f64>) -> String {
+    x.map(|x| format!("{x:.3}")).unwrap_or_else(|| "–".into())
+}
+
+/// Markdown tables of the rows: the throughput, the paths of the
+/// single-cell moves (share and ns per proposal), and per backend the ratio
+/// of per-proposal cost at the largest N to N = 10³ and the speed-up over
+/// the full rebuild.
 pub fn table(rows: &[BenchRow]) -> String {
     let mut s = String::from(
-        "| case | N | proposals | proposals/s | cell moves/s | µs/proposal | acceptance | in place | RSS/cell (B) | peak RSS/cell (B) |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+        "| case | tessellation | pick | N | proposals | proposals/s | cell moves/s | µs/proposal | acceptance | in place | RSS/cell (B) | peak RSS/cell (B) |\n|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     for r in rows {
         s.push_str(&format!(
-            "| {} | {} | {} | {:.0} | {:.0} | {:.3} | {:.3} | {} | {} | {} |\n",
+            "| {} | {} | {} | {} | {} | {:.0} | {:.0} | {:.3} | {:.3} | {} | {} | {} |\n",
             r.case,
+            r.tessellation,
+            r.pick,
             r.n,
             r.proposals,
             r.proposals_per_s,
             r.moves_per_s,
             r.us_per_proposal,
             r.acceptance,
-            r.in_place
-                .map(|x| format!("{x:.3}"))
-                .unwrap_or_else(|| "–".into()),
+            share(r.in_place),
             bytes(r.bytes_per_cell),
             bytes(r.peak_bytes_per_cell),
         ));
     }
-    let single: Vec<&BenchRow> = rows
-        .iter()
-        .filter(|r| r.case == "incremental, single-cell")
-        .collect();
-    if let (Some(first), Some(last)) = (single.first(), single.last()) {
-        s.push_str(&format!(
-            "\nper-proposal cost at N = {} / N = {}: {:.2}×\n",
-            last.n,
-            first.n,
-            last.us_per_proposal / first.us_per_proposal
-        ));
+    let timed: Vec<&BenchRow> = rows.iter().filter(|r| !r.paths.is_empty()).collect();
+    if !timed.is_empty() {
+        s.push_str(
+            "\nPaths of the single-cell moves (proposals timed one by one; share, mean ns per proposal):\n\n| tessellation | pick | N | path | share | ns/proposal |\n|---|---|---:|---|---:|---:|\n",
+        );
+        for r in timed {
+            for p in &r.paths {
+                s.push_str(&format!(
+                    "| {} | {} | {} | {} | {:.4} | {:.0} |\n",
+                    r.tessellation, r.pick, r.n, p.path, p.share, p.ns
+                ));
+            }
+        }
     }
-    if let (Some(inc), Some(full)) = (single.first(), rows.iter().find(|r| r.case.starts_with("full"))) {
-        s.push_str(&format!(
-            "incremental vs full rebuild at N = {}: {:.0}× faster per proposal\n",
-            inc.n,
-            full.us_per_proposal / inc.us_per_proposal
-        ));
+    s.push('\n');
+    let single = |kind: &str| -> Vec<&BenchRow> {
+        rows.iter()
+            .filter(|r| r.case == "incremental, single-cell" && r.tessellation == kind && r.pick == "uniform")
+            .collect()
+    };
+    for kind in TessellationKind::ALL.map(TessellationKind::name) {
+        let rows = single(kind);
+        if let (Some(first), Some(last)) = (rows.first(), rows.last()) {
+            if last.n > first.n {
+                s.push_str(&format!(
+                    "{kind}: per-proposal cost at N = {} / N = {}: {:.2}×\n",
+                    last.n,
+                    first.n,
+                    last.us_per_proposal / first.us_per_proposal
+                ));
+            }
+        }
+    }
+    if let Some(full) = rows.iter().find(|r| r.case.starts_with("full")) {
+        for kind in TessellationKind::ALL.map(TessellationKind::name) {
+            if let Some(inc) = single(kind).first() {
+                s.push_str(&format!(
+                    "{kind} incremental vs full rebuild at N = {}: {:.0}× faster per proposal\n",
+                    inc.n,
+                    full.us_per_proposal / inc.us_per_proposal
+                ));
+            }
+        }
     }
     s
 }

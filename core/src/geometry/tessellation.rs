@@ -13,7 +13,9 @@ use serde::{Deserialize, Serialize};
 /// same cells (to rounding) for the same generators; they differ in speed
 /// and in the bits of the last digits, so a run's results depend on the
 /// choice.
+/// A scenario names one (`monte_carlo.tessellation: spade | kinetic`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum TessellationKind {
     /// spade's Delaunay triangulation: a vertex moved in place when a
     /// filtered test certifies that nothing changes, removed and

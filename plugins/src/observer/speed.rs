@@ -482,6 +482,8 @@ pub(crate) mod tests {
                 scheme,
                 mean_step: 0.5,
                 minutes_per_acceptance: 1.5,
+                pick: Default::default(),
+                tessellation: Default::default(),
             },
             rng,
         };
