@@ -7,7 +7,9 @@
 //!    final state bit for bit.
 //! 2. Real processes: `tessera run` is killed with SIGKILL at random moments
 //!    (seeded), `tessera resume` continues it (and is itself killed), and the
-//!    finished run directory must be byte-identical to an uninterrupted one.
+//!    finished run directory must be byte-identical to an uninterrupted one;
+//!    with the default spade tessellation and with the kinetic one (and
+//!    sweep picks).
 //! 3. Bad checkpoints are errors, never panics.
 
 use std::collections::BTreeSet;
@@ -374,11 +376,46 @@ fn assert_readable(dir: &Path, columns: usize) {
 
 #[test]
 fn kill_9_at_random_moments_then_resume_is_bit_identical() {
-    let dir = tmp("kill");
+    let dir = kill_9_and_resume("kill", "monte_carlo: (temperature: 10.0)", &[2026, 7, 42]);
+    // A finished run has nothing to resume; a directory that is no run is refused.
+    let again = tessera().arg("resume").arg(dir.join("b42")).output().unwrap();
+    assert_eq!(again.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&again.stderr).contains("finished"));
+    let none = tessera().arg("resume").arg(&dir).output().unwrap();
+    assert_eq!(none.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&none.stderr).contains("not a run directory"));
+}
+
+/// The same with the kinetic tessellation and sweep picks
+/// (`monte_carlo.tessellation: kinetic, pick: sweep`): the checkpoint holds
+/// the kinetic mesh and the sweep cursor, and `tessera resume` rebuilds the
+/// engine from `scenario.resolved.ron`, which names both.
+#[test]
+fn kill_9_then_resume_a_kinetic_run_is_bit_identical() {
+    let dir = kill_9_and_resume(
+        "kill_kinetic",
+        "monte_carlo: (temperature: 10.0, tessellation: kinetic, pick: sweep)",
+        &[5, 11],
+    );
+    let resolved = std::fs::read_to_string(dir.join("a/scenario.resolved.ron")).unwrap();
+    assert!(
+        resolved.contains("pick: sweep") && resolved.contains("tessellation: kinetic"),
+        "{resolved}"
+    );
+}
+
+/// Runs the box scenario (with `monte_carlo` in place of its own) to the
+/// end in `DIR/a`, then for each seed in `DIR/b<seed>` kills `tessera run`
+/// and each `tessera resume` with SIGKILL at seeded random moments, resumes
+/// to the end and asserts that the directory is byte-identical to `a`.
+/// Returns DIR.
+fn kill_9_and_resume(name: &str, monte_carlo: &str, seeds: &[u64]) -> PathBuf {
+    let dir = tmp(name);
     let scenario = dir.join("kill.ron");
-    // ~4 s in a debug build; checkpoints every 400 acceptances, from the start.
+    // ~4 s in a test build; checkpoints every 400 acceptances, from the start.
     let text = box_scenario("")
         .replace("name: \"ck_box\"", "name: \"kill\"")
+        .replace("monte_carlo: (temperature: 10.0)", monte_carlo)
         .replace("count: 36", "count: 64")
         .replace("width: 60.0, height: 60.0", "width: 80.0, height: 80.0")
         .replace("max_iterations: 6000", "max_iterations: 30000")
@@ -386,6 +423,7 @@ fn kill_9_at_random_moments_then_resume_is_bit_identical() {
             "output: (sample_every: 100)",
             "output: (sample_every: 100, checkpoint_every: 400, checkpoint_after_seconds: 0.0)",
         );
+    assert!(text.contains(monte_carlo), "{text}");
     std::fs::write(&scenario, &text).unwrap();
 
     let a = dir.join("a");
@@ -416,8 +454,7 @@ fn kill_9_at_random_moments_then_resume_is_bit_identical() {
     // uninterrupted wall time: early (maybe before the first checkpoint),
     // mid-run and late.
     // Three series of kills, each from its own seed.
-    let mut last = PathBuf::new();
-    for seed in [2026, 7, 42] {
+    for &seed in seeds {
         let b = dir.join(format!("b{seed}"));
         let mut rng = tessera_core::rng_from_seed(seed);
         let mut from_checkpoint = 0;
@@ -467,15 +504,6 @@ fn kill_9_at_random_moments_then_resume_is_bit_identical() {
         for ((n, x), (_, y)) in reference.iter().zip(&resumed) {
             assert!(x == y, "{n} differs after kill -9 and resume");
         }
-        last = b;
     }
-    let b = last;
-
-    // A finished run has nothing to resume; a directory that is no run is refused.
-    let again = tessera().arg("resume").arg(&b).output().unwrap();
-    assert_eq!(again.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&again.stderr).contains("finished"));
-    let none = tessera().arg("resume").arg(&dir).output().unwrap();
-    assert_eq!(none.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&none.stderr).contains("not a run directory"));
+    dir
 }
