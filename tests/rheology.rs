@@ -209,6 +209,8 @@ fn bench_accuracy_quick_writes_its_table_and_charts_into_a_new_directory() {
         "collective 20 %",
         "single, 2 µm",
         "full rebuild",
+        "collective 1 %, 0.5 µm, kinetic",
+        "single, 0.5 µm, kinetic, sweep",
     ] {
         assert!(md.contains(method), "{method} missing:\n{md}");
     }

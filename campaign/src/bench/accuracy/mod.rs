@@ -1,14 +1,16 @@
 //! `tessera bench accuracy`: speed against accuracy of the Monte Carlo
 //! choices — move scheme (the paper's collective move over a range of
-//! fractions, against single-cell moves), step-size mean (0.1–2 µm), and
-//! geometry (incremental local update against full re-tessellation) — on a
-//! shipped scenario.
+//! fractions, against single-cell moves), step-size mean (0.1–2 µm),
+//! geometry (incremental local update against full re-tessellation) and
+//! engine (the kinetic tessellation, and its sweep pick order, beside the
+//! spade one every other method uses) — on a shipped scenario.
 //!
 //! The tissue, mechanics, energy terms, kT, boundary and fate rule all come
 //! from the scenario file (default `scenarios/homeostasis_equilibrated_none.ron`:
 //! 900 cells from the equilibrated state in box walls, Eq. 1, fate `none`),
 //! loaded through [`tessera_scenario::load_str_edited`]; only the method is
-//! varied (`monte_carlo.scheme`, `monte_carlo.mean_step`, and
+//! varied (`monte_carlo.scheme`, `monte_carlo.mean_step`,
+//! `monte_carlo.tessellation`, `monte_carlo.pick`, and
 //! [`Engine::set_full_rebuild`]). Every replicate starts from the scenario's
 //! initial state with its own seed.
 //!
@@ -54,7 +56,8 @@ use rayon::prelude::*;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-use tessera_core::engine::{Engine, EngineError};
+use tessera_core::engine::{Engine, EngineError, PickOrder};
+use tessera_core::geometry::TessellationKind;
 use tessera_core::observer::Observer;
 use tessera_core::run::{run, RunConfig, RunSink, Sample};
 use tessera_plugins::observer::msd::lag_schedule;
@@ -109,7 +112,8 @@ impl AccuracyError {
 pub struct Method {
     /// Label in tables and charts.
     pub label: String,
-    /// Which comparison it belongs to: "scheme", "step" or "geometry".
+    /// Which comparison it belongs to: "scheme", "step", "geometry" or
+    /// "engine".
     pub family: &'static str,
     /// Collective move fraction, or `None` for single-cell moves.
     pub fraction: Option<f64>,
@@ -117,6 +121,10 @@ pub struct Method {
     pub mean_step: f64,
     /// Re-triangulate everything on every proposal.
     pub full_rebuild: bool,
+    /// The tessellation backend (`monte_carlo.tessellation`).
+    pub tessellation: TessellationKind,
+    /// The pick order (`monte_carlo.pick`).
+    pub pick: PickOrder,
 }
 
 impl Method {
@@ -136,6 +144,9 @@ impl Method {
 }
 
 /// The methods compared; the first is the paper's and the reference's.
+/// Every method but the "engine" family uses spade and uniform picks (the
+/// defaults); that family repeats the paper's move and the single 0.5 µm
+/// move with the kinetic tessellation, and the latter with sweeps.
 pub fn methods() -> Vec<Method> {
     let m = |label: String, family, fraction, step, full| Method {
         label,
@@ -143,6 +154,8 @@ pub fn methods() -> Vec<Method> {
         fraction,
         mean_step: step,
         full_rebuild: full,
+        tessellation: TessellationKind::Spade,
+        pick: PickOrder::Uniform,
     };
     let mut v = Vec::new();
     for pct in [1.0, 5.0, 20.0] {
@@ -165,6 +178,18 @@ pub fn methods() -> Vec<Method> {
         0.5,
         true,
     ));
+    let kinetic = |label: &str, fraction, pick| Method {
+        tessellation: TessellationKind::Kinetic,
+        pick,
+        ..m(label.into(), "engine", fraction, 0.5, false)
+    };
+    v.push(kinetic(
+        "collective 1 %, 0.5 µm, kinetic",
+        Some(0.01),
+        PickOrder::Uniform,
+    ));
+    v.push(kinetic("single, 0.5 µm, kinetic", None, PickOrder::Uniform));
+    v.push(kinetic("single, 0.5 µm, kinetic, sweep", None, PickOrder::Sweep));
     v
 }
 
@@ -214,6 +239,8 @@ impl Template {
             sc.seed = seed;
             sc.monte_carlo.scheme = method.scheme();
             sc.monte_carlo.mean_step = method.mean_step;
+            sc.monte_carlo.tessellation = method.tessellation;
+            sc.monte_carlo.pick = method.pick;
             sc.output.pictures = false;
         })?;
         let err = |source| AccuracyError::Engine {
@@ -538,7 +565,7 @@ mod tests {
     #[test]
     fn methods_cover_the_three_comparisons() {
         let m = methods();
-        for family in ["scheme", "step", "geometry"] {
+        for family in ["scheme", "step", "geometry", "engine"] {
             assert!(m.iter().any(|x| x.family == family));
         }
         // Step means span 0.1–2 µm, the range.
@@ -551,6 +578,17 @@ mod tests {
         assert_eq!(r.cells_per_proposal(900), 9);
         assert_eq!(m[2].cells_per_proposal(900), 180);
         assert_eq!(m[3].cells_per_proposal(900), 1);
+        // Only the engine family leaves spade and uniform picks, and it
+        // repeats methods of the others (same scheme and step).
+        for x in &m {
+            let default = x.tessellation == TessellationKind::Spade && x.pick == PickOrder::Uniform;
+            assert_eq!(default, x.family != "engine", "{}", x.label);
+            if !default {
+                assert!(m
+                    .iter()
+                    .any(|y| y.family == "scheme" && y.fraction == x.fraction && y.mean_step == x.mean_step));
+            }
+        }
     }
 
     #[test]

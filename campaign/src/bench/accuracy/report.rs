@@ -2,6 +2,7 @@
 //! charts of wall time against error, and the files they go into.
 
 use super::{methods, AccuracyOptions, Report};
+use tessera_core::engine::PickOrder;
 use tessera_report::chart::{fmt_sig, Chart, Series, PALETTE};
 use tessera_report::out_dir::create_dir;
 use tessera_report::{write_atomic, OutputError};
@@ -31,11 +32,13 @@ pub fn charts(r: &Report) -> Vec<(&'static str, String)> {
                         .filter(|p| p.method == m.label && p.rms[i] > 0.0 && p.rms[i].is_finite())
                         .map(|p| (p.wall_s, p.rms[i]))
                         .collect();
-                    // The full rebuild is the single 0.5 µm chain: its colour, dashed.
-                    let colour = if m.full_rebuild {
+                    // The full rebuild and the kinetic engine run a chain of
+                    // the scheme family: its colour, dashed (full rebuild,
+                    // kinetic with sweeps) or thick (kinetic).
+                    let colour = if m.family == "geometry" || m.family == "engine" {
                         all.iter()
                             .position(|x| {
-                                !x.full_rebuild && x.fraction.is_none() && x.mean_step == m.mean_step
+                                x.family == "scheme" && x.fraction == m.fraction && x.mean_step == m.mean_step
                             })
                             .unwrap_or(k)
                     } else {
@@ -43,10 +46,15 @@ pub fn charts(r: &Report) -> Vec<(&'static str, String)> {
                     };
                     let s =
                         Series::line(m.label.clone(), PALETTE[colour % PALETTE.len()], pts).with_markers();
-                    if m.family != "scheme" {
-                        s.dashed()
+                    let s = if m.family == "engine" {
+                        s.with_width(3.6)
                     } else {
                         s
+                    };
+                    if m.family == "scheme" || (m.family == "engine" && m.pick == PickOrder::Uniform) {
+                        s
+                    } else {
+                        s.dashed()
                     }
                 })
                 .collect();
