@@ -52,7 +52,7 @@ pub const FIELDS: &[FieldDoc] = &[
     f("cell_types.<name>.pressure", None, "ε", "internal pressure coefficient λ in −λ log(A/A_0); finite (negative for phantoms)"),
     f("cell_types.<name>.phantom", Some("false"), "bool", "a placeholder type that never dies or divides and is not counted in N_start"),
     f("initial", None, "—", "where the initial cells come from: `Random(...)` or `FromState(...)`"),
-    f("initial.Random.count", None, "cells", "number of generators placed uniformly at random in the domain; 1 ..= 10000000, set by memory: a run peaks at about 650 B per cell with `monte_carlo.tessellation: kinetic` and 1.3 kB with spade, so 10⁷ cells need about 6.5 GB (13 GB); see Performance"),
+    f("initial.Random.count", None, "cells", "number of generators placed uniformly at random in the domain; 1 ..= 10000000, set by memory: a kinetic run of 10⁶ cells peaks at about 1.4 GB resident, checkpoints included, so 10⁷ cells need about 14 GB (spade more); see Performance"),
     f("initial.Random.cell_type", None, "—", "their type, a key of `cell_types`"),
     f("initial.FromState.path", None, "—", "a `final.state.json` of an earlier run, relative to the scenario's directory; types are matched by name, `cell_types` mechanics win"),
     f("initial.FromState.types", Some("None"), "—", "re-type the state's cells: `Mixed(...)` or `Segregated(...)`"),

@@ -13,11 +13,11 @@ use tessera_core::geometry::TessellationKind;
 /// memory ([`MAX_CELLS_REASON`]). `scenarios/large_tissue.ron` runs 10⁶.
 pub const MAX_CELLS: u64 = 10_000_000;
 
-/// Why [`MAX_CELLS`] is 10⁷, as the error says it (measured peaks: the book's
-/// Performance page).
-pub const MAX_CELLS_REASON: &str = "a run holds about 650 B per cell at its peak with \
-     `monte_carlo.tessellation: kinetic` and about 1.3 kB with spade, so 10⁷ cells need about 6.5 GB \
-     (13 GB with spade), what a workstation's memory allows";
+/// Why [`MAX_CELLS`] is 10⁷, as the error says it (measured: the book's
+/// Performance page, "Large tissues").
+pub const MAX_CELLS_REASON: &str = "memory: a run of 10⁶ cells with \
+     `monte_carlo.tessellation: kinetic` peaks at about 1.4 GB resident (checkpoints included), so 10⁷ \
+     cells need about 14 GB, what a workstation holds (spade needs more)";
 
 /// A whole scenario file. See `scenarios/initial_optimization.ron` for a
 /// commented example.
