@@ -12,6 +12,7 @@ mod progress;
 mod reproduce;
 mod rheology;
 mod run;
+mod sweep;
 
 /// Voronoi tissue simulations with mechanosensitive death and division (Reddy & Katira).
 #[derive(Parser, Debug)]
@@ -51,6 +52,8 @@ enum Command {
     },
     /// The paper's whole set with replicates on all cores, and a report beside the paper's tables and figures.
     Reproduce(reproduce::ReproduceArgs),
+    /// Run a sweep file: a base scenario's parameters over a grid or a sample, with replicates; results.csv and charts.
+    Sweep(sweep::SweepArgs),
 }
 
 /// Exit code for bad input (scenario, arguments, existing output directory).
@@ -109,6 +112,7 @@ fn main() -> ExitCode {
         Command::Fit(args) => fit::run(&args),
         Command::Rheology { command } => rheology::run(command),
         Command::Reproduce(args) => reproduce::run(&args),
+        Command::Sweep(args) => sweep::run(&args),
         Command::Plugins => {
             print!(
                 "{}",

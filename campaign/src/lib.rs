@@ -4,7 +4,8 @@
 //! report beside the paper's values ([`reproduce`]), the compression rheology
 //! campaigns — Table 3 and the strain-rate sweep ([`rheology`]) — and the
 //! benchmarks ([`bench`]: throughput, speed against accuracy, the cost of the
-//! optional per-cell quantities). Later: `sweep` with its executors.
+//! optional per-cell quantities), and declarative parameter sweeps
+//! ([`sweep`]: the sweep file, its planner, the local executor, the results).
 //!
 //! **May depend on:** every library crate below it — `tessera-core`,
 //! `tessera-plugins`, `tessera-fit`, `tessera-loader`, `tessera-scenario`,
@@ -22,3 +23,4 @@
 pub mod bench;
 pub mod reproduce;
 pub mod rheology;
+pub mod sweep;

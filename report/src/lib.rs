@@ -5,7 +5,7 @@
 //! ([`out_dir`]: refusal of a non-empty directory, atomic writes), the
 //! `summary.json` document and the state file ([`summary`]), tolerant CSV
 //! tables ([`csv`]), the tissue picture ([`tissue`]), the generic line chart
-//! ([`chart`]) and the plots of a run directory ([`run_plots`]), and the fit
+//! ([`chart`]), the heat map of a value over a grid ([`heatmap`]) and the plots of a run directory ([`run_plots`]), and the fit
 //! report of a CSV column pair behind `tessera fit` ([`fit_report`]: strict
 //! CSV reading, `fit.json`, `fit.svg`). Later: frames and movies.
 //!
@@ -23,6 +23,7 @@ pub mod chart;
 pub mod csv;
 pub mod files;
 pub mod fit_report;
+pub mod heatmap;
 pub mod out_dir;
 pub mod run_plots;
 pub mod summary;

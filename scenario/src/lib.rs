@@ -49,6 +49,7 @@ pub mod locate;
 mod model;
 mod params;
 mod resolve;
+mod set;
 
 pub use error::{Problem, ScenarioError};
 pub use initial::read_state;
@@ -59,3 +60,4 @@ pub use model::{
 };
 pub use params::ParamMap;
 pub use resolve::{attach_fate, Loaded};
+pub use set::{PathKind, SetError};

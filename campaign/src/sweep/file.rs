@@ -1,0 +1,144 @@
+//! The sweep file (RON): a base scenario, the parameters to vary as field
+//! paths into it, a design, replicates and the `summary.json` values to
+//! collect. A commented example is `sweeps/adhesion_temperature.ron`; the
+//! book's sweep reference documents every field.
+
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use tessera_core::registry::ParamValue;
+
+/// A whole sweep file.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepFile {
+    /// Name; also the default output directory `runs/<name>`.
+    pub name: String,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// The base scenario, relative to the sweep file's directory.
+    pub base: String,
+    /// Values set in every point's scenario before the varied ones, by field
+    /// path: `{"stop.max_acceptances": 20000}` (shorter runs of a shipped scenario).
+    #[serde(default)]
+    pub set: BTreeMap<String, Item>,
+    /// The parameters to vary, in the order of the results' columns.
+    pub vary: Vec<Vary>,
+    /// How the points are chosen (default `Grid`).
+    #[serde(default)]
+    pub design: Design,
+    /// Runs per point, with seeds `seed`, `seed + 1`, … of the base scenario (default 1).
+    #[serde(default)]
+    pub replicates: Option<u64>,
+    /// The seeds of each point's runs, instead of `replicates`.
+    #[serde(default)]
+    pub seeds: Option<Vec<u64>>,
+    /// `summary.json` values to collect: `n_cells`, `final_energy`, `hours`,
+    /// `stats.accepted`, `observers.<observer>.<key>`.
+    #[serde(default)]
+    pub collect: Vec<String>,
+}
+
+/// One varied parameter.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Vary {
+    /// Field path into the scenario, as validation messages write it.
+    pub path: String,
+    /// Its values.
+    pub values: Values,
+}
+
+/// A number or a name in a `List`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Item {
+    /// A number.
+    Number(f64),
+    /// A name (a plugin, a choice's option), quoted.
+    Name(String),
+}
+
+impl std::fmt::Display for Item {
+    /// Numbers in the shortest form that reads back exactly; names as they are.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Item::Number(v) => write!(f, "{v}"),
+            Item::Name(n) => f.write_str(n),
+        }
+    }
+}
+
+impl From<&Item> for ParamValue {
+    fn from(i: &Item) -> ParamValue {
+        match i {
+            Item::Number(v) => ParamValue::Number(*v),
+            Item::Name(n) => ParamValue::Name(n.clone()),
+        }
+    }
+}
+
+/// The values of one parameter.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Values {
+    /// These values (numbers, or quoted names).
+    List(Vec<Item>),
+    /// `count` evenly spaced values from `from` to `to` (both included); in a
+    /// sampled design, no `count`: the range to sample uniformly.
+    Linear {
+        /// First value.
+        from: f64,
+        /// Last value.
+        to: f64,
+        /// Number of values (grid only).
+        #[serde(default)]
+        count: Option<u64>,
+    },
+    /// Like `Linear`, evenly spaced in log (both ends > 0).
+    Log {
+        /// First value.
+        from: f64,
+        /// Last value.
+        to: f64,
+        /// Number of values (grid only).
+        #[serde(default)]
+        count: Option<u64>,
+    },
+}
+
+/// How the points are chosen.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Design {
+    /// Every combination of the parameters' values (the first varies slowest).
+    #[default]
+    Grid,
+    /// `points` points, one in each of `points` equal strata of every range,
+    /// drawn with `seed`.
+    LatinHypercube {
+        /// Number of points, ≥ 1.
+        points: u64,
+        /// Seed of the draw.
+        seed: u64,
+    },
+    /// The first `points` points of the Sobol sequence over the ranges.
+    Sobol {
+        /// Number of points, ≥ 1 (a power of two balances it best).
+        points: u64,
+    },
+}
+
+/// Parse sweep text. Errors are `(line, column, message)`.
+pub fn parse(text: &str) -> Result<SweepFile, (usize, usize, String)> {
+    ron::Options::default()
+        .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+        .from_str::<SweepFile>(text)
+        .map_err(|e| {
+            (
+                e.span.start.line.max(1),
+                e.span.start.col.max(1),
+                e.code.to_string(),
+            )
+        })
+}

@@ -1,0 +1,109 @@
+//! `tessera sweep`: a declarative sweep file ([`file`]) planned into points
+//! and runs ([`plan`]: every problem found before anything runs, a stable id
+//! per point), a sweep directory that holds the plan, each point's resolved
+//! scenario and its run directories ([`dir`]), the local executor
+//! ([`local`]: a rayon pool that runs what is missing and reuses what is
+//! finished) and the results ([`results`]: `results.csv`, `results.json` and
+//! a chart per collected value), which depend only on the run directories —
+//! not on the executor, the number of workers or the order runs finish in.
+//!
+//! The sweep directory:
+//!
+//! ```text
+//! <dir>/plan.json             the plan: parameters, collected values, points, the task table
+//! <dir>/points/<id>.ron       each point's resolved scenario (absolute paths; the first seed)
+//! <dir>/runs/<id>-s<seed>/    one run directory per point and seed (`tessera run`'s layout)
+//! <dir>/results.csv, results.json
+//! <dir>/charts/<value>.svg    one chart per collected value
+//! ```
+
+pub mod design;
+pub mod dir;
+pub mod file;
+pub mod local;
+pub mod plan;
+pub mod results;
+pub mod sobol;
+
+pub use dir::{read_plan, write_plan};
+pub use file::{Design, Item, SweepFile, Values, Vary};
+pub use local::{run_local, LocalOptions, RunStatus, TaskOutcome};
+pub use plan::{plan, Plan, Point, Task};
+pub use results::{write_results, Results};
+
+use std::fmt;
+use std::path::PathBuf;
+use tessera_report::OutputError;
+use tessera_scenario::Problem;
+
+/// A problem in a sweep file or in a scenario it uses.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Located {
+    /// The file the problem is in (the sweep file, or its base scenario).
+    pub file: PathBuf,
+    /// The problem, with its field path and position in that file.
+    pub problem: Problem,
+}
+
+impl fmt::Display for Located {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}:{}", self.file.display(), self.problem)
+    }
+}
+
+/// Why a sweep cannot be planned, run or collected.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// The sweep file cannot be read.
+    #[error("{}: cannot read the sweep file: {source}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The sweep file is malformed RON or has the wrong shape.
+    #[error("{}:{line}:{col}: {message}", path.display())]
+    Syntax {
+        /// The file.
+        path: PathBuf,
+        /// Line (1-based).
+        line: usize,
+        /// Column (1-based).
+        col: usize,
+        /// What was expected.
+        message: String,
+    },
+    /// The sweep or its scenarios have problems; all of them are listed.
+    #[error("{}", format_invalid(problems))]
+    Invalid {
+        /// Every problem found.
+        problems: Vec<Located>,
+    },
+    /// The sweep directory is refused (it holds another sweep or other files).
+    #[error("{0}")]
+    Directory(String),
+    /// File IO failed.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+}
+
+fn format_invalid(problems: &[Located]) -> String {
+    let n = problems.len();
+    let mut s = format!("invalid sweep, {n} problem{}:", if n == 1 { "" } else { "s" });
+    for p in problems {
+        s.push_str("\n  ");
+        s.push_str(&p.to_string());
+    }
+    s
+}
+
+impl SweepError {
+    /// Whether the failure is the user's input (exit code 2) rather than the system (1).
+    pub fn is_bad_input(&self) -> bool {
+        match self {
+            SweepError::Output(e) => e.is_bad_input(),
+            _ => true,
+        }
+    }
+}

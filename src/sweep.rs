@@ -1,0 +1,140 @@
+//! `tessera sweep` (`tessera_campaign::sweep`): plan a sweep file, run what
+//! is missing on the local executor, write the results.
+
+use crate::progress::{progress_bar, RUNS};
+use crate::{fail, BAD_INPUT};
+use clap::{Args, ValueEnum};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use tessera_campaign::sweep::{self, LocalOptions, Plan, RunStatus};
+
+/// Where the runs go.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Executor {
+    /// On this machine, `--jobs` runs at a time.
+    Local,
+}
+
+#[derive(Args, Debug)]
+pub struct SweepArgs {
+    /// The sweep file (RON); not with --resume.
+    #[arg(required_unless_present = "resume", conflicts_with = "resume")]
+    sweep: Option<PathBuf>,
+    /// Sweep directory [default: runs/<sweep name>].
+    #[arg(long, short)]
+    out: Option<PathBuf>,
+    /// Finish the sweep in this directory: run what is missing (failed,
+    /// cancelled, never ran) and nothing else, then write its results.
+    #[arg(long, value_name = "DIR", conflicts_with = "out")]
+    resume: Option<PathBuf>,
+    /// Runs at a time [default: the number of cores].
+    #[arg(long, short)]
+    jobs: Option<usize>,
+    /// Where the runs go.
+    #[arg(long, value_enum, default_value_t = Executor::Local)]
+    executor: Executor,
+    /// Write into a directory that holds an earlier sweep (the runs both
+    /// sweeps have are reused, the results are replaced) or other files.
+    #[arg(long)]
+    force: bool,
+}
+
+/// Plan (or read the plan of) a sweep, run it, write its results.
+pub fn run(args: &SweepArgs) -> ExitCode {
+    let (plan, dir) = match prepare(args) {
+        Ok(p) => p,
+        Err(code) => return code,
+    };
+    let Executor::Local = args.executor;
+    let jobs = args.jobs.unwrap_or_else(rayon::current_num_threads).max(1);
+    let total = plan.tasks.len();
+    eprintln!(
+        "sweep {}: {} points × {} seeds = {total} runs, {jobs} at a time, in {}",
+        plan.name,
+        plan.points.len(),
+        total / plan.points.len().max(1),
+        dir.display()
+    );
+    let bar = progress_bar(total as u64, RUNS);
+    let lines = !std::io::stderr().is_terminal();
+    let done = AtomicUsize::new(0);
+    let outcomes = sweep::run_local(&plan, &dir, &LocalOptions { jobs }, |task, o| {
+        let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+        bar.inc(1);
+        if lines {
+            let what = match &o.status {
+                RunStatus::Reused => "reused (finished earlier)".to_string(),
+                RunStatus::Ran => format!("ran in {:.1} s", o.seconds),
+                RunStatus::Resumed => format!("resumed and finished in {:.1} s", o.seconds),
+                RunStatus::Failed(e) => format!("FAILED after {:.1} s: {e}", o.seconds),
+            };
+            eprintln!("[{n}/{total}] {}: {what}", task.run_dir.display());
+        }
+    });
+    bar.finish_and_clear();
+    let outcomes = match outcomes {
+        Ok(o) => o,
+        Err(e) => return fail(&e, e.is_bad_input()),
+    };
+    let count = |f: fn(&RunStatus) -> bool| outcomes.iter().filter(|o| f(&o.status)).count();
+    let failed: Vec<_> = outcomes
+        .iter()
+        .filter_map(|o| match &o.status {
+            RunStatus::Failed(e) => Some((o.index, e)),
+            _ => None,
+        })
+        .collect();
+    println!(
+        "runs:      {total} ({} ran, {} resumed, {} reused, {} failed)",
+        count(|s| *s == RunStatus::Ran),
+        count(|s| *s == RunStatus::Resumed),
+        count(|s| *s == RunStatus::Reused),
+        failed.len()
+    );
+    match sweep::write_results(&plan, &dir) {
+        Ok((_, charts)) => {
+            println!("results:   {}", dir.join(sweep::results::RESULTS_CSV).display());
+            for c in charts {
+                println!("chart:     {}", c.display());
+            }
+        }
+        Err(e) => return fail(&e, e.is_bad_input()),
+    }
+    for (i, e) in &failed {
+        eprintln!("error: {}: {e}", plan.tasks[*i].run_dir.display());
+    }
+    if failed.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        eprintln!(
+            "{} runs failed; `tessera sweep --resume {}` runs them again",
+            failed.len(),
+            dir.display()
+        );
+        ExitCode::from(1)
+    }
+}
+
+fn prepare(args: &SweepArgs) -> Result<(Plan, PathBuf), ExitCode> {
+    if args.jobs == Some(0) {
+        eprintln!("error: --jobs must be ≥ 1");
+        return Err(ExitCode::from(BAD_INPUT));
+    }
+    if let Some(dir) = &args.resume {
+        return match sweep::read_plan(dir) {
+            Ok(p) => Ok((p, dir.clone())),
+            Err(e) => Err(fail(&e, e.is_bad_input())),
+        };
+    }
+    let path = args.sweep.as_deref().unwrap_or(Path::new(""));
+    let plan =
+        sweep::plan(path, &tessera_plugins::builtin_registry()).map_err(|e| fail(&e, e.is_bad_input()))?;
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("runs").join(&plan.name));
+    sweep::write_plan(&plan, &dir, args.force).map_err(|e| fail(&e, e.is_bad_input()))?;
+    Ok((plan, dir))
+}

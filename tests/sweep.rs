@@ -1,0 +1,315 @@
+//! `tessera sweep`: validation before anything runs, results that do not
+//! depend on the number of workers, points that rerun alone, growing a sweep
+//! and `--resume` (which finishes what is missing and nothing else).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn tessera(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_tessera"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("tessera runs")
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "status {:?}\n--- stdout\n{}\n--- stderr\n{}",
+        o.status.code(),
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+fn tiny() -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/tiny.ron")
+        .display()
+        .to_string()
+}
+
+/// A sweep file over tests/data/tiny.ron in `dir`: adhesion × temperature.
+fn sweep_file(dir: &Path, name: &str, adhesion: &str, replicates: u32) -> PathBuf {
+    let path = dir.join(format!("{name}.ron"));
+    let text = format!(
+        r#"Sweep(
+    name: "{name}",
+    base: "{}",
+    set: {{ "stop.max_iterations": 600 }},
+    vary: [
+        (path: "cell_types.epithelial.adhesion", values: {adhesion}),
+        (path: "monte_carlo.temperature", values: Log(from: 0.5, to: 2.0, count: 2)),
+    ],
+    replicates: {replicates},
+    collect: ["final_energy", "observers.shape_statistics.all.shape.mean", "acceptances"],
+)
+"#,
+        tiny()
+    );
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+fn sweep(args: &[&str]) -> Output {
+    let mut a = vec!["sweep"];
+    a.extend_from_slice(args);
+    tessera(&a)
+}
+
+#[test]
+fn every_problem_of_a_sweep_is_reported_with_its_position_before_anything_runs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("bad.ron");
+    std::fs::write(
+        &path,
+        format!(
+            r#"Sweep(
+    name: "bad",
+    base: "{}",
+    vary: [
+        (path: "cell_types.epithelial.adhesoin", values: List([1.0])),
+        (path: "monte_carlo.temperature", values: Linear(from: 1.0, to: 2.0, count: 0)),
+        (path: "fate_cycle.cycle", values: List([10.5])),
+        (path: "cell_types.epithelial.stiffness", values: List([1.0, -3.0])),
+    ],
+    replicates: 0,
+    collect: ["n_cels", "observers.speed.mean"],
+)
+"#,
+            tiny()
+        ),
+    )
+    .unwrap();
+    let out = tmp.path().join("out");
+    let o = sweep(&[path.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{t}");
+    let p = path.display().to_string();
+    for want in [
+        format!("{p}:5:18: vary[0].path: `cell_types.epithelial.adhesoin`: no such cell-type field"),
+        format!("{p}:6:53: vary[1].values: an empty range: `count` must be ≥ 1"),
+        format!("{p}:7:45: vary[2].values: `fate_cycle.cycle` takes a whole number ≥ 0, got 10.5"),
+        format!("{p}:10:17: replicates: zero replicates"),
+        format!("{p}:11:15: collect[0]: `n_cels` is not a value of summary.json"),
+        format!(
+            "{p}:11:25: collect[1]: the base scenario has no observer `speed`; it has `shape_statistics`"
+        ),
+    ] {
+        assert!(t.contains(&want), "missing «{want}» in\n{t}");
+    }
+    assert!(!out.exists(), "nothing is created for a bad sweep");
+
+    // Every point's scenario is resolved too: a negative stiffness at one
+    // point is reported at the values of the parameter that set it.
+    let bad_point = tmp.path().join("bad_point.ron");
+    std::fs::write(
+        &bad_point,
+        format!(
+            "Sweep(name: \"b\", base: \"{}\",\n  vary: [(path: \"cell_types.epithelial.stiffness\", values: List([1.0, -3.0]))])",
+            tiny()
+        ),
+    )
+    .unwrap();
+    let o = sweep(&[bad_point.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{t}");
+    assert!(
+        t.contains(&format!(
+            "{}:2:61: vary[0].values: cell_types.epithelial.stiffness:",
+            bad_point.display()
+        )) && t.contains("(at cell_types.epithelial.stiffness = -3)"),
+        "{t}"
+    );
+    assert!(!out.exists());
+}
+
+#[test]
+fn results_do_not_depend_on_the_workers_and_points_rerun_alone() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = sweep_file(tmp.path(), "grid", "List([10.0, 20.0])", 2);
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    let oa = sweep(&[
+        file.to_str().unwrap(),
+        "--out",
+        a.to_str().unwrap(),
+        "--jobs",
+        "1",
+    ]);
+    assert_eq!(oa.status.code(), Some(0), "{}", text(&oa));
+    let ob = sweep(&[
+        file.to_str().unwrap(),
+        "--out",
+        b.to_str().unwrap(),
+        "--jobs",
+        "2",
+    ]);
+    assert_eq!(ob.status.code(), Some(0), "{}", text(&ob));
+    // Not a terminal: one plain line per finished run.
+    assert_eq!(
+        String::from_utf8_lossy(&ob.stderr).matches("] runs/").count(),
+        8,
+        "{}",
+        text(&ob)
+    );
+    for f in [
+        "results.csv",
+        "results.json",
+        "plan.json",
+        "charts/final_energy.svg",
+    ] {
+        assert_eq!(
+            read(&a.join(f)),
+            read(&b.join(f)),
+            "{f} differs between --jobs 1 and 2"
+        );
+    }
+    let csv = read(&a.join("results.csv"));
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(
+        lines[0],
+        "point,seed,cell_types.epithelial.adhesion,monte_carlo.temperature,final_energy,\
+         observers.shape_statistics.all.shape.mean,acceptances,status,stop_reason"
+    );
+    assert_eq!(lines.len(), 9, "{csv}");
+    // Grid order (adhesion slowest), seeds 7 and 8 of the base, all done.
+    let cols: Vec<Vec<&str>> = lines[1..].iter().map(|l| l.split(',').collect()).collect();
+    let keys: Vec<(&str, &str, &str)> = cols.iter().map(|c| (c[1], c[2], c[3])).collect();
+    assert_eq!(
+        keys,
+        [
+            ("7", "10", "0.5"),
+            ("8", "10", "0.5"),
+            ("7", "10", "2"),
+            ("8", "10", "2"),
+            ("7", "20", "0.5"),
+            ("8", "20", "0.5"),
+            ("7", "20", "2"),
+            ("8", "20", "2")
+        ]
+    );
+    assert!(
+        cols.iter().all(|c| c[7] == "done" && c[8] == "max_iterations"),
+        "{csv}"
+    );
+    // Each point has one id; seeds share it; different points differ.
+    assert_eq!(cols[0][0], cols[1][0]);
+    assert_ne!(cols[0][0], cols[2][0]);
+    // The collected values are the run directories' summaries.
+    let run = a.join(format!("runs/{}-s8", cols[1][0]));
+    let summary: serde_json::Value = serde_json::from_str(&read(&run.join("summary.json"))).unwrap();
+    assert_eq!(cols[1][4], summary["final_energy"].as_f64().unwrap().to_string());
+    // Heat map over the 2 × 2 grid.
+    assert!(read(&a.join("charts/final_energy.svg")).contains("<svg"));
+
+    // A point reruns alone with `tessera run`, from its point file or from
+    // its run directory's resolved scenario, into the same bytes.
+    let point = a.join(format!("points/{}.ron", cols[1][0]));
+    let alone = tmp.path().join("alone");
+    let o = tessera(&[
+        "run",
+        point.to_str().unwrap(),
+        "--seed",
+        "8",
+        "--out",
+        alone.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let again = tmp.path().join("again");
+    let resolved = run.join("scenario.resolved.ron");
+    let o = tessera(&[
+        "run",
+        resolved.to_str().unwrap(),
+        "--out",
+        again.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    for f in [
+        "summary.json",
+        "timeseries.csv",
+        "scenario.resolved.ron",
+        "final.state.json",
+    ] {
+        assert_eq!(read(&run.join(f)), read(&alone.join(f)), "{f}: point file rerun");
+        assert_eq!(
+            read(&run.join(f)),
+            read(&again.join(f)),
+            "{f}: resolved scenario rerun"
+        );
+    }
+
+    // An earlier sweep is never overwritten unless asked.
+    let o = sweep(&[file.to_str().unwrap(), "--out", a.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("holds an earlier sweep"), "{}", text(&o));
+
+    // Growing it (a third adhesion value, a third seed) reuses the 8 finished runs.
+    let grown = sweep_file(tmp.path(), "grid", "List([10.0, 20.0, 30.0])", 3);
+    let o = sweep(&[grown.to_str().unwrap(), "--out", a.to_str().unwrap(), "--force"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("18 (10 ran, 0 resumed, 8 reused, 0 failed)"),
+        "{}",
+        text(&o)
+    );
+    let grown_csv = read(&a.join("results.csv"));
+    for old in &lines[1..] {
+        assert!(grown_csv.contains(old), "the grown sweep keeps row {old}");
+    }
+}
+
+#[test]
+fn resume_finishes_what_is_missing_and_nothing_else() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = sweep_file(tmp.path(), "res", "List([10.0, 20.0])", 2);
+    let (full, part) = (tmp.path().join("full"), tmp.path().join("part"));
+    let o = sweep(&[file.to_str().unwrap(), "--out", full.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let o = sweep(&[file.to_str().unwrap(), "--out", part.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    // Damage the second sweep: one run never ran, one was killed before it
+    // finished (its summary not yet written, `resume.json` still there), and
+    // the results are gone.
+    let runs: Vec<PathBuf> = {
+        let mut v: Vec<PathBuf> = std::fs::read_dir(part.join("runs"))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .collect();
+        v.sort();
+        v
+    };
+    std::fs::remove_dir_all(&runs[0]).unwrap();
+    std::fs::remove_file(runs[3].join("summary.json")).unwrap();
+    std::fs::write(
+        runs[3].join("resume.json"),
+        format!(
+            "{{\"format\": \"tessera-resume\", \"version\": 1, \"base_dir\": \"{}\"}}\n",
+            part.join("points").display()
+        ),
+    )
+    .unwrap();
+    std::fs::remove_file(part.join("results.csv")).unwrap();
+    let o = sweep(&["--resume", part.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("8 (1 ran, 1 resumed, 6 reused, 0 failed)"),
+        "{}",
+        text(&o)
+    );
+    assert_eq!(read(&full.join("results.csv")), read(&part.join("results.csv")));
+    assert_eq!(read(&full.join("results.json")), read(&part.join("results.json")));
+    for r in [&runs[0], &runs[3]] {
+        let name = r.file_name().unwrap();
+        for f in ["summary.json", "timeseries.csv", "final.state.json"] {
+            assert_eq!(
+                read(&full.join("runs").join(name).join(f)),
+                read(&r.join(f)),
+                "{f} of a finished run"
+            );
+        }
+    }
+}
