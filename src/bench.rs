@@ -145,7 +145,7 @@ pub fn run(args: &BenchArgs) -> ExitCode {
     if !problems.is_empty() {
         return fail_all(&problems);
     }
-    eprintln!("benchmarking on one core; this takes a minute or two (--quick for a smoke test)");
+    eprintln!("benchmarking on one core; this takes a few minutes (--quick for a smoke test)");
     let rows = if args.fate_calls_only {
         Vec::new()
     } else {

@@ -40,7 +40,7 @@ enum Command {
     },
     /// List every plugin with its parameters, and the cell-type fields.
     Plugins,
-    /// Measure Monte Carlo throughput on one core (proposals/s at N = 10³…10⁵, full-rebuild baseline).
+    /// Measure Monte Carlo throughput on one core (proposals/s, spade at N = 10³…10⁵ and kinetic to 10⁶, full-rebuild baseline).
     Bench(bench::BenchArgs),
     /// Fit the five viscoelastic models of Table 2 to an energy trace (CSV) and write fit.json and fit.svg.
     Fit(fit::FitArgs),
