@@ -172,6 +172,8 @@ fn fit_writes_json_and_svg_deterministically() {
     assert!(
         svg.contains("<svg") && svg.contains("1 maxwell") && svg.contains("5 dashpot_spring_constant_force")
     );
+    let problems = tessera_report::chart::inspect::inspect(&svg);
+    assert!(problems.is_empty(), "fit.svg:\n{}", problems.join("\n"));
 }
 
 #[test]

@@ -18,6 +18,8 @@ fn observers_write_finite_summaries_tables_and_plots() {
         assert!(svg.starts_with("<svg"), "{name} is not SVG");
         assert!(svg.trim_end().ends_with("</svg>"), "{name} is truncated");
         assert!(!svg.contains("NaN"), "{name} has NaN coordinates");
+        let problems = tessera_report::chart::inspect::inspect(&svg);
+        assert!(problems.is_empty(), "{name}:\n{}", problems.join("\n"));
     }
 
     let json: serde_json::Value =

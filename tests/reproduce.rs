@@ -32,6 +32,25 @@ fn tiny_reproduction_writes_every_stage_and_is_deterministic() {
     ] {
         assert!(a.join(f).is_file(), "{f} missing");
     }
+    // Every figure is a chart a person can read.
+    let mut figures = 0;
+    for e in std::fs::read_dir(&a).unwrap() {
+        let path = e.unwrap().path();
+        if path.extension().is_some_and(|x| x == "svg") {
+            let problems = tessera_report::chart::inspect::inspect(&std::fs::read_to_string(&path).unwrap());
+            assert!(
+                problems.is_empty(),
+                "{}:\n{}",
+                path.display(),
+                problems.join("\n")
+            );
+            figures += 1;
+        }
+    }
+    assert_eq!(
+        figures, 8,
+        "population, Table 3, three sweep charts, channel, demixing, mixing"
+    );
     let md = std::fs::read_to_string(a.join("report.md")).unwrap();
     let report: serde_json::Value = serde_json::from_str(&json_a).unwrap();
     for stage in STAGES {

@@ -167,6 +167,8 @@ fn sweep_writes_curves_for_every_rule_and_rate() {
     for f in ["sweep_mu.svg", "sweep_eta.svg", "sweep_tau.svg"] {
         let svg = std::fs::read_to_string(out.join(f)).unwrap();
         assert!(svg.starts_with("<svg") && svg.contains("strain rate"), "{f}");
+        let problems = tessera_report::chart::inspect::inspect(&svg);
+        assert!(problems.is_empty(), "{f}:\n{}", problems.join("\n"));
     }
     // Bad flags and a broken scenario are reported together, before any
     // run, and nothing is created.
@@ -220,7 +222,10 @@ fn bench_accuracy_quick_writes_its_table_and_charts_into_a_new_directory() {
         "accuracy_energy.svg",
         "accuracy_alpha.svg",
     ] {
-        assert!(std::fs::read_to_string(out.join(f)).unwrap().starts_with("<svg"));
+        let svg = std::fs::read_to_string(out.join(f)).unwrap();
+        assert!(svg.starts_with("<svg"), "{f}");
+        let problems = tessera_report::chart::inspect::inspect(&svg);
+        assert!(problems.is_empty(), "{f}:\n{}", problems.join("\n"));
     }
     // The tissue is the shipped scenario's (900 cells), and α is measured.
     assert!(md.contains("homeostasis_equilibrated_none, N = 900"), "{md}");

@@ -37,7 +37,7 @@
 //! parameter fixed at its bound (`[null, null]`, with the parameter listed
 //! in `fixed_at_bound`), a singular condition number.
 
-use crate::chart::{fmt_sig, Chart, LegendPos, Series, PALETTE};
+use crate::chart::{fmt_sig, Chart, Series};
 use crate::out_dir::{check_out_dir, create_dir, write_atomic, OutputError};
 use serde_json::{json, Value};
 use std::fmt::Write as _;
@@ -407,14 +407,12 @@ pub fn fit_svg(fit: &CsvFit) -> String {
         .step_by(stride)
         .map(|(&a, &b)| (a, b))
         .collect();
-    let mut series = vec![Series::line("data", "#999999", data)
-        .with_markers()
-        .with_width(0.0)];
+    let mut series = vec![Series::new("data", data).scatter().colour("#999999")];
     let (t0, t1) = (
         fit.t.first().copied().unwrap_or(0.0),
         fit.t.last().copied().unwrap_or(1.0),
     );
-    for (i, f) in fit.fits.iter().enumerate() {
+    for f in &fit.fits {
         let curve: Vec<(f64, f64)> = (0..=200)
             .map(|k| {
                 let t = t0 + (t1 - t0) * k as f64 / 200.0;
@@ -422,7 +420,7 @@ pub fn fit_svg(fit: &CsvFit) -> String {
             })
             .collect();
         let label = headline(f);
-        let s = Series::line(label, PALETTE[i % PALETTE.len()], curve);
+        let s = Series::new(label, curve);
         series.push(if f.accepted { s } else { s.dashed() });
     }
     Chart {
@@ -434,7 +432,6 @@ pub fn fit_svg(fit: &CsvFit) -> String {
         x_label: format!("t = {} (Iter)", fit.names.0),
         y_label: format!("E = {} (pN·nm)", fit.names.1),
         series,
-        legend: LegendPos::Auto,
         ..Chart::default()
     }
     .render()

@@ -8,7 +8,7 @@
 //! msd.svg         log-log MSD vs lag per window with fits  (observer msd, from msd.csv)
 //! ```
 
-use crate::chart::{fmt_sig, Band, Chart, Series, PALETTE};
+use crate::chart::{fmt_sig, Band, Chart, Series, Stroke, PALETTE};
 use crate::csv::Table;
 use crate::files;
 use crate::summary::{observer_summaries, ObserverSummaries};
@@ -21,9 +21,8 @@ fn population_chart(ts: &Table, band: (f64, f64)) -> Chart {
         subtitle: "number of cells relative to the start; homeostasis band ±10 %".into(),
         x_label: "time (h)".into(),
         y_label: "N / N_start (1)".into(),
-        series: vec![Series::line(
+        series: vec![Series::new(
             "N / N_start",
-            PALETTE[0],
             ts.xy("hours", "n_cells_rel").unwrap_or_default(),
         )],
         bands: vec![Band {
@@ -47,30 +46,26 @@ fn turnover_chart(ts: &Table, summary: Option<&BTreeMap<String, f64>>) -> Chart 
         x_label: "time (h)".into(),
         y_label: "cumulative events (cells)".into(),
         series: vec![
-            Series::line("deaths", PALETTE[1], ts.xy("hours", "deaths").unwrap_or_default()),
-            Series::line(
-                "divisions",
-                PALETTE[2],
-                ts.xy("hours", "divisions").unwrap_or_default(),
-            ),
+            Series::new("deaths", ts.xy("hours", "deaths").unwrap_or_default()),
+            Series::new("divisions", ts.xy("hours", "divisions").unwrap_or_default()),
         ],
         ..Chart::default()
     }
 }
 
 fn speed_chart(ts: &Table, summary: Option<&BTreeMap<String, f64>>) -> Chart {
-    let mut series = vec![Series::line(
+    let mut series = vec![Series::new(
         "last interval at each sample",
-        "#9bb8d8",
         ts.xy("hours", "speed").unwrap_or_default(),
     )
-    .with_width(1.0)];
+    .colour("#9bb8d8")
+    .marker(crate::chart::Marker::Square)
+    .width(1.0)];
     if let Some(mean) = ts.xy("hours", "speed_mean") {
         // NaN where no interval ended since the previous row: join the others.
         let mean: Vec<(f64, f64)> = mean.into_iter().filter(|p| p.1.is_finite()).collect();
-        series.push(Series::line(
+        series.push(Series::new(
             "mean of the intervals ending since the previous sample",
-            PALETTE[0],
             mean,
         ));
     }
@@ -123,7 +118,7 @@ fn msd_chart(msd: &Table, summary: Option<&BTreeMap<String, f64>>) -> Chart {
             ),
             None => format!("window {w}{start}: no fit"),
         };
-        series.push(Series::line(label, colour, pts.clone()).with_markers());
+        series.push(Series::new(label, pts.clone()).every_marker());
         if let Some((k, a)) = fit {
             let ts = pts.iter().map(|p| p.0).filter(|t| t.is_finite() && *t > 0.0);
             let (lo, hi) = ts.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), t| {
@@ -136,12 +131,23 @@ fn msd_chart(msd: &Table, summary: Option<&BTreeMap<String, f64>>) -> Chart {
                         (t, k * t.powf(a))
                     })
                     .collect();
-                series.push(Series::line("", colour, line).dashed().with_width(1.4));
+                series.push(
+                    Series::new("", line)
+                        .colour(colour)
+                        .dashed()
+                        .no_markers()
+                        .width(1.4),
+                );
             }
         }
     }
-    if series.iter().any(|s| s.dashed) {
-        series.push(Series::line("least-squares fit MSD = K_α t^α", "#555555", Vec::new()).dashed());
+    if series.iter().any(|s| s.stroke == Stroke::Dashed) {
+        series.push(
+            Series::key("least-squares fit MSD = K_α t^α")
+                .colour("#555555")
+                .dashed()
+                .no_markers(),
+        );
     }
     Chart {
         title: "Mean squared displacement".into(),

@@ -6,7 +6,7 @@ use super::tables::{md_table, ours_pm, pm};
 use super::verdict::{order, order_comparison, within, Comparison, Verdict};
 use super::Stage;
 use crate::rheology::{self, RULES};
-use tessera_report::chart::{fmt_sig, Chart, Series, PALETTE};
+use tessera_report::chart::{fmt_sig, Chart, Series};
 
 pub(crate) fn compare_table3(entries: &[rheology::Table3Entry]) -> Vec<Comparison> {
     let mut out = Vec::new();
@@ -174,7 +174,7 @@ pub(crate) fn table3_vs_paper(entries: &[rheology::Table3Entry]) -> Option<Strin
     let mut lo = f64::INFINITY;
     let mut hi = f64::NEG_INFINITY;
     let mut series = Vec::new();
-    for (k, (name, i, get)) in q.iter().enumerate() {
+    for (name, i, get) in &q {
         let mut pts: Vec<(f64, f64)> = entries
             .iter()
             .map(|e| (e.paper[*i].mean, get(e).0))
@@ -185,22 +185,23 @@ pub(crate) fn table3_vs_paper(entries: &[rheology::Table3Entry]) -> Option<Strin
             lo = lo.min(p.0.min(p.1));
             hi = hi.max(p.0.max(p.1));
         }
-        series.push(
-            Series::line(*name, PALETTE[k], pts)
-                .with_markers()
-                .with_width(0.6),
-        );
+        series.push(Series::new(*name, pts).scatter());
     }
     if !lo.is_finite() {
         return None;
     }
-    series.push(Series::line("ours = paper", PALETTE[7], vec![(lo, lo), (hi, hi)]).dashed());
+    series.push(
+        Series::new("ours = paper", vec![(lo, lo), (hi, hi)])
+            .colour("#555555")
+            .dashed()
+            .no_markers(),
+    );
     Some(
         Chart::log_log(
             "Table 3: ours against the paper's",
             "one point per rule and stiffness; on the dashed line ours equals the paper's",
-            "paper",
-            "ours",
+            "the paper's value (in the unit of its quantity, see the legend)",
+            "our value (in the unit of its quantity)",
             series,
         )
         .render(),

@@ -10,7 +10,7 @@ use super::{Config, Mode, Report, ReproduceError, RunRecord, Stage, STAGES};
 use crate::rheology;
 use std::fmt::Write as _;
 use std::path::Path;
-use tessera_report::chart::{Chart, Series, PALETTE};
+use tessera_report::chart::{Chart, Series};
 use tessera_report::csv::Table;
 use tessera_report::files;
 use tessera_report::write_atomic;
@@ -26,12 +26,11 @@ fn time_series_chart(
     let series: Vec<Series> = runs
         .iter()
         .filter(|r| r.stage == stage && r.seed == 1 && r.error.is_none())
-        .enumerate()
-        .filter_map(|(k, r)| {
+        .filter_map(|r| {
             let text = std::fs::read_to_string(out.join(&r.dir).join(files::TIMESERIES)).ok()?;
             let pts = Table::parse(&text).xy("acceptances", column)?;
             let pts = pts.into_iter().filter(|p| p.1.is_finite()).collect();
-            Some(Series::line(r.rule.clone(), PALETTE[k % PALETTE.len()], pts))
+            Some(Series::new(r.rule.clone(), pts))
         })
         .collect();
     if series.is_empty() {
@@ -159,7 +158,7 @@ pub(crate) fn write_report(
             "homeostasis_population.svg",
             "n_cells_rel",
             "Population under each rule (Fig. 2A)",
-            "N / N_start",
+            "N / N_start (1)",
         ),
         (
             Stage::Channel,
@@ -173,7 +172,7 @@ pub(crate) fn write_report(
             "demixing_segregation.svg",
             "segregation",
             "Segregation S, initially mixed (Fig. 5C)",
-            "S",
+            "S (1)",
         ),
         (
             Stage::Mixing,

@@ -5,7 +5,7 @@ use super::table3::compression_scenario;
 use super::{mean_sd, RunFit, RunSpec, RULES};
 use serde::Serialize;
 use std::path::Path;
-use tessera_report::chart::{Chart, Series, PALETTE};
+use tessera_report::chart::{Chart, Series};
 use tessera_report::{write_atomic, OutputError};
 
 /// The paper's strain rates for the sweep (nm/Iter), 0.1–40.
@@ -114,15 +114,14 @@ pub fn sweep_charts(points: &[SweepPoint]) -> Vec<(&'static str, String)> {
         .map(|&(file, title, y_label, get)| {
             let series = RULES
                 .iter()
-                .enumerate()
-                .map(|(k, rule)| {
+                .map(|rule| {
                     let pts: Vec<(f64, f64)> = points
                         .iter()
                         .filter(|p| p.rule == *rule)
                         .map(|p| (p.rate, get(p)))
                         .filter(|&(_, v)| v.is_finite() && v > 0.0)
                         .collect();
-                    Series::line(*rule, PALETTE[k % PALETTE.len()], pts).with_markers()
+                    Series::new(*rule, pts).every_marker()
                 })
                 .collect();
             let chart = Chart::log_log(

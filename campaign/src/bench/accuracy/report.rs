@@ -3,51 +3,42 @@
 
 use super::{methods, AccuracyOptions, Report};
 use tessera_core::engine::PickOrder;
-use tessera_report::chart::{fmt_sig, Chart, Series, PALETTE};
+use tessera_report::chart::{fmt_sig, Chart, Series};
 use tessera_report::out_dir::create_dir;
 use tessera_report::{write_atomic, OutputError};
 
-/// Chart files and what they show, in the order of [`Point::rms`].
-pub const CHARTS: [(&str, &str); 4] = [
-    ("accuracy_shape_mean.svg", "mean shape index"),
-    ("accuracy_shape_sd.svg", "sd of the shape index"),
-    ("accuracy_energy.svg", "energy per cell (ε)"),
-    ("accuracy_alpha.svg", "α of the MSD"),
+/// Chart files, what they show and its unit, in the order of [`Point::rms`].
+pub const CHARTS: [(&str, &str, &str); 4] = [
+    ("accuracy_shape_mean.svg", "mean shape index", "1"),
+    ("accuracy_shape_sd.svg", "sd of the shape index", "1"),
+    ("accuracy_energy.svg", "energy per cell", "ε"),
+    ("accuracy_alpha.svg", "α of the MSD", "1"),
 ];
 
-/// The four charts: (file, SVG), wall time against RMS error, one line per method.
+/// The four charts: (file, SVG), wall time against RMS error, one series
+/// per method (its own colour and marker; solid: the move schemes and the
+/// kinetic engine, thick; dashed: the full rebuild and the kinetic engine
+/// with sweep picks).
 pub fn charts(r: &Report) -> Vec<(&'static str, String)> {
     CHARTS
         .iter()
         .enumerate()
-        .map(|(i, &(file, what))| {
-            let all = methods();
-            let series = all
+        .map(|(i, &(file, what, unit))| {
+            let series = methods()
                 .iter()
-                .enumerate()
-                .map(|(k, m)| {
+                .map(|m| {
                     let pts = r
                         .points
                         .iter()
                         .filter(|p| p.method == m.label && p.rms[i] > 0.0 && p.rms[i].is_finite())
                         .map(|p| (p.wall_s, p.rms[i]))
                         .collect();
-                    // The full rebuild and the kinetic engine run a chain of
-                    // the scheme family: its colour, dashed (full rebuild,
-                    // kinetic with sweeps) or thick (kinetic).
-                    let colour = if m.family == "geometry" || m.family == "engine" {
-                        all.iter()
-                            .position(|x| {
-                                x.family == "scheme" && x.fraction == m.fraction && x.mean_step == m.mean_step
-                            })
-                            .unwrap_or(k)
-                    } else {
-                        k
-                    };
-                    let s =
-                        Series::line(m.label.clone(), PALETTE[colour % PALETTE.len()], pts).with_markers();
+                    // Each method its own colour and marker; the kinetic
+                    // engine thick, the full rebuild and the kinetic engine
+                    // with sweep picks dashed.
+                    let s = Series::new(m.label.clone(), pts);
                     let s = if m.family == "engine" {
-                        s.with_width(3.6)
+                        s.width(3.6)
                     } else {
                         s
                     };
@@ -75,7 +66,7 @@ pub fn charts(r: &Report) -> Vec<(&'static str, String)> {
                     r.reference_method
                 ),
                 "wall time per replicate (s)",
-                format!("RMS error of the {what}"),
+                format!("RMS error of the {what} ({unit})"),
                 series,
             );
             (file, chart.render())
