@@ -1,5 +1,6 @@
-//! The book (`book/`) is checked here, since CI runs `cargo test` and not
-//! `mdbook build`: every SUMMARY entry exists and every page is in SUMMARY,
+//! The book (`book/`) is checked here, beside the `mdbook build book` that
+//! `.ci/run` does after the tests (which catches what mdBook itself rejects):
+//! every SUMMARY entry exists and every page is in SUMMARY,
 //! every `{{#include}}` resolves (file and anchor), every relative link and
 //! image exists, and Rust code is only ever included from compiled files,
 //! never pasted.
@@ -271,4 +272,73 @@ fn the_checkers_catch_what_they_should() {
     );
     assert_eq!(normalise(Path::new("a/b/../c")), PathBuf::from("a/c"));
     assert!(is_external("https://x") && is_external("#top") && !is_external("a.md"));
+}
+
+/// Book charts still drawn by the old hand-written renderer: their data
+/// come from long runs (`tessera bench accuracy`, `tessera rheology sweep`,
+/// a full `tessera reproduce`) not yet redone with the current chart code.
+/// Each must still be an old chart; redraw it and take it off the list.
+const OLD_CHARTS: [&str; 15] = [
+    "accuracy_alpha.svg",
+    "accuracy_energy.svg",
+    "accuracy_shape_mean.svg",
+    "accuracy_shape_sd.svg",
+    "reproduction/full/channel_lead_distance.svg",
+    "reproduction/full/demixing_segregation.svg",
+    "reproduction/full/homeostasis_population.svg",
+    "reproduction/full/mixing_interface.svg",
+    "reproduction/full/sweep_eta.svg",
+    "reproduction/full/sweep_mu.svg",
+    "reproduction/full/sweep_tau.svg",
+    "reproduction/full/table3_vs_paper.svg",
+    "sweep_eta.svg",
+    "sweep_mu.svg",
+    "sweep_tau.svg",
+];
+
+#[test]
+fn every_book_chart_passes_the_chart_inspection() {
+    // A chart is an SVG with axes: the current renderer's `<g id="axes">`
+    // or the old one's plot-area clip; tissue pictures have neither.
+    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
+        for e in std::fs::read_dir(dir).expect("images dir").filter_map(Result::ok) {
+            let p = e.path();
+            if p.is_dir() {
+                walk(&p, out);
+            } else if p.extension().is_some_and(|x| x == "svg") {
+                out.push(p);
+            }
+        }
+    }
+    let images = src_dir().join("images");
+    let mut files = Vec::new();
+    walk(&images, &mut files);
+    files.sort();
+    let (mut charts, mut problems) = (0, Vec::new());
+    for path in &files {
+        let rel = path.strip_prefix(&images).unwrap().to_string_lossy().replace('\\', "/");
+        let svg = std::fs::read_to_string(path).unwrap();
+        let new = svg.contains(r#"<g id="axes">"#);
+        let old = svg.contains("url(#plot-area)");
+        if !(new || old) {
+            continue;
+        }
+        charts += 1;
+        if OLD_CHARTS.contains(&rel.as_str()) {
+            if new {
+                problems.push(format!("{rel} is redrawn: take it off OLD_CHARTS"));
+            }
+            continue;
+        }
+        if old {
+            problems.push(format!("{rel} is drawn by the old renderer: redraw it"));
+            continue;
+        }
+        let found = tessera_report::chart::inspect::inspect(&svg);
+        if !found.is_empty() {
+            problems.push(format!("{rel}:\n  {}", found.join("\n  ")));
+        }
+    }
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
+    assert!(charts >= 31, "{charts} charts found in book/src/images");
 }
