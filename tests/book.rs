@@ -316,7 +316,11 @@ fn every_book_chart_passes_the_chart_inspection() {
     files.sort();
     let (mut charts, mut problems) = (0, Vec::new());
     for path in &files {
-        let rel = path.strip_prefix(&images).unwrap().to_string_lossy().replace('\\', "/");
+        let rel = path
+            .strip_prefix(&images)
+            .unwrap()
+            .to_string_lossy()
+            .replace('\\', "/");
         let svg = std::fs::read_to_string(path).unwrap();
         let new = svg.contains(r#"<g id="axes">"#);
         let old = svg.contains("url(#plot-area)");

@@ -165,7 +165,7 @@ fn marker(area: &Area, (x, y): (i32, i32), m: Marker, c: &RGBColor) -> Drawn {
 fn line(area: &Area, points: Vec<(i32, i32)>, stroke: Stroke, style: ShapeStyle) -> Drawn {
     match stroke {
         Stroke::Solid => area.draw(&PathElement::new(points, style)),
-        Stroke::Dashed => area.draw(&DashedPathElement::new(points.into_iter(), DASH.0, DASH.1, style)),
+        Stroke::Dashed => area.draw(&DashedPathElement::new(points, DASH.0, DASH.1, style)),
         Stroke::None => Ok(()),
     }
 }

@@ -316,7 +316,7 @@ pub fn parse(svg: &str) -> Result<Inspection, String> {
     let legend = root
         .descendants()
         .find(|n| n.has_tag_name("g") && n.attribute("id") == Some("legend"))
-        .map(|g| {
+        .and_then(|g| {
             let mut b: Option<Bbox> = None;
             let mut add = |x: Bbox| b = Some(b.map_or(x, |y| y.union(x)));
             for n in g.descendants().filter(|n| n.is_element()) {
@@ -337,8 +337,7 @@ pub fn parse(svg: &str) -> Result<Inspection, String> {
                 add(t.bbox);
             }
             b
-        })
-        .flatten();
+        });
     Ok(Inspection {
         width,
         height,

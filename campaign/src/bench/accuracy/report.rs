@@ -37,11 +37,7 @@ pub fn charts(r: &Report) -> Vec<(&'static str, String)> {
                     // engine thick, the full rebuild and the kinetic engine
                     // with sweep picks dashed.
                     let s = Series::new(m.label.clone(), pts);
-                    let s = if m.family == "engine" {
-                        s.width(3.6)
-                    } else {
-                        s
-                    };
+                    let s = if m.family == "engine" { s.width(3.6) } else { s };
                     if m.family == "scheme" || (m.family == "engine" && m.pick == PickOrder::Uniform) {
                         s
                     } else {
