@@ -544,8 +544,13 @@ pub fn run(a: &BenchOptions) -> Vec<BenchRow> {
     rows
 }
 
+/// Bytes per cell, or `–` where not measured or negative (the memory of an
+/// earlier, larger row went back to the system while this one was built,
+/// so the difference measures nothing).
 fn bytes(b: Option<f64>) -> String {
-    b.map(|b| format!("{b:.0}")).unwrap_or_else(|| "–".into())
+    b.filter(|&b| b >= 0.0)
+        .map(|b| format!("{b:.0}"))
+        .unwrap_or_else(|| "–".into())
 }
 
 fn share(x: Option<f64>) -> String {
@@ -635,6 +640,15 @@ mod tests {
         assert_eq!(vm_hwm_bytes(status), Some(1536.0 * 1024.0));
         assert_eq!(vm_hwm_bytes("VmRSS:\t 1024 kB\n"), None);
         assert_eq!(vm_hwm_bytes("VmHWM:\t 1024 pages\n"), None);
+    }
+
+    /// Memory per cell is shown where measured and not negative.
+    #[test]
+    fn negative_or_missing_memory_shows_a_dash() {
+        assert_eq!(bytes(Some(523.4)), "523");
+        assert_eq!(bytes(Some(0.0)), "0");
+        assert_eq!(bytes(Some(-163_213.0)), "–");
+        assert_eq!(bytes(None), "–");
     }
 
     /// On Linux the peak follows a 128 MiB allocation up, and the reset
