@@ -12,6 +12,7 @@ mod progress;
 mod reproduce;
 mod rheology;
 mod run;
+mod signals;
 mod sweep;
 
 /// Voronoi tissue simulations with mechanosensitive death and division (Reddy & Katira).
@@ -58,6 +59,14 @@ enum Command {
 
 /// Exit code for bad input (scenario, arguments, existing output directory).
 const BAD_INPUT: u8 = 2;
+
+/// Exit code of a run or campaign stopped by SIGTERM or SIGINT after writing
+/// its checkpoints (EX_TEMPFAIL: `tessera resume` / `--resume` continues it).
+const INTERRUPTED: u8 = 75;
+
+/// Exit code of a run that panicked (a bug), as Rust's own default; the
+/// done marker says so too.
+const PANICKED: u8 = 101;
 
 /// Print `e` as an error and return the exit code: [`BAD_INPUT`] for bad
 /// input, 1 for any other failure.

@@ -1,32 +1,174 @@
-//! The progress bars every long command shares (on stderr, hidden when
-//! stderr is not a terminal).
+//! Progress on stderr: indicatif bars on a terminal; without one (a batch
+//! job's log, a pipe), a plain line about every 30 s ([`LineClock`]) —
+//! acceptances, hours, energy, rate and ETA for one run ([`RunProgress`]),
+//! runs and acceptances for a campaign.
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+use tessera_core::run::Sample;
 
 /// The template of a bar counting runs.
-pub const RUNS: &str = "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} runs (eta {eta})";
+pub const RUNS: &str = "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} runs (eta {eta}) {msg}";
+
+/// Whether stderr is a terminal (bars) or not (plain lines).
+pub fn on_terminal() -> bool {
+    std::io::stderr().is_terminal()
+}
 
 /// A progress bar of `len` steps on stderr (hidden when stderr is not a
 /// terminal), drawn with the indicatif `template`.
 pub fn progress_bar(len: u64, template: &str) -> ProgressBar {
     let bar = ProgressBar::with_draw_target(
         Some(len),
-        if std::io::stderr().is_terminal() {
+        if on_terminal() {
             ProgressDrawTarget::stderr()
         } else {
             ProgressDrawTarget::hidden()
         },
     );
     bar.set_style(ProgressStyle::with_template(template).unwrap_or_else(|_| ProgressStyle::default_bar()));
-    bar.enable_steady_tick(std::time::Duration::from_millis(200));
+    bar.enable_steady_tick(Duration::from_millis(200));
     bar
 }
 
-/// The bar of one run: iterations, with the acceptances and energy as its message.
-pub fn run_progress_bar(max_iterations: u64) -> ProgressBar {
-    progress_bar(
-        max_iterations,
-        "{spinner} [{elapsed_precise}] {wide_bar} {human_pos}/{human_len} it (eta {eta}) {msg}",
-    )
+/// When the next plain progress line is due: every 30 s (the environment
+/// variable `TESSERA_PROGRESS_SECONDS` changes the interval), and never on a
+/// terminal, where the bar shows it.
+pub struct LineClock {
+    started: Instant,
+    interval: Option<Duration>,
+    next: Mutex<Duration>,
+}
+
+impl LineClock {
+    /// A clock started now.
+    pub fn new() -> LineClock {
+        let seconds = std::env::var("TESSERA_PROGRESS_SECONDS")
+            .ok()
+            .and_then(|s| s.parse::<f64>().ok())
+            .filter(|s| *s > 0.0 && s.is_finite())
+            .unwrap_or(30.0);
+        let interval = (!on_terminal()).then(|| Duration::from_secs_f64(seconds));
+        LineClock {
+            started: Instant::now(),
+            interval,
+            next: Mutex::new(interval.unwrap_or_default()),
+        }
+    }
+    /// Time since the start.
+    pub fn elapsed(&self) -> Duration {
+        self.started.elapsed()
+    }
+    /// Whether a line is due now (then the next one is an interval later).
+    pub fn due(&self) -> bool {
+        let Some(interval) = self.interval else {
+            return false;
+        };
+        let now = self.started.elapsed();
+        let Ok(mut next) = self.next.lock() else {
+            return false;
+        };
+        if now < *next {
+            return false;
+        }
+        while *next <= now {
+            *next += interval;
+        }
+        true
+    }
+    /// `[   30 s] ` with the time since the start.
+    pub fn stamp(&self) -> String {
+        format!("[{:>7.0} s]", self.elapsed().as_secs_f64())
+    }
+}
+
+/// "1 h 02 min", "3 min 05 s", "12 s".
+pub fn duration(d: Duration) -> String {
+    let s = d.as_secs();
+    match s {
+        0..=59 => format!("{s} s"),
+        60..=3599 => format!("{} min {:02} s", s / 60, s % 60),
+        _ => format!("{} h {:02} min", s / 3600, (s % 3600) / 60),
+    }
+}
+
+/// The progress of one run: a bar on a terminal, a plain line about every
+/// 30 s otherwise.
+pub struct RunProgress {
+    bar: ProgressBar,
+    clock: LineClock,
+    max_iterations: u64,
+    max_acceptances: Option<u64>,
+    first: Option<(Duration, u64, u64)>,
+}
+
+impl RunProgress {
+    /// For a run of at most `max_iterations` iterations and, if given,
+    /// `max_acceptances` acceptances.
+    pub fn new(max_iterations: u64, max_acceptances: Option<u64>) -> RunProgress {
+        RunProgress {
+            bar: progress_bar(
+                max_iterations,
+                "{spinner} [{elapsed_precise}] {wide_bar} {human_pos}/{human_len} it (eta {eta}) {msg}",
+            ),
+            clock: LineClock::new(),
+            max_iterations,
+            max_acceptances,
+            first: None,
+        }
+    }
+
+    /// Show one sample.
+    pub fn sample(&mut self, s: &Sample) {
+        self.bar.set_position(s.iteration);
+        self.bar
+            .set_message(format!("acc {} · E {:.2} ε", s.acceptances, s.energy));
+        let now = self.clock.elapsed();
+        // Rates count from the first sample this process saw (a resumed run
+        // starts from its checkpoint's counters).
+        let (t0, it0, acc0) = *self.first.get_or_insert((now, s.iteration, s.acceptances));
+        if !self.clock.due() {
+            return;
+        }
+        let dt = (now - t0).as_secs_f64().max(1e-9);
+        let acc_rate = (s.acceptances - acc0) as f64 / dt;
+        let it_rate = (s.iteration - it0) as f64 / dt;
+        // The fraction done of whichever cap binds first (the run stops at
+        // the first it reaches; a convergence test may stop it earlier).
+        let by_iterations = (s.iteration, self.max_iterations, "iterations", it_rate);
+        let (done, of, what, rate) = match self.max_acceptances {
+            Some(m)
+                if (s.acceptances as f64 / m.max(1) as f64)
+                    > (s.iteration as f64 / self.max_iterations.max(1) as f64) =>
+            {
+                (s.acceptances, m, "acceptances", acc_rate)
+            }
+            _ => by_iterations,
+        };
+        let eta = if rate > 0.0 && of > done {
+            format!(
+                "ETA {}",
+                duration(Duration::from_secs_f64((of - done) as f64 / rate))
+            )
+        } else {
+            "ETA unknown".to_string()
+        };
+        eprintln!(
+            "{} {} acceptances, {} iterations ({:.1} % of {of} {what}), {:.1} h, E {:.6e} ε, {:.0} acceptances/s, {eta}",
+            self.clock.stamp(),
+            s.acceptances,
+            s.iteration,
+            100.0 * done as f64 / of.max(1) as f64,
+            s.hours,
+            s.energy,
+            acc_rate,
+        );
+    }
+
+    /// Remove the bar.
+    pub fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
 }

@@ -1,11 +1,13 @@
 //! `tessera run`, `tessera resume` and `tessera validate`
 //! (`tessera_scenario`, `tessera_runner`).
 
-use crate::fail;
-use crate::progress::run_progress_bar;
+use crate::progress::RunProgress;
+use crate::{fail, BAD_INPUT, INTERRUPTED, PANICKED};
 use clap::Args;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use tessera_report::done::{Done, DoneStatus};
+use tessera_report::OutputError;
 use tessera_runner::{RunError, RunOutcome};
 use tessera_scenario::{self as scenario, Overrides};
 
@@ -27,33 +29,52 @@ pub struct RunArgs {
     force: bool,
 }
 
-/// Check a scenario and print what it holds.
+/// Check a scenario and print what it holds: everything `run` checks
+/// before its first iteration, the engine built from the scenario included.
 pub fn validate(path: &Path) -> ExitCode {
-    match scenario::load(path) {
-        Ok(l) => {
-            let r = &l.resolved;
-            let energy: Vec<&str> = r.energy.iter().map(|e| e.name.as_str()).collect();
-            let observers = if l.observer_names.is_empty() {
-                "none".to_string()
-            } else {
-                l.observer_names.join(", ")
-            };
-            println!(
-                "ok: {} — {} cells, {} cell type(s), boundary {}, energy [{}], fate {}, observers [{}], seed {}, max {} iterations",
-                r.name,
-                l.setup.cells.len(),
-                l.setup.cell_types.len(),
-                r.boundary.name,
-                energy.join(", "),
-                r.fate.name,
-                observers,
-                r.seed,
-                l.run_config.max_iterations
-            );
+    let l = match scenario::load(path) {
+        Ok(l) => l,
+        Err(e) => return fail(&e, true),
+    };
+    let r = &l.resolved;
+    let energy: Vec<&str> = r.energy.iter().map(|e| e.name.as_str()).collect();
+    let observers = if l.observer_names.is_empty() {
+        "none".to_string()
+    } else {
+        l.observer_names.join(", ")
+    };
+    let line = format!(
+        "ok: {} — {} cells, {} cell type(s), boundary {}, energy [{}], fate {}, observers [{}], seed {}, max {} iterations",
+        r.name,
+        l.setup.cells.len(),
+        l.setup.cell_types.len(),
+        r.boundary.name,
+        energy.join(", "),
+        r.fate.name,
+        observers,
+        r.seed,
+        l.run_config.max_iterations
+    );
+    match tessera_runner::check(l) {
+        Ok(()) => {
+            println!("{line}");
             ExitCode::SUCCESS
         }
-        Err(e) => fail(&e, true),
+        Err(e) => fail(&engine_problem(path, &e), true),
     }
+}
+
+/// `file:line:col: field: message` for an error of [`tessera_runner::check`].
+pub fn engine_problem(path: &Path, e: &RunError) -> String {
+    let field = match e {
+        RunError::Engine(engine) => tessera_runner::engine_error_field(engine),
+        _ => return format!("{}: {e}", path.display()),
+    };
+    let at = std::fs::read_to_string(path)
+        .ok()
+        .and_then(|t| scenario::locate::Locator::new(&t).find(field))
+        .map_or(String::new(), |p| format!("{}:{}:", p.line, p.col));
+    format!("{}:{at} {field}: {e}", path.display())
 }
 
 /// Run a scenario into its run directory.
@@ -77,35 +98,82 @@ pub fn run(args: RunArgs) -> ExitCode {
         return fail(&e, e.is_bad_input());
     }
 
-    let bar = run_progress_bar(loaded.run_config.max_iterations);
-    let result = tessera_runner::run(loaded, &out, args.force, |s| {
-        bar.set_position(s.iteration);
-        bar.set_message(format!("acc {} · E {:.2} ε", s.acceptances, s.energy));
-        true
+    let mut progress = RunProgress::new(
+        loaded.run_config.max_iterations,
+        loaded.run_config.max_acceptances,
+    );
+    let interrupt = crate::signals::interrupt();
+    let result = catch_panic(|| {
+        tessera_runner::run_with(loaded, &out, args.force, &interrupt, |s| {
+            progress.sample(s);
+            true
+        })
     });
-    bar.finish_and_clear();
-    report_run(result)
+    progress.finish();
+    report_run(result, &out)
 }
 
 /// Continue an interrupted run.
 pub fn resume(dir: &Path) -> ExitCode {
     // The bar's length is read from the resolved scenario when it exists; a
     // missing one is reported by `resume` itself.
-    let max = std::fs::read_to_string(dir.join(tessera_report::files::RESOLVED))
+    let stop = std::fs::read_to_string(dir.join(tessera_report::files::RESOLVED))
         .ok()
-        .and_then(|t| ron::from_str::<scenario::Scenario>(&t).ok())
-        .map_or(0, |s| s.stop.max_iterations);
-    let bar = run_progress_bar(max);
-    let result = tessera_runner::resume(dir, |s| {
-        bar.set_position(s.iteration);
-        bar.set_message(format!("acc {} · E {:.2} ε", s.acceptances, s.energy));
-        true
+        .and_then(|t| scenario::parse_str(&t, dir).ok())
+        .map(|s| s.stop);
+    let mut progress = RunProgress::new(
+        stop.map_or(0, |s| s.max_iterations),
+        stop.and_then(|s| s.max_acceptances),
+    );
+    let interrupt = crate::signals::interrupt();
+    let result = catch_panic(|| {
+        tessera_runner::resume_with(dir, &interrupt, |s| {
+            progress.sample(s);
+            true
+        })
     });
-    bar.finish_and_clear();
-    report_run(result)
+    progress.finish();
+    report_run(result, dir)
 }
 
-fn report_run(result: Result<RunOutcome, RunError>) -> ExitCode {
+/// `f`'s result, or `None` if it panicked (the panic message is printed by
+/// the default hook), so that the done marker still says how the run ended.
+fn catch_panic<T>(f: impl FnOnce() -> T) -> Option<T> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).ok()
+}
+
+/// Print how the run ended, write its done marker into `dir`
+/// ([`tessera_report::done`]) and return its exit code. No marker is
+/// written when the directory was never the run's: it was refused (not
+/// empty, in use) or is not a run directory, or the run did not get as
+/// far as creating it.
+fn report_run(result: Option<Result<RunOutcome, RunError>>, dir: &Path) -> ExitCode {
+    let (code, status) = match result {
+        None => (PANICKED, Some(DoneStatus::Panicked)),
+        Some(result) => {
+            let status = match &result {
+                Ok(o) if o.summary.failure.is_some() => Some(DoneStatus::PluginFailed),
+                Ok(_) => Some(DoneStatus::Finished),
+                Err(RunError::Interrupted { .. }) => Some(DoneStatus::Interrupted),
+                // The run had the directory (a disk that filled, a file
+                // that could not be written): it failed there.
+                Err(RunError::Output(OutputError::Io { .. })) => Some(DoneStatus::Failed),
+                Err(_) => None,
+            };
+            (print_outcome(result), status)
+        }
+    };
+    if let Some(status) = status.filter(|_| dir.is_dir()) {
+        let exit_code = code;
+        if let Err(e) = tessera_report::done::write(dir, Done { exit_code, status }) {
+            eprintln!("warning: cannot write the done marker: {e}");
+        }
+    }
+    ExitCode::from(code)
+}
+
+/// Print how the run ended; its exit code.
+fn print_outcome(result: Result<RunOutcome, RunError>) -> u8 {
     match result {
         Ok(o) => {
             let s = &o.summary;
@@ -141,11 +209,22 @@ fn report_run(result: Result<RunOutcome, RunError>) -> ExitCode {
             println!("output:         {}", o.out_dir.display());
             if s.failure.is_some() {
                 // A plugin failed at run time: not the scenario's syntax, but not a success.
-                ExitCode::from(1)
+                1
             } else {
-                ExitCode::SUCCESS
+                0
             }
         }
-        Err(e) => fail(&e, e.is_bad_input()),
+        Err(e @ RunError::Interrupted { .. }) => {
+            eprintln!("interrupted: {e}");
+            INTERRUPTED
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            if e.is_bad_input() {
+                BAD_INPUT
+            } else {
+                1
+            }
+        }
     }
 }

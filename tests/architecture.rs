@@ -78,7 +78,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
 const PRINTING_CRATES: &[&str] = &["tessera"];
 
 /// Terminal-only dependencies, which no library crate may have.
-const TERMINAL_DEPENDENCIES: &[&str] = &["clap", "indicatif", "tracing-subscriber"];
+const TERMINAL_DEPENDENCIES: &[&str] = &["clap", "indicatif", "tracing-subscriber", "signal-hook"];
 
 /// The largest source file (lines).
 const MAX_LINES: usize = 1000;

@@ -507,3 +507,129 @@ fn kill_9_and_resume(name: &str, monte_carlo: &str, seeds: &[u64]) -> PathBuf {
     }
     dir
 }
+
+/// Send `signal` (a `kill` name: TERM, INT) to a child process.
+fn signal(child: &std::process::Child, signal: &str) {
+    let st = Command::new("kill")
+        .arg(format!("-{signal}"))
+        .arg(child.id().to_string())
+        .status()
+        .unwrap();
+    assert!(st.success(), "kill -{signal} failed");
+}
+
+/// Wait (at most 60 s) until `path` exists.
+fn wait_for(path: &Path) {
+    let t0 = Instant::now();
+    while !path.exists() {
+        assert!(
+            t0.elapsed() < Duration::from_secs(60),
+            "{} never appeared",
+            path.display()
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+/// SIGTERM (what Slurm sends at a time limit and on preemption): the run
+/// writes a checkpoint at once and exits with the distinct code 75; a
+/// resume gives the uninterrupted run's files bit for bit. While it runs,
+/// the directory is locked: a second run with --force and a resume are
+/// refused (exit 2), and without a terminal it prints plain progress lines.
+#[test]
+fn sigterm_checkpoints_exits_75_and_resume_is_bit_identical_and_the_dir_is_locked() {
+    let dir = tmp("sigterm");
+    let scenario = dir.join("term.ron");
+    // Long enough that the signal lands mid-run; checkpoints are left at
+    // their defaults (the first after 60 s: none), so the one the resume
+    // starts from is the signal's.
+    let text = box_scenario("")
+        .replace("name: \"ck_box\"", "name: \"term\"")
+        .replace("max_iterations: 6000", "max_iterations: 400000");
+    std::fs::write(&scenario, &text).unwrap();
+    let a = dir.join("a");
+    let st = tessera()
+        .arg("run")
+        .arg(&scenario)
+        .arg("--out")
+        .arg(&a)
+        .output()
+        .unwrap();
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    let reference = files_of(&a);
+
+    let b = dir.join("b");
+    let child = tessera()
+        .arg("run")
+        .arg(&scenario)
+        .arg("--out")
+        .arg(&b)
+        .env("TESSERA_PROGRESS_SECONDS", "0.05")
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    wait_for(&b.join("resume.json"));
+    // Two writers of one directory refuse each other.
+    for args in [vec!["run", "--force", "--out"], vec!["resume"]] {
+        let mut cmd = tessera();
+        if args[0] == "run" {
+            cmd.arg("run").arg(&scenario).arg("--force").arg("--out");
+        } else {
+            cmd.arg("resume");
+        }
+        let o = cmd.arg(&b).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains("in use"), "{args:?}: {err}");
+    }
+    std::thread::sleep(Duration::from_millis(300));
+    signal(&child, "TERM");
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(75), "{err}");
+    assert!(
+        err.contains("interrupted") && err.contains("checkpoint written"),
+        "{err}"
+    );
+    // About every 0.05 s here (30 s by default): acceptances, hours, energy, rate, ETA.
+    let line = err
+        .lines()
+        .find(|l| l.contains("acceptances/s"))
+        .unwrap_or_else(|| panic!("{err}"));
+    for part in ["acceptances,", " h, E ", "ETA"] {
+        assert!(line.contains(part), "{line}");
+    }
+    assert!(b.join("checkpoint.bin").is_file() && b.join("resume.json").is_file());
+    assert!(
+        !b.join("summary.json").exists(),
+        "an interrupted run writes no summary"
+    );
+    assert!(
+        !b.join(".tessera.lock").exists(),
+        "the lock is released and removed"
+    );
+    // The done marker says how the process ended (a batch system reads it).
+    let done = |d: &Path| std::fs::read_to_string(d.join("done.json")).unwrap();
+    assert_eq!(
+        done(&b),
+        "{\n  \"exit_code\": 75,\n  \"status\": \"interrupted\"\n}\n"
+    );
+    assert_eq!(
+        done(&a),
+        "{\n  \"exit_code\": 0,\n  \"status\": \"finished\"\n}\n"
+    );
+    let r = tessera().arg("resume").arg(&b).output().unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert_eq!(
+        done(&b),
+        done(&a),
+        "the resume's marker replaces the interrupted one"
+    );
+    let resumed = files_of(&b);
+    let names = |f: &[(String, Vec<u8>)]| f.iter().map(|(n, _)| n.clone()).collect::<Vec<_>>();
+    assert_eq!(names(&resumed), names(&reference));
+    for ((n, x), (_, y)) in reference.iter().zip(&resumed) {
+        assert!(x == y, "{n} differs after SIGTERM and resume");
+    }
+}

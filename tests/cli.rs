@@ -11,6 +11,7 @@ const FILES: &[&str] = &[
     "initial.svg",
     "final.svg",
     "final.state.json",
+    "done.json",
 ];
 
 fn tessera(args: &[&str]) -> Output {
@@ -206,6 +207,44 @@ fn validate_reports_problems_with_exit_code_2() {
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     let o = tessera(&["frobnicate"]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+}
+
+/// `validate` builds the engine as `run` does before its first iteration,
+/// so a start that `run` would refuse does not pass as "ok": here a state
+/// file with two coincident generators (it parses and validates as a
+/// scenario; only the tessellation refuses it).
+#[test]
+fn validate_refuses_what_run_would_refuse() {
+    let tmp = tempfile::tempdir().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let mut state: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(root.join("states/relaxed.state.json")).unwrap()).unwrap();
+    let (x, y) = (state["cells"][0]["x"].clone(), state["cells"][0]["y"].clone());
+    state["cells"][1]["x"] = x;
+    state["cells"][1]["y"] = y;
+    std::fs::write(tmp.path().join("twin.state.json"), state.to_string()).unwrap();
+    let scenario = std::fs::read_to_string(root.join("homeostasis_none.ron"))
+        .unwrap()
+        .replace("states/relaxed.state.json", "twin.state.json");
+    let p = tmp.path().join("twin.ron");
+    std::fs::write(&p, scenario).unwrap();
+    let o = tessera(&["validate", &p.display().to_string()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(err.contains("initial") && err.contains("coincides"), "{err}");
+    // `file:line:col: field:` points at the scenario's `initial` field.
+    assert!(err.contains("twin.ron:21:"), "{err}");
+    let o = tessera(&[
+        "run",
+        &p.display().to_string(),
+        "--out",
+        &tmp.path().join("r").display().to_string(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        !tmp.path().join("r").exists(),
+        "a refused run creates no directory"
+    );
 }
 
 /// `tessera bench` checks its numeric flags before building anything: all

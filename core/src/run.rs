@@ -50,6 +50,11 @@ pub enum StopReason {
     /// a panic caught at a dynamic-library boundary). The state is the last
     /// consistent one; [`RunReport::failure`] says what happened.
     PluginFailed,
+    /// The sink asked for an interruption ([`RunSink::interrupted`], e.g. on
+    /// SIGTERM): the loop offered a checkpoint and stopped between two
+    /// iterations, without a final sample. The run is not finished; it
+    /// continues from that checkpoint as if it had never stopped.
+    Interrupted,
 }
 
 impl StopReason {
@@ -62,6 +67,7 @@ impl StopReason {
             StopReason::Cancelled => "cancelled",
             StopReason::PopulationOutOfBand => "population_out_of_band",
             StopReason::PluginFailed => "plugin_failed",
+            StopReason::Interrupted => "interrupted",
         }
     }
 }
@@ -136,6 +142,15 @@ pub trait RunSink {
         _state: &LoopState,
     ) -> Result<(), Self::Error> {
         Ok(())
+    }
+    /// Whether the run must stop now (the default: never). Asked after every
+    /// iteration; when it says yes, the loop calls [`RunSink::checkpoint`]
+    /// (whatever `checkpoint_every` says) and stops with
+    /// [`StopReason::Interrupted`]. The answer must not depend on the run
+    /// (it is the world's, e.g. a signal), so that a run that was
+    /// interrupted and continued makes the same decisions as one that was not.
+    fn interrupted(&self) -> bool {
+        false
     }
 }
 
@@ -358,8 +373,13 @@ pub fn run_from<S: RunSink>(
         {
             sink.checkpoint(engine, observers, &st)?;
         }
+        if sink.interrupted() && st.done < config.max_iterations {
+            sink.checkpoint(engine, observers, &st)?;
+            reason = StopReason::Interrupted;
+            break;
+        }
     }
-    if st.emitted_at != st.done {
+    if reason != StopReason::Interrupted && st.emitted_at != st.done {
         emit(engine, observers, &mut st.last_sample, &mut buf, sink)?;
     }
     if let Some(msg) = &failure {

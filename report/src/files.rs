@@ -11,6 +11,9 @@
 //!                               plots of the measurement observers present (crate::run_plots)
 //! <out>/checkpoint.bin, resume.json
 //!                               while the run is not finished (tessera resume)
+//! <out>/done.json               how the last `tessera run`/`resume` in it ended
+//!                               (exit code, status: crate::done)
+//! <out>/.tessera.lock           while a process writes it (crate::lock)
 //! ```
 
 /// The resolved scenario.
@@ -29,6 +32,8 @@ pub const FINAL_STATE: &str = "final.state.json";
 pub const CHECKPOINT: &str = "checkpoint.bin";
 /// What `tessera resume` needs (while the run is not finished).
 pub const RESUME: &str = "resume.json";
+/// The done marker: how the last process that ran here ended (`crate::done`).
+pub const DONE: &str = "done.json";
 /// N / N_start vs time.
 pub const POPULATION: &str = "population.svg";
 /// Cumulative deaths and divisions vs time.

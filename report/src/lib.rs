@@ -2,7 +2,8 @@
 //!
 //! What a run leaves on disk, and the pictures of it: the names of a run
 //! directory's files ([`files`]), safe writing of output directories
-//! ([`out_dir`]: refusal of a non-empty directory, atomic writes), the
+//! ([`out_dir`]: refusal of a non-empty directory, atomic writes; [`lock`]:
+//! one writer per directory; [`done`]: the marker of how a run ended), the
 //! `summary.json` document and the state file ([`summary`]), tolerant CSV
 //! tables ([`csv`]), the tissue picture ([`tissue`]), the generic line chart
 //! ([`chart`]), the heat map of a value over a grid ([`heatmap`]) and the plots of a run directory ([`run_plots`]), and the fit
@@ -21,9 +22,11 @@
 
 pub mod chart;
 pub mod csv;
+pub mod done;
 pub mod files;
 pub mod fit_report;
 pub mod heatmap;
+pub mod lock;
 pub mod out_dir;
 pub mod run_plots;
 pub mod summary;

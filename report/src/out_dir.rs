@@ -17,6 +17,9 @@ pub enum OutputError {
     /// The output path exists but is not a directory.
     #[error("output path {} exists and is not a directory", .0.display())]
     OutNotADirectory(PathBuf),
+    /// Another process is writing the directory (it holds its lock).
+    #[error("{} is in use: another tessera process is writing it (wait for it to finish, or stop it)", .0.display())]
+    Locked(PathBuf),
     /// File IO failed.
     #[error("{}: {source}", path.display())]
     Io {
@@ -47,14 +50,17 @@ pub fn create_dir(dir: &Path) -> Result<(), OutputError> {
     std::fs::create_dir_all(dir).map_err(io_err(dir))
 }
 
-/// Check that `dir` may be written: missing, empty, or `force`.
+/// Check that `dir` may be written: missing, empty (a stale lock file
+/// does not count), or `force`.
 pub fn check_out_dir(dir: &Path, force: bool) -> Result<(), OutputError> {
     match std::fs::metadata(dir) {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
         Err(e) => Err(io_err(dir)(e)),
         Ok(m) if !m.is_dir() => Err(OutputError::OutNotADirectory(dir.to_path_buf())),
         Ok(_) => {
-            let non_empty = std::fs::read_dir(dir).map_err(io_err(dir))?.next().is_some();
+            let non_empty = std::fs::read_dir(dir)
+                .map_err(io_err(dir))?
+                .any(|e| e.map_or(true, |e| e.file_name() != crate::lock::LOCK));
             if non_empty && !force {
                 Err(OutputError::OutDirNotEmpty(dir.to_path_buf()))
             } else {
@@ -72,13 +78,18 @@ fn tmp_name(path: &Path) -> PathBuf {
     path.with_file_name(format!(".{name}.tmp"))
 }
 
-/// Write `bytes` to `path` atomically (temporary file in the same directory, then rename).
+/// Write `bytes` to `path` atomically (temporary file in the same directory,
+/// synced, then renamed). On failure (a full disk) the temporary file is
+/// removed and `path` keeps what it held before.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     let tmp = tmp_name(path);
-    {
-        let mut f = File::create(&tmp).map_err(io_err(&tmp))?;
-        f.write_all(bytes).map_err(io_err(&tmp))?;
-        f.sync_all().map_err(io_err(&tmp))?;
+    let written = File::create(&tmp).and_then(|mut f| {
+        f.write_all(bytes)?;
+        f.sync_all()
+    });
+    if let Err(e) = written {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(io_err(path)(e));
     }
     std::fs::rename(&tmp, path).map_err(io_err(path))
 }

@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 use tessera_core::checkpoint::fnv1a;
 use tessera_core::engine::Engine;
 use tessera_core::observer::Observer;
-use tessera_core::run::{observer_columns, LoopState, Sample};
+use tessera_core::run::{observer_columns, LoopState, Sample, StopReason};
 use tessera_report::files;
 use tessera_report::out_dir::{io_err, remove_if_present, write_atomic};
 use tessera_report::{run_plots, state_json, summarize};
@@ -66,6 +66,7 @@ pub(crate) fn execute(
     prepared: Prepared,
     out_dir: &Path,
     from: Option<(LoopState, u64)>,
+    interrupt: &crate::Interrupt,
     progress: impl FnMut(&Sample) -> bool,
 ) -> Result<RunOutcome, RunError> {
     let Prepared {
@@ -129,12 +130,23 @@ pub(crate) fn execute(
         digest: fnv1a(resolved_text.as_bytes()),
         checkpoints_off: false,
         checkpoints: 0,
+        interrupt: interrupt.clone(),
+        interrupt_saved: false,
     };
     let start = Instant::now();
     let report =
         tessera_core::run::run_from(&mut engine, &mut observers, &run_config, &mut sink, resume_state)?;
     let wall_time = start.elapsed();
+    let checkpoint = sink.interrupt_saved;
     let checkpoints = sink.finish()?;
+    if report.reason == StopReason::Interrupted {
+        tracing::info!(iterations = report.iterations, checkpoint, "run interrupted");
+        return Err(RunError::Interrupted {
+            dir: out_dir.to_path_buf(),
+            iterations: report.iterations,
+            checkpoint,
+        });
+    }
     tracing::info!(
         reason = report.reason.as_str(),
         iterations = report.iterations,

@@ -11,13 +11,17 @@
 //! `tessera-report` (the files it writes). Campaigns that make many runs are
 //! built on it (`tessera-campaign`), not inside it.
 //!
-//! **Promises:** a run never writes into a non-empty directory unless asked;
+//! **Promises:** a run never writes into a non-empty directory unless asked,
+//! and never into one that another run is writing (a [`DirLock`]);
 //! every file but `timeseries.csv` is written atomically, and that one is
 //! appended in whole rows; a checkpoint records the time series' length and
 //! `resume` cuts it back to that; the same scenario and seed give
 //! byte-identical files, and a killed and resumed run gives the same files as
-//! an uninterrupted one. Nothing time-dependent goes into the files. It never
-//! prints (errors are [`RunError`], logs go through `tracing`).
+//! an uninterrupted one. An [`Interrupt`] (SIGTERM, in the CLI) stops a run
+//! between two iterations with a checkpoint ([`RunError::Interrupted`]); its
+//! resumed files are byte-identical too. Nothing time-dependent goes into
+//! the files. It never prints (errors are [`RunError`], logs go through
+//! `tracing`).
 //!
 //! ```no_run
 //! use std::path::Path;
@@ -34,11 +38,14 @@ use execute::{execute, prepare};
 use serde::{Deserialize, Serialize};
 use sink::CheckpointExtra;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::Duration;
 use tessera_core::checkpoint::{fnv1a, Checkpoint};
 use tessera_core::engine::EngineError;
 use tessera_core::run::{restore_checkpoint, RunReport, Sample};
 use tessera_report::files;
+use tessera_report::lock::DirLock;
 use tessera_report::out_dir::{
     check_out_dir, io_err, remove_if_present, remove_stale_temporaries, write_atomic,
 };
@@ -57,6 +64,21 @@ pub enum RunError {
     /// The run directory cannot be resumed.
     #[error("cannot resume: {0}")]
     Resume(String),
+    /// The run was stopped by an [`Interrupt`] before it finished; its
+    /// directory continues with `tessera resume`.
+    #[error(
+        "the run was interrupted after {iterations} iterations{}; continue it with `tessera resume {}`",
+        if *.checkpoint { " (checkpoint written)" } else { " (no checkpoint: it starts again)" },
+        .dir.display()
+    )]
+    Interrupted {
+        /// The run directory.
+        dir: PathBuf,
+        /// Iterations made (from the run's start).
+        iterations: u64,
+        /// Whether a checkpoint was written (it was unless the run's plugins cannot save their state).
+        checkpoint: bool,
+    },
 }
 
 impl RunError {
@@ -65,7 +87,53 @@ impl RunError {
         match self {
             RunError::Output(e) => e.is_bad_input(),
             RunError::Engine(_) | RunError::Resume(_) => true,
+            RunError::Interrupted { .. } => false,
         }
+    }
+}
+
+/// A request to stop runs early, shared with whoever decides (a signal
+/// handler, a campaign stopping its runs). Cloning shares the request; the
+/// default is never requested.
+#[derive(Clone, Debug, Default)]
+pub struct Interrupt(Arc<AtomicBool>);
+
+impl Interrupt {
+    /// A fresh, unrequested interrupt.
+    pub fn new() -> Interrupt {
+        Interrupt::default()
+    }
+    /// The flag itself (for a signal handler to set).
+    pub fn flag(&self) -> &Arc<AtomicBool> {
+        &self.0
+    }
+    /// Ask every run that watches this interrupt to checkpoint and stop.
+    pub fn request(&self) {
+        self.0.store(true, Ordering::SeqCst);
+    }
+    /// Whether it was requested.
+    pub fn is_requested(&self) -> bool {
+        self.0.load(Ordering::Relaxed)
+    }
+}
+
+/// Check that `loaded` can start: the engine is built from it and its fate
+/// rule attached, exactly as [`run`] does before the first iteration, and
+/// thrown away. `tessera validate` and campaigns call it so that nothing
+/// `run` would refuse passes as valid. The error names the scenario field
+/// it is about ([`engine_error_field`]).
+pub fn check(loaded: Loaded) -> Result<(), RunError> {
+    prepare(loaded).map(drop)
+}
+
+/// The scenario field an engine error is about: the initial cells for an
+/// empty, mistyped or untessellatable start, the energy terms for a start
+/// whose energy cannot be computed, the fate cycle for its settings.
+pub fn engine_error_field(e: &EngineError) -> &'static str {
+    match e {
+        EngineError::NoCells | EngineError::UnknownType { .. } | EngineError::Geometry(_) => "initial",
+        EngineError::NonFiniteEnergy { .. } | EngineError::PluginFailed(_) => "energy",
+        EngineError::Config(_) => "fate_cycle",
     }
 }
 
@@ -117,10 +185,24 @@ pub fn run(
     force: bool,
     progress: impl FnMut(&Sample) -> bool,
 ) -> Result<RunOutcome, RunError> {
+    run_with(loaded, out_dir, force, &Interrupt::default(), progress)
+}
+
+/// [`run`], stopped early by `interrupt` with a checkpoint
+/// ([`RunError::Interrupted`]; [`resume`] continues it).
+pub fn run_with(
+    loaded: Loaded,
+    out_dir: &Path,
+    force: bool,
+    interrupt: &Interrupt,
+    progress: impl FnMut(&Sample) -> bool,
+) -> Result<RunOutcome, RunError> {
     check_out_dir(out_dir, force)?;
     let base_dir = loaded.base_dir.clone();
     let prepared = prepare(loaded)?;
     std::fs::create_dir_all(out_dir).map_err(io_err(out_dir))?;
+    let lock = DirLock::acquire(out_dir)?;
+    tessera_report::done::clear(out_dir)?;
     tracing::info!(dir = %out_dir.display(), "writing run directory");
     let base_dir = std::fs::canonicalize(&base_dir).unwrap_or(base_dir);
     let info = ResumeInfo {
@@ -130,11 +212,15 @@ pub fn run(
     };
     let mut json = serde_json::to_string_pretty(&info).unwrap_or_default();
     json.push('\n');
-    write_atomic(&out_dir.join(files::RESUME), json.as_bytes())?;
-    write_atomic(&out_dir.join(files::RESOLVED), prepared.resolved_text.as_bytes())?;
     // A stale checkpoint of an earlier run in a --force'd directory must not be resumed.
     remove_if_present(&out_dir.join(files::CHECKPOINT))?;
-    execute(prepared, out_dir, None, progress)
+    // The resume file last: it is what makes the directory resumable, and
+    // what it needs is then in place.
+    write_atomic(&out_dir.join(files::RESOLVED), prepared.resolved_text.as_bytes())?;
+    write_atomic(&out_dir.join(files::RESUME), json.as_bytes())?;
+    let outcome = execute(prepared, out_dir, None, interrupt, progress);
+    drop(lock);
+    outcome
 }
 
 /// Whether `dir` holds a run that [`resume`] can continue.
@@ -146,6 +232,20 @@ pub fn is_resumable(dir: &Path) -> bool {
 /// lost): from its last checkpoint if it wrote one, else from the start. The
 /// finished run's files are byte-identical to those of an uninterrupted run.
 pub fn resume(dir: &Path, progress: impl FnMut(&Sample) -> bool) -> Result<RunOutcome, RunError> {
+    resume_with(dir, &Interrupt::default(), progress)
+}
+
+/// [`resume`], stopped early by `interrupt` with a checkpoint.
+pub fn resume_with(
+    dir: &Path,
+    interrupt: &Interrupt,
+    progress: impl FnMut(&Sample) -> bool,
+) -> Result<RunOutcome, RunError> {
+    let lock = if dir.is_dir() {
+        Some(DirLock::acquire(dir)?)
+    } else {
+        None
+    };
     let info_path = dir.join(files::RESUME);
     let text = match std::fs::read_to_string(&info_path) {
         Ok(t) => t,
@@ -169,6 +269,8 @@ pub fn resume(dir: &Path, progress: impl FnMut(&Sample) -> bool) -> Result<RunOu
         .ok()
         .filter(|i: &ResumeInfo| i.format == RESUME_FORMAT && i.version == 1)
         .ok_or_else(|| RunError::Resume(format!("{} is not a {RESUME_FORMAT} file", info_path.display())))?;
+    // The directory is a run's: the marker of the process before is stale.
+    tessera_report::done::clear(dir)?;
     let resolved_path = dir.join(files::RESOLVED);
     let resolved_text = std::fs::read_to_string(&resolved_path).map_err(io_err(&resolved_path))?;
     let loaded = tessera_scenario::load_str(
@@ -215,5 +317,7 @@ pub fn resume(dir: &Path, progress: impl FnMut(&Sample) -> bool) -> Result<RunOu
             Some((state, extra.csv_len))
         }
     };
-    execute(prepared, dir, from, progress)
+    let outcome = execute(prepared, dir, from, interrupt, progress);
+    drop(lock);
+    outcome
 }

@@ -56,6 +56,9 @@ pub(crate) struct RunDirSink<P: FnMut(&Sample) -> bool> {
     pub(crate) digest: u64,
     pub(crate) checkpoints_off: bool,
     pub(crate) checkpoints: u64,
+    pub(crate) interrupt: crate::Interrupt,
+    /// Whether the checkpoint of an interruption was written.
+    pub(crate) interrupt_saved: bool,
 }
 
 impl<P: FnMut(&Sample) -> bool> RunDirSink<P> {
@@ -100,13 +103,19 @@ impl<P: FnMut(&Sample) -> bool> RunSink for RunDirSink<P> {
     fn checkpoint_every(&self) -> Option<u64> {
         Some(self.checkpoint_every).filter(|&n| n > 0)
     }
+    fn interrupted(&self) -> bool {
+        self.interrupt.is_requested()
+    }
     fn checkpoint(
         &mut self,
         engine: &Engine,
         observers: &[Box<dyn Observer>],
         state: &LoopState,
     ) -> Result<(), Self::Error> {
-        if self.checkpoints_off || self.started.elapsed() < self.checkpoint_after {
+        // An interruption checkpoints whatever the schedule says: it is the
+        // run's only way not to lose its work.
+        let interrupted = self.interrupt.is_requested();
+        if self.checkpoints_off || (!interrupted && self.started.elapsed() < self.checkpoint_after) {
             return Ok(());
         }
         // Rows first, durable, then the checkpoint that points at their end.
@@ -125,6 +134,7 @@ impl<P: FnMut(&Sample) -> bool> RunSink for RunDirSink<P> {
             Ok(bytes) => {
                 write_atomic(&self.dir.join(files::CHECKPOINT), &bytes)?;
                 self.checkpoints += 1;
+                self.interrupt_saved = interrupted;
                 tracing::debug!(
                     acceptances = engine.stats().accepted,
                     bytes = bytes.len(),
