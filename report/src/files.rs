@@ -32,6 +32,9 @@ pub const FINAL_STATE: &str = "final.state.json";
 pub const CHECKPOINT: &str = "checkpoint.bin";
 /// What `tessera resume` needs (while the run is not finished).
 pub const RESUME: &str = "resume.json";
+/// The lock file of a directory's writer (hidden; `crate::lock`; ignored by
+/// `check_out_dir`).
+pub const LOCK: &str = ".tessera.lock";
 /// The done marker: how the last process that ran here ended (`crate::done`).
 pub const DONE: &str = "done.json";
 /// N / N_start vs time.

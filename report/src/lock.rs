@@ -15,8 +15,7 @@ use std::fs::{File, OpenOptions, TryLockError};
 use std::os::unix::fs::MetadataExt;
 use std::path::{Path, PathBuf};
 
-/// The lock file's name in a directory (hidden; ignored by `check_out_dir`).
-pub const LOCK: &str = ".tessera.lock";
+pub use crate::files::LOCK;
 
 /// The lock on one directory, held until dropped (then the file is removed).
 #[derive(Debug)]

@@ -60,7 +60,7 @@ pub fn check_out_dir(dir: &Path, force: bool) -> Result<(), OutputError> {
         Ok(_) => {
             let non_empty = std::fs::read_dir(dir)
                 .map_err(io_err(dir))?
-                .any(|e| e.map_or(true, |e| e.file_name() != crate::lock::LOCK));
+                .any(|e| e.map_or(true, |e| e.file_name() != crate::files::LOCK));
             if non_empty && !force {
                 Err(OutputError::OutDirNotEmpty(dir.to_path_buf()))
             } else {
