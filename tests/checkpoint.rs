@@ -12,6 +12,8 @@
 //!    sweep picks).
 //! 3. Bad checkpoints are errors, never panics.
 
+mod run_dirs;
+use run_dirs::files_of;
 use std::collections::BTreeSet;
 use std::convert::Infallible;
 use std::path::{Path, PathBuf};
@@ -333,21 +335,6 @@ fn bad_checkpoints_are_errors() {
 
 fn tessera() -> Command {
     Command::new(env!("CARGO_BIN_EXE_tessera"))
-}
-
-fn files_of(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .map(|p| {
-            (
-                p.file_name().unwrap().to_string_lossy().into_owned(),
-                std::fs::read(&p).unwrap(),
-            )
-        })
-        .collect();
-    v.sort();
-    v
 }
 
 /// What a reader sees in a run directory at any moment: whole files, and a

@@ -4,8 +4,10 @@
 //! report beside the paper's values ([`reproduce`]), the compression rheology
 //! campaigns — Table 3 and the strain-rate sweep ([`rheology`]) — and the
 //! benchmarks ([`bench`]: throughput, speed against accuracy, the cost of the
-//! optional per-cell quantities), and declarative parameter sweeps
-//! ([`sweep`]: the sweep file, its planner, the local executor, the results).
+//! optional per-cell quantities), declarative parameter sweeps ([`sweep`]:
+//! the sweep file, its planner, the local executor, the results), and the
+//! Slurm executor ([`slurm`]: a task table as a job array, followed and
+//! collected through done markers).
 //!
 //! **May depend on:** every library crate below it — `tessera-core`,
 //! `tessera-plugins`, `tessera-fit`, `tessera-loader`, `tessera-scenario`,
@@ -23,4 +25,5 @@
 pub mod bench;
 pub mod reproduce;
 pub mod rheology;
+pub mod slurm;
 pub mod sweep;

@@ -1,0 +1,253 @@
+//! The Slurm executor (`tessera_campaign::slurm`) against a real one-node
+//! Slurm cluster that the test starts itself with `scripts/slurm-local.sh up`
+//! (which installs Slurm and munge with apt-get when they are missing). A
+//! machine where that cannot be done FAILS this test with the script's
+//! reason; it never skips.
+//!
+//! One test, in order (the cluster is one shared thing):
+//! 1. five runs as a job array, two at a time (two CPUs): a running task is
+//!    cancelled (SIGTERM: it checkpoints, marker `interrupted`), a running
+//!    task is killed (SIGKILL: no marker), a pending task is cancelled (it
+//!    vanishes: no marker), two finish;
+//! 2. the unfinished tasks — exactly those three — are resubmitted and finish;
+//!    the two finished ones do not run again;
+//! 3. every run directory is byte-identical to the same command run locally;
+//! 4. with `slurmctld` stopped, asking `squeue` is an error, not "done".
+
+mod run_dirs;
+use run_dirs::files_of;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+use tessera_campaign::slurm::{self, SlurmOptions, Task, TaskState};
+
+const SCRIPT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/scripts/slurm-local.sh");
+const TESSERA: &str = env!("CARGO_BIN_EXE_tessera");
+
+fn cluster(command: &str) {
+    let out = Command::new("bash").arg(SCRIPT).arg(command).output().unwrap();
+    assert!(
+        out.status.success(),
+        "scripts/slurm-local.sh {command} failed: {}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// A 36-cell box with fate events; `iterations` long.
+fn scenario(iterations: u64) -> String {
+    format!(
+        r#"Scenario(
+    name: "slurm_box", seed: 3,
+    boundary: (name: "box_walls", params: (width: 60.0, height: 60.0)),
+    cell_types: {{ "epithelial": (stiffness: 1.0, adhesion: 24.0, pressure: 1.0) }},
+    initial: Random(count: 36, cell_type: "epithelial"),
+    energy: [(name: "perimeter_elasticity"), (name: "adhesion"), (name: "pressure")],
+    fate: (name: "area", params: (p: 0.3)),
+    fate_cycle: (cycle: 150, transition: 15),
+    observers: [(name: "population"), (name: "msd")],
+    monte_carlo: (temperature: 10.0),
+    stop: (max_iterations: {iterations}),
+    output: (sample_every: 100),
+)"#
+    )
+}
+
+fn wait_until(what: &str, limit: Duration, mut ok: impl FnMut() -> bool) {
+    let t0 = Instant::now();
+    while !ok() {
+        assert!(t0.elapsed() < limit, "{what}: not after {limit:?}");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+fn scancel(args: &[&str]) {
+    let st = Command::new("scancel").args(args).status().unwrap();
+    assert!(st.success(), "scancel {args:?}");
+}
+
+/// The state squeue gives a task (`R`, `PD`, …), or "" when it lists none.
+fn task_state(job: &str, index: u32) -> String {
+    let out = Command::new("squeue")
+        .args([
+            "--noheader",
+            "--array",
+            "--format=%t",
+            &format!("--jobs={job}_{index}"),
+        ])
+        .output()
+        .unwrap();
+    String::from_utf8_lossy(&out.stdout).trim().to_string()
+}
+
+/// The pid of the `tessera run … --out DIR` process (started by Slurm for this test).
+fn pid_of(dir: &Path) -> u32 {
+    let want = format!("--out\0{}\0", dir.display());
+    for e in std::fs::read_dir("/proc").unwrap().flatten() {
+        let Ok(pid) = e.file_name().to_string_lossy().parse::<u32>() else {
+            continue;
+        };
+        let Ok(cmd) = std::fs::read(e.path().join("cmdline")) else {
+            continue;
+        };
+        let cmd = String::from_utf8_lossy(&cmd);
+        if cmd.starts_with(TESSERA) && cmd.contains(&want) {
+            return pid;
+        }
+    }
+    panic!("no tessera process writes {}", dir.display());
+}
+
+#[test]
+fn a_job_array_survives_cancellation_and_kills_and_resubmission_finishes_it_identically() {
+    cluster("up");
+    // Slurm's commands (ours and the library's) find the cluster through SLURM_CONF.
+    let conf = std::env::var("TESSERA_SLURM_DIR").unwrap_or_else(|_| "/tmp/tessera-slurm".into());
+    std::env::set_var("SLURM_CONF", Path::new(&conf).join("slurm.conf"));
+
+    let root = std::env::temp_dir().join(format!("tessera-slurm-test-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    std::fs::create_dir_all(&root).unwrap();
+    // Long runs are there to be cancelled and killed while running; short
+    // ones finish at once.
+    std::fs::write(root.join("long.ron"), scenario(250_000)).unwrap();
+    std::fs::write(root.join("short.ron"), scenario(3_000)).unwrap();
+    let campaign = root.join("sweep");
+    let kinds = ["long", "long", "short", "short", "short"];
+    let task = |index: u32, base: &Path| Task {
+        index,
+        dir: base.join(format!("run{index}")),
+        command: vec![
+            TESSERA.to_string(),
+            "run".to_string(),
+            root.join(format!("{}.ron", kinds[index as usize]))
+                .display()
+                .to_string(),
+            "--seed".to_string(),
+            (index + 1).to_string(),
+            "--out".to_string(),
+            base.join(format!("run{index}")).display().to_string(),
+        ],
+    };
+    let tasks: Vec<Task> = (0..5).map(|i| task(i, &campaign.join("runs"))).collect();
+    let mut options = SlurmOptions::new("tessera-test", PathBuf::from(TESSERA));
+    options.cpus_per_task = 1;
+    options.throttle = Some(2);
+    options.time = Some(Duration::from_secs(600));
+    options.poll = Duration::from_millis(500);
+
+    slurm::write(&campaign, &tasks, &options).unwrap();
+    // The book shows this script (book/src/slurm.md), with readable paths.
+    let script = std::fs::read_to_string(campaign.join("sweep.sbatch"))
+        .unwrap()
+        .replace(&root.display().to_string(), "/home/me/project")
+        .replace(TESSERA, "/home/me/.cargo/bin/tessera");
+    let book = Path::new(env!("CARGO_MANIFEST_DIR")).join("book/src/slurm.sbatch");
+    if std::env::var_os("TESSERA_WRITE_BOOK").is_some() {
+        std::fs::write(&book, &script).unwrap();
+    }
+    assert_eq!(
+        std::fs::read_to_string(&book).unwrap_or_default(),
+        script,
+        "book/src/slurm.sbatch is not the script the executor writes (TESSERA_WRITE_BOOK=1 rewrites it)"
+    );
+    assert!(campaign.join("tasks.tsv").is_file());
+    let job = slurm::submit(&campaign, &tasks, &options, None).unwrap();
+    assert_eq!(job.indices, vec![0, 1, 2, 3, 4]);
+    let id = job.job_id.clone();
+    // Task 4 is cancelled while it waits (the throttle holds it back).
+    scancel(&[&format!("{id}_4")]);
+    // Tasks 0 and 1 run first; once both have started their runs, 0 is
+    // cancelled (SIGTERM, then SIGKILL after KillWait) and 1 killed.
+    let started = |i: u32| campaign.join(format!("runs/run{i}/resume.json")).is_file();
+    wait_until("tasks 0 and 1 start their runs", Duration::from_secs(120), || {
+        started(0) && started(1)
+    });
+    assert_eq!(task_state(&id, 0), "R");
+    scancel(&[&format!("{id}_0")]);
+    // `scancel --signal=KILL` cancels (SIGTERM first); a kill outright is
+    // SIGKILL to the task's process (the shell exec'd tessera).
+    let pid = pid_of(&tasks[1].dir);
+    let st = Command::new("kill")
+        .args(["-KILL", &pid.to_string()])
+        .status()
+        .unwrap();
+    assert!(st.success(), "kill -KILL {pid}");
+    slurm::follow(&job, &campaign, &options, |_| true).unwrap();
+    let states = slurm::collect(&campaign, &tasks).unwrap();
+    assert_eq!(
+        states,
+        vec![
+            (0, TaskState::Interrupted),
+            (1, TaskState::Missing),
+            (2, TaskState::Finished),
+            (3, TaskState::Finished),
+            (4, TaskState::Missing),
+        ],
+        "see {}/slurm/",
+        campaign.display()
+    );
+    assert!(
+        campaign.join("runs/run0/checkpoint.bin").is_file(),
+        "SIGTERM wrote a checkpoint"
+    );
+
+    // Resubmission: only what is missing.
+    let missing = slurm::unfinished(&campaign, &tasks).unwrap();
+    assert_eq!(missing, vec![0, 1, 4]);
+    let again = slurm::submit(&campaign, &tasks, &options, Some(&missing)).unwrap();
+    slurm::follow(&again, &campaign, &options, |_| true).unwrap();
+    let states = slurm::collect(&campaign, &tasks).unwrap();
+    assert!(
+        states.iter().all(|(_, s)| *s == TaskState::Finished),
+        "{states:?}; see {}/slurm/",
+        campaign.display()
+    );
+    for i in 0..5u32 {
+        let log = campaign.join(format!("slurm/{}_{i}.out", again.job_id));
+        assert_eq!(
+            log.is_file(),
+            missing.contains(&i),
+            "task {i} ran again: {}",
+            log.display()
+        );
+    }
+    let resumed = std::fs::read_to_string(campaign.join(format!("slurm/{}_0.out", again.job_id))).unwrap();
+    // Task 0 continued from its checkpoint (task 1, killed, may have one too).
+    assert!(resumed.contains("resuming the unfinished run"), "{resumed}");
+
+    // The same commands run here, uninterrupted.
+    let local = root.join("local");
+    for i in 0..5 {
+        let t = task(i, &local);
+        let st = Command::new(&t.command[0])
+            .args(&t.command[1..])
+            .output()
+            .unwrap();
+        assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+        let (a, b) = (files_of(&t.dir), files_of(&tasks[i as usize].dir));
+        let names = |f: &[(String, Vec<u8>)]| f.iter().map(|(n, _)| n.clone()).collect::<Vec<_>>();
+        assert_eq!(names(&a), names(&b), "task {i}");
+        for ((n, x), (_, y)) in a.iter().zip(&b) {
+            assert!(x == y, "task {i}: {n} differs between the local run and Slurm");
+        }
+    }
+
+    // The controller gone: squeue fails, and that is an error, not "done".
+    let pid = std::fs::read_to_string(Path::new(&conf).join("slurmctld.pid")).unwrap();
+    let st = Command::new("kill").arg(pid.trim()).status().unwrap();
+    assert!(st.success());
+    wait_until("slurmctld stops", Duration::from_secs(30), || {
+        !Command::new("kill")
+            .args(["-0", pid.trim()])
+            .stderr(std::process::Stdio::null())
+            .status()
+            .unwrap()
+            .success()
+    });
+    let e = slurm::queued(&again, &campaign).unwrap_err();
+    assert!(matches!(e, slurm::SlurmError::Command { .. }), "{e}");
+    assert!(e.to_string().contains("squeue"), "{e}");
+    cluster("down");
+    let _ = std::fs::remove_dir_all(&root);
+}
