@@ -1,7 +1,7 @@
 //! `tessera bench` and its subcommands `accuracy` and `quantities`
 //! (`tessera_campaign::bench`).
 
-use crate::progress::{progress_bar, RUNS};
+use crate::progress::{RunsProgress, RUNS};
 use crate::{fail, fail_all};
 use clap::{Args, Subcommand};
 use std::path::PathBuf;
@@ -198,13 +198,10 @@ fn run_accuracy(a: &AccuracyOptions) -> ExitCode {
         "speed against accuracy on {}; several minutes (--quick: seconds)",
         a.scenario.display()
     );
-    let bar = progress_bar(0, RUNS);
+    let progress = RunsProgress::new(RUNS);
     let started = std::time::Instant::now();
-    let report = accuracy::measure_all(a, |done, total| {
-        bar.set_length(total as u64);
-        bar.set_position(done as u64)
-    });
-    bar.finish_and_clear();
+    let report = accuracy::measure_all(a, |done, total| progress.set(done, total));
+    progress.finish();
     let report = match report {
         Ok(r) => r,
         Err(e) => {

@@ -5,6 +5,7 @@
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 use tessera_core::run::Sample;
@@ -167,6 +168,38 @@ impl RunProgress {
         );
     }
 
+    /// Remove the bar.
+    pub fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}
+
+/// The progress of a campaign's runs: a bar on a terminal, a plain line per
+/// finished run otherwise (`[  42 s] 3/10 runs done`).
+pub struct RunsProgress {
+    /// The bar (hidden without a terminal).
+    pub bar: ProgressBar,
+    clock: LineClock,
+    logged: AtomicUsize,
+}
+
+impl RunsProgress {
+    /// A bar of runs drawn with the indicatif `template`.
+    pub fn new(template: &str) -> RunsProgress {
+        RunsProgress {
+            bar: progress_bar(0, template),
+            clock: LineClock::new(),
+            logged: AtomicUsize::new(0),
+        }
+    }
+    /// `done` of `total` runs have finished (callable from any thread).
+    pub fn set(&self, done: usize, total: usize) {
+        self.bar.set_length(total as u64);
+        self.bar.set_position(done as u64);
+        if !on_terminal() && self.logged.fetch_max(done, Ordering::Relaxed) < done {
+            eprintln!("{} {done}/{total} runs done", self.clock.stamp());
+        }
+    }
     /// Remove the bar.
     pub fn finish(&self) {
         self.bar.finish_and_clear();

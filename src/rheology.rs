@@ -1,6 +1,6 @@
 //! `tessera rheology table|sweep` (`tessera_campaign::rheology`).
 
-use crate::progress::{progress_bar, RUNS};
+use crate::progress::{RunsProgress, RUNS};
 use crate::{fail, fail_all};
 use clap::{Args, Subcommand};
 use std::path::{Path, PathBuf};
@@ -124,11 +124,11 @@ fn prepare(c: &Common, rates: &[f64], specs: &[RunSpec], out: &Path) -> Result<(
 
 /// Run everything with a progress bar; report failed runs on stderr.
 fn execute(specs: &[RunSpec], force: bool, reuse: bool) -> Vec<RunFit> {
-    let bar = progress_bar(specs.len() as u64, RUNS);
+    let progress = RunsProgress::new(RUNS);
     let results = rheology::run_all(specs, force, reuse, &FitOptions::default(), |done, _| {
-        bar.set_position(done as u64)
+        progress.set(done, specs.len())
     });
-    bar.finish_and_clear();
+    progress.finish();
     let mut fits = Vec::new();
     for r in results {
         match r {

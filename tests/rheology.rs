@@ -84,6 +84,9 @@ fn table_runs_every_scenario_and_puts_the_paper_beside_ours() {
         "2",
     ]);
     assert!(r.status.success(), "{}", show(&r));
+    // stderr is a pipe here: a plain line per finished run, the last 10/10.
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(err.contains(" 10/10 runs done"), "{err}");
     let md = std::fs::read_to_string(out.join("table3.md")).unwrap();
     // Two stiffness blocks × five rules, each row with the paper's values.
     for rule in RULES {
