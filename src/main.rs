@@ -14,6 +14,7 @@ mod rheology;
 mod run;
 mod signals;
 mod sweep;
+mod sweep_slurm;
 
 /// Voronoi tissue simulations with mechanosensitive death and division (Reddy & Katira).
 #[derive(Parser, Debug)]

@@ -1,8 +1,8 @@
 //! `tessera sweep` (`tessera_campaign::sweep`): plan a sweep file, run what
 //! is missing on the local executor, write the results.
 
+use crate::fail;
 use crate::progress::{progress_bar, RUNS};
-use crate::{fail, BAD_INPUT};
 use clap::{Args, ValueEnum};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -15,6 +15,8 @@ use tessera_campaign::sweep::{self, LocalOptions, Plan, RunStatus};
 pub enum Executor {
     /// On this machine, `--jobs` runs at a time.
     Local,
+    /// As a Slurm job array, one run per task (`sbatch`, `squeue`).
+    Slurm,
 }
 
 #[derive(Args, Debug)]
@@ -39,6 +41,8 @@ pub struct SweepArgs {
     /// sweeps have are reused, the results are replaced) or other files.
     #[arg(long)]
     force: bool,
+    #[command(flatten)]
+    slurm: crate::sweep_slurm::SlurmArgs,
 }
 
 /// Plan (or read the plan of) a sweep, run it, write its results.
@@ -47,7 +51,9 @@ pub fn run(args: &SweepArgs) -> ExitCode {
         Ok(p) => p,
         Err(code) => return code,
     };
-    let Executor::Local = args.executor;
+    if args.executor == Executor::Slurm {
+        return run_slurm(&plan, &dir, &args.slurm);
+    }
     let jobs = args.jobs.unwrap_or_else(rayon::current_num_threads).max(1);
     let total = plan.tasks.len();
     eprintln!(
@@ -93,14 +99,8 @@ pub fn run(args: &SweepArgs) -> ExitCode {
         count(|s| *s == RunStatus::Reused),
         failed.len()
     );
-    match sweep::write_results(&plan, &dir) {
-        Ok((_, charts)) => {
-            println!("results:   {}", dir.join(sweep::results::RESULTS_CSV).display());
-            for c in charts {
-                println!("chart:     {}", c.display());
-            }
-        }
-        Err(e) => return fail(&e, e.is_bad_input()),
+    if let Err(code) = results(&plan, &dir) {
+        return code;
     }
     for (i, e) in &failed {
         eprintln!("error: {}: {e}", plan.tasks[*i].run_dir.display());
@@ -117,10 +117,54 @@ pub fn run(args: &SweepArgs) -> ExitCode {
     }
 }
 
+/// Write `results.csv`, `results.json` and the charts, and say where.
+fn results(plan: &Plan, dir: &Path) -> Result<(), ExitCode> {
+    match sweep::write_results(plan, dir) {
+        Ok((_, charts)) => {
+            println!("results:   {}", dir.join(sweep::results::RESULTS_CSV).display());
+            for c in charts {
+                println!("chart:     {}", c.display());
+            }
+            Ok(())
+        }
+        Err(e) => Err(fail(&e, e.is_bad_input())),
+    }
+}
+
+/// `--executor slurm`: submit, follow, collect, write the results.
+fn run_slurm(plan: &Plan, dir: &Path, a: &crate::sweep_slurm::SlurmArgs) -> ExitCode {
+    let unfinished = match crate::sweep_slurm::run(plan, dir, a) {
+        Ok(u) => u,
+        Err(code) => return code,
+    };
+    if let Err(code) = results(plan, dir) {
+        return code;
+    }
+    if unfinished.is_empty() {
+        println!("runs:      {} (all finished)", plan.tasks.len());
+        ExitCode::SUCCESS
+    } else {
+        eprintln!(
+            "{} of {} runs did not finish; `tessera sweep --resume {} --executor slurm` submits them again",
+            unfinished.len(),
+            plan.tasks.len(),
+            dir.display()
+        );
+        ExitCode::from(1)
+    }
+}
+
 fn prepare(args: &SweepArgs) -> Result<(Plan, PathBuf), ExitCode> {
+    let mut problems = Vec::new();
     if args.jobs == Some(0) {
-        eprintln!("error: --jobs must be ≥ 1");
-        return Err(ExitCode::from(BAD_INPUT));
+        problems.push("--jobs must be ≥ 1".to_string());
+    }
+    if args.executor == Executor::Slurm {
+        problems.extend(crate::sweep_slurm::check(&args.slurm));
+    }
+    if !problems.is_empty() {
+        // Before anything is planned or written: no directory is created.
+        return Err(crate::fail_all(&problems));
     }
     if let Some(dir) = &args.resume {
         return match sweep::read_plan(dir) {

@@ -233,6 +233,8 @@ fn a_job_array_survives_cancellation_and_kills_and_resubmission_finishes_it_iden
         }
     }
 
+    sweep_through_slurm_equals_local(&root);
+
     // The controller gone: squeue fails, and that is an error, not "done".
     let pid = std::fs::read_to_string(Path::new(&conf).join("slurmctld.pid")).unwrap();
     let st = Command::new("kill").arg(pid.trim()).status().unwrap();
@@ -250,4 +252,121 @@ fn a_job_array_survives_cancellation_and_kills_and_resubmission_finishes_it_iden
     assert!(e.to_string().contains("squeue"), "{e}");
     cluster("down");
     let _ = std::fs::remove_dir_all(&root);
+}
+
+/// `tessera sweep --executor slurm` gives the local executor's results.csv
+/// and run directories byte for byte (Slurm's directories also hold the
+/// done marker, which the in-process local executor does not write); a
+/// resume of a finished sweep submits nothing; `--dry-run` writes only the
+/// script and the task table; without `sbatch` on PATH nothing is created.
+fn sweep_through_slurm_equals_local(root: &Path) {
+    let tiny = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/tiny.ron");
+    // An unnamed struct: the sweep file's own name (`Sweep(`) is the
+    // planner's business.
+    let file = root.join("grid.ron");
+    std::fs::write(
+        &file,
+        format!(
+            r#"(
+    name: "grid",
+    base: "{}",
+    set: {{ "stop.max_iterations": 600 }},
+    vary: [
+        (path: "cell_types.epithelial.adhesion", values: List([10.0, 20.0])),
+        (path: "monte_carlo.temperature", values: Log(from: 0.5, to: 2.0, count: 2)),
+    ],
+    replicates: 1,
+    collect: ["final_energy", "acceptances"],
+)"#,
+            tiny.display()
+        ),
+    )
+    .unwrap();
+    let sweep = |args: &[&str]| {
+        let o = Command::new(TESSERA).arg("sweep").args(args).output().unwrap();
+        let text = format!(
+            "{:?}\n{}\n{}",
+            o.status.code(),
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr)
+        );
+        (o.status.code(), text)
+    };
+    let f = file.display().to_string();
+    let (local, slurm) = (root.join("grid-local"), root.join("grid-slurm"));
+    let (code, text) = sweep(&[&f, "--out", &local.display().to_string(), "--jobs", "2"]);
+    assert_eq!(code, Some(0), "{text}");
+    let s = slurm.display().to_string();
+    let (code, text) = sweep(&[
+        &f,
+        "--out",
+        &s,
+        "--executor",
+        "slurm",
+        "--throttle",
+        "2",
+        "--poll",
+        "0.5",
+    ]);
+    assert_eq!(code, Some(0), "{text}");
+    assert!(text.contains("submitted job"), "{text}");
+    let csv = |d: &Path| std::fs::read_to_string(d.join("results.csv")).unwrap();
+    assert_eq!(csv(&local), csv(&slurm), "results.csv: local and Slurm differ");
+    assert_eq!(csv(&local).lines().count(), 5, "a header and four runs");
+    for e in std::fs::read_dir(local.join("runs")).unwrap().flatten() {
+        let other = slurm.join("runs").join(e.file_name());
+        let without_marker = |d: &Path| {
+            files_of(d)
+                .into_iter()
+                .filter(|(n, _)| n != "done.json")
+                .collect::<Vec<_>>()
+        };
+        assert!(
+            without_marker(&e.path()) == without_marker(&other),
+            "{} differs between the executors",
+            e.path().display()
+        );
+    }
+    // Finished: a resume submits nothing and rewrites the same results.
+    let (code, text) = sweep(&["--resume", &s, "--executor", "slurm", "--poll", "0.5"]);
+    assert_eq!(code, Some(0), "{text}");
+    assert!(!text.contains("submitted job"), "{text}");
+    assert_eq!(csv(&local), csv(&slurm));
+    // A dry run writes the script and the table, and runs nothing.
+    let dry = root.join("grid-dry");
+    let (code, text) = sweep(&[
+        &f,
+        "--out",
+        &dry.display().to_string(),
+        "--executor",
+        "slurm",
+        "--dry-run",
+    ]);
+    assert_eq!(code, Some(0), "{text}");
+    assert!(
+        dry.join("sweep.sbatch").is_file() && dry.join("tasks.tsv").is_file(),
+        "{text}"
+    );
+    assert!(
+        !dry.join("results.csv").exists() && !dry.join("runs").exists(),
+        "{text}"
+    );
+    // No sbatch on PATH: exit 2 before anything is written.
+    let none = root.join("grid-nosbatch");
+    let o = Command::new(TESSERA)
+        .args([
+            "sweep",
+            &f,
+            "--out",
+            &none.display().to_string(),
+            "--executor",
+            "slurm",
+        ])
+        .env("PATH", root)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("sbatch") && err.contains("PATH"), "{err}");
+    assert!(!none.exists(), "no directory is created");
 }
