@@ -91,10 +91,10 @@ fn every_problem_of_a_sweep_is_reported_with_its_position_before_anything_runs()
     assert_eq!(o.status.code(), Some(2), "{t}");
     let p = path.display().to_string();
     for want in [
-        format!("{p}:5:18: vary[0].path: `cell_types.epithelial.adhesoin`: no such cell-type field"),
-        format!("{p}:6:53: vary[1].values: an empty range: `count` must be ≥ 1"),
-        format!("{p}:7:45: vary[2].values: `fate_cycle.cycle` takes a whole number ≥ 0, got 10.5"),
-        format!("{p}:10:17: replicates: zero replicates"),
+        format!("{p}:5:10: vary[0].path: `cell_types.epithelial.adhesoin`: no such cell-type field"),
+        format!("{p}:6:43: vary[1].values: an empty range: `count` must be ≥ 1"),
+        format!("{p}:7:36: vary[2].values: `fate_cycle.cycle` takes a whole number ≥ 0, got 10.5"),
+        format!("{p}:10:5: replicates: zero replicates"),
         format!("{p}:11:15: collect[0]: `n_cels` is not a value of summary.json"),
         format!(
             "{p}:11:25: collect[1]: the base scenario has no observer `speed`; it has `shape_statistics`"
@@ -120,7 +120,7 @@ fn every_problem_of_a_sweep_is_reported_with_its_position_before_anything_runs()
     assert_eq!(o.status.code(), Some(2), "{t}");
     assert!(
         t.contains(&format!(
-            "{}:2:61: vary[0].values: cell_types.epithelial.stiffness:",
+            "{}:2:52: vary[0].values: cell_types.epithelial.stiffness:",
             bad_point.display()
         )) && t.contains("(at cell_types.epithelial.stiffness = -3)"),
         "{t}"

@@ -7,9 +7,9 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use tessera_core::registry::ParamValue;
 
-/// A whole sweep file.
+/// A whole sweep file, written `Sweep(...)`.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(rename = "Sweep", deny_unknown_fields)]
 pub struct SweepFile {
     /// Name; also the default output directory `runs/<name>`.
     pub name: String,
