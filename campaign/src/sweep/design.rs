@@ -57,13 +57,13 @@ pub fn grid(sizes: &[usize]) -> Vec<Vec<usize>> {
 /// `n` points of a Latin hypercube in [0, 1)^dims, drawn with `seed`.
 pub fn latin_hypercube(n: usize, dims: usize, seed: u64) -> Vec<Vec<f64>> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut out = vec![vec![0.0; dims]; n];
-    for j in 0..dims {
+    let mut out = vec![Vec::with_capacity(dims); n];
+    for _ in 0..dims {
         let mut perm: Vec<usize> = (0..n).collect();
         perm.shuffle(&mut rng);
-        for (i, p) in perm.into_iter().enumerate() {
+        for (point, p) in out.iter_mut().zip(perm) {
             let jitter: f64 = rng.random();
-            out[i][j] = (p as f64 + jitter) / n as f64;
+            point.push((p as f64 + jitter) / n as f64);
         }
     }
     out
