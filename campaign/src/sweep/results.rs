@@ -252,27 +252,23 @@ fn chart(plan: &Plan, r: &Results, k: usize) -> Option<String> {
             let xs: Vec<f64> = pts.iter().map(|p| p.0).collect();
             let log_x = xs.first().is_some_and(|&a| a > 0.0)
                 && xs.last().zip(xs.first()).is_some_and(|(b, a)| b / a >= 20.0);
-            let mut series = vec![Series::line(
-                "mean over seeds",
-                PALETTE[0],
-                pts.iter().map(|p| (p.0, p.1)).collect(),
-            )
-            .with_markers()];
+            let mut series = vec![
+                Series::new("mean over seeds", pts.iter().map(|p| (p.0, p.1)).collect())
+                    .colour(PALETTE[0])
+                    .every_marker(),
+            ];
             if seeds > 1 {
-                series.push(
-                    Series::line(
-                        "mean ± 1 sd",
-                        PALETTE[0],
-                        pts.iter().map(|p| (p.0, p.1 + p.2)).collect(),
-                    )
-                    .dashed()
-                    .with_width(1.0),
-                );
-                series.push(
-                    Series::line("", PALETTE[0], pts.iter().map(|p| (p.0, p.1 - p.2)).collect())
-                        .dashed()
-                        .with_width(1.0),
-                );
+                // One legend entry for the two dashed lines of the spread.
+                series.push(Series::key("mean ± 1 sd").colour(PALETTE[0]).dashed().width(1.0));
+                for sign in [1.0, -1.0] {
+                    series.push(
+                        Series::new("", pts.iter().map(|p| (p.0, p.1 + sign * p.2)).collect())
+                            .colour(PALETTE[0])
+                            .dashed()
+                            .width(1.0)
+                            .no_markers(),
+                    );
+                }
             }
             Some(
                 Chart {
