@@ -4,9 +4,10 @@
 //! division probabilities for one fate cycle; the engine draws the random
 //! numbers, marks cells, runs the transition and edits the tessellation.
 
-use crate::cell::{CellRecord, Mechanics};
-use crate::geometry::{CellGeometry, Vec2};
+use crate::cell::{CellRecord, CellType, Mechanics};
+use crate::geometry::{CellGeometry, CellId, Tessellation, Vec2};
 use crate::quantity::Quantities;
+use crate::status::FateStatus;
 
 /// What a rule decides for one cell in one cycle.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -50,6 +51,79 @@ pub struct FateContext<'a> {
     /// Each energy term's contribution to the cell's energy (ε) if the engine
     /// maintains [`Quantities::TERM_ENERGIES`], else `None`.
     pub term_energies: Option<&'a [f64]>,
+    /// The rest of the tissue (the neighbours' records, fate states and
+    /// positions, the current means); set by the engine's fate cycle, `None`
+    /// in a context made with [`FateContext::new`].
+    pub tissue: Option<FateTissue<'a>>,
+}
+
+/// The tissue around a cell while the fate cycle tests it: what a rule may
+/// read about the other cells (the neighbours across the edges of
+/// `FateContext::geometry`) and the tissue as a whole now.
+#[derive(Clone, Copy)]
+pub struct FateTissue<'a> {
+    tessellation: &'a Tessellation,
+    records: &'a [Option<CellRecord>],
+    types: &'a [CellType],
+    status: &'a [FateStatus],
+    protected_until: &'a [u64],
+    /// Means of area, perimeter and shape index over the real (non-phantom)
+    /// cells at this cycle (they follow the tissue; `FateContext::means` are fixed).
+    pub current_means: ReferenceMeans,
+    /// Real (non-phantom) cells at this cycle.
+    pub real_cells: usize,
+}
+
+impl<'a> FateTissue<'a> {
+    /// The engine's view (built once per fate cycle).
+    pub(crate) fn new(
+        tessellation: &'a Tessellation,
+        records: &'a [Option<CellRecord>],
+        types: &'a [CellType],
+        status: &'a [FateStatus],
+        protected_until: &'a [u64],
+        current_means: ReferenceMeans,
+        real_cells: usize,
+    ) -> Self {
+        FateTissue {
+            tessellation,
+            records,
+            types,
+            status,
+            protected_until,
+            current_means,
+            real_cells,
+        }
+    }
+    /// The record of a live cell, `None` for an id not alive.
+    pub fn record(&self, id: CellId) -> Option<&'a CellRecord> {
+        self.records.get(id as usize).and_then(Option::as_ref)
+    }
+    /// Whether a live cell is a phantom (false for an id not alive).
+    pub fn is_phantom(&self, id: CellId) -> bool {
+        self.record(id)
+            .and_then(|r| self.types.get(r.cell_type as usize))
+            .is_some_and(|t| t.phantom)
+    }
+    /// The fate status of a cell (`Normal` for an unknown id).
+    pub fn status(&self, id: CellId) -> FateStatus {
+        self.status
+            .get(id as usize)
+            .copied()
+            .unwrap_or(FateStatus::Normal)
+    }
+    /// Until when (acceptances) a newborn cell cannot be marked for death.
+    pub fn protected_until(&self, id: CellId) -> u64 {
+        self.protected_until.get(id as usize).copied().unwrap_or(0)
+    }
+    /// Generator position of a live cell (µm).
+    pub fn position(&self, id: CellId) -> Option<Vec2> {
+        self.tessellation.position(id)
+    }
+    /// The tessellation (positions and polygons of every cell).
+    pub fn tessellation(&self) -> &'a Tessellation {
+        self.tessellation
+    }
 }
 
 impl<'a> FateContext<'a> {
@@ -71,7 +145,14 @@ impl<'a> FateContext<'a> {
             reference_area,
             centroid: None,
             term_energies: None,
+            tissue: None,
         }
+    }
+
+    /// The same context with the rest of the tissue.
+    pub fn with_tissue(mut self, tissue: FateTissue<'a>) -> Self {
+        self.tissue = Some(tissue);
+        self
     }
 
     /// The same context with the optional quantities filled in.

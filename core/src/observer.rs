@@ -120,6 +120,16 @@ pub trait Observer: Send {
     fn restore_state(&mut self, _state: &PluginState) -> Result<(), String> {
         Ok(())
     }
+    /// Names of the per-cell quantities this observer reports, to colour
+    /// pictures by (`output.colour`). Default: none.
+    fn cell_quantities(&self) -> Vec<String> {
+        Vec::new()
+    }
+    /// Quantity `index` of [`Observer::cell_quantities`] for every live cell,
+    /// in `Tessellation::ids` order (`NaN` where it has none).
+    fn cell_values(&self, _ctx: &ObserverContext<'_>, _index: usize) -> Vec<f64> {
+        Vec::new()
+    }
     /// The per-cell quantities this observer reads ([`crate::quantity`]).
     /// Default: none. The run loop asks the engine to maintain the union of
     /// its observers' needs before the run starts

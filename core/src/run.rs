@@ -363,7 +363,8 @@ pub fn run_from<S: RunSink>(
         emit(engine, observers, &mut st.last_sample, &mut buf, sink)?;
     }
     if let Some(msg) = &failure {
-        tracing::error!("stopping: {msg}");
+        // The caller reports it (`RunReport::failure`); logged here only in detail.
+        tracing::debug!("stopping: {msg}");
     }
     Ok(RunReport {
         reason,

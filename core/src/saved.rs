@@ -49,6 +49,14 @@ impl PluginState {
     pub fn decode<T: DeserializeOwned>(&self) -> Result<T, CheckpointError> {
         postcard::from_bytes(&self.0).map_err(|e| CheckpointError::Codec(e.to_string()))
     }
+    /// Bytes a plugin encoded itself (a library observer's state).
+    pub fn from_bytes(bytes: Vec<u8>) -> PluginState {
+        PluginState(bytes)
+    }
+    /// The bytes.
+    pub fn as_bytes(&self) -> &[u8] {
+        &self.0
+    }
     /// Size in bytes.
     pub fn len(&self) -> usize {
         self.0.len()

@@ -7,7 +7,7 @@
 
 use super::{Engine, EngineError};
 use crate::cell::CellRecord;
-use crate::fate::{FateConfig, FateContext, FateEvent, FateRule, FateSetup, ReferenceMeans};
+use crate::fate::{FateConfig, FateContext, FateEvent, FateRule, FateSetup, FateTissue, ReferenceMeans};
 use crate::geometry::{CellId, Vec2};
 use crate::status::{FateCounts, FateStatus};
 use rand::RngExt;
@@ -108,6 +108,19 @@ impl Engine {
             .unwrap_or(FateStatus::Normal)
     }
 
+    /// The relaxed means `X_m` the rule compares against, if a rule is attached.
+    pub fn reference_means(&self) -> Option<ReferenceMeans> {
+        self.fate.as_ref().map(|f| f.means)
+    }
+
+    /// Until when (acceptances) a newborn cell cannot be marked for death (0 without a rule).
+    pub fn protected_until(&self, id: CellId) -> u64 {
+        self.fate
+            .as_ref()
+            .and_then(|f| f.protected_until.get(id as usize).copied())
+            .unwrap_or(0)
+    }
+
     /// The real (non-phantom) cell count when the rule was attached.
     pub fn initial_population(&self) -> usize {
         self.fate
@@ -178,6 +191,9 @@ impl Engine {
         let Some(mut f) = self.fate.take() else { return };
         f.counts.cycles += 1;
         let mut marked: Vec<(CellId, FateEvent)> = Vec::new();
+        // The tissue as every rule call of this cycle sees it (reads only; no random numbers).
+        let current = ReferenceMeans::of_cells(&self.tess, |id| !self.is_phantom(id));
+        let real = self.real_population();
         for &id in self.tess.ids() {
             // Phantoms are never tested: they never die or divide.
             if f.status[id as usize] != FateStatus::Normal || self.is_phantom(id) {
@@ -196,14 +212,24 @@ impl Engine {
                 &f.means,
                 self.reference_area,
             )
-            .with_quantities(self.centroid(id), self.term_energies(id));
+            .with_quantities(self.centroid(id), self.term_energies(id))
+            .with_tissue(FateTissue::new(
+                &self.tess,
+                &self.records,
+                &self.types,
+                &f.status,
+                &f.protected_until,
+                current,
+                real,
+            ));
             let p = f.rule.probabilities(&ctx);
             if let Some(problem) = p.problem() {
                 // Mark nothing in this cycle: the tissue stays as it was.
                 let msg = f.rule.failure().unwrap_or_else(|| {
                     format!("fate rule returned {problem} (cell {id}, acceptance {now}); probabilities are not clamped")
                 });
-                tracing::error!("{msg}");
+                // Reported once, by whoever runs the engine (the run's failure).
+                tracing::debug!("{msg}");
                 self.failure = Some(msg);
                 self.fate = Some(f);
                 return;
