@@ -1,11 +1,12 @@
 //! Test doubles for Tessera's own tests (feature `test-doubles`).
 
-use super::{parse_config, AREA_SPRING, CLOCK, MEAN_AGE};
-use serde::Deserialize;
+use super::{AREA_SPRING, CLOCK, MEAN_AGE};
+use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicU64, Ordering};
+use tessera_abi::config::{parse, Config};
 use tessera_abi::{
-    EnergyInput, EnergyObject, Entry, FateInput, FateObject, FateOutput, ObserverInput, ObserverObject,
-    Plugin, UserEnergyTerm, UserFateRule, UserObserver,
+    CellView, EnergyInput, EnergyObject, Entry, FateObject, FateOutput, ObserverObject, ObserverView, Plugin,
+    Tissue, UserEnergyTerm, UserFateRule, UserObserver,
 };
 
 /// The example's models plus the test doubles.
@@ -14,32 +15,32 @@ pub struct WithDoubles;
 impl Plugin for WithDoubles {
     const FATE_RULES: &'static [Entry<FateObject>] = &[
         CLOCK,
-        Entry {
-            name: "panicking",
-            description: "test double: panics once now ≥ config.at",
-            build: build_panicking,
-        },
-        Entry {
-            name: "invalid",
-            description: "test double: returns config.death, config.division",
-            build: build_invalid,
-        },
+        Entry::raw(
+            "panicking",
+            "test double: panics once now ≥ config.at",
+            build_panicking,
+        ),
+        Entry::raw(
+            "invalid",
+            "test double: returns config.death, config.division",
+            build_invalid,
+        ),
     ];
     const ENERGY_TERMS: &'static [Entry<EnergyObject>] = &[
         AREA_SPRING,
-        Entry {
-            name: "panicking",
-            description: "test double: panics after config.calls calls",
-            build: build_panicking_energy,
-        },
+        Entry::raw(
+            "panicking",
+            "test double: panics after config.calls calls",
+            build_panicking_energy,
+        ),
     ];
     const OBSERVERS: &'static [Entry<ObserverObject>] = &[
         MEAN_AGE,
-        Entry {
-            name: "panicking",
-            description: "test double: panics at the sample with acceptances ≥ config.at",
-            build: build_panicking_observer,
-        },
+        Entry::raw(
+            "panicking",
+            "test double: panics at the sample with acceptances ≥ config.at",
+            build_panicking_observer,
+        ),
     ];
 }
 
@@ -49,18 +50,18 @@ pub fn tessera_plugin_root() -> tessera_abi::TesseraPlugin_Ref {
     tessera_abi::root_module::<WithDoubles>()
 }
 
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Serialize, Deserialize, Default)]
 struct At {
     at: u64,
 }
+impl Config for At {}
 
 struct Panicking(u64);
 
 impl UserFateRule for Panicking {
-    fn probabilities(&self, cell: &FateInput) -> Result<FateOutput, String> {
-        if cell.now >= self.0 {
-            panic!("deliberate test panic at acceptance {}", cell.now);
+    fn probabilities(&self, _cell: &CellView<'_>, tissue: &Tissue) -> Result<FateOutput, String> {
+        if tissue.now >= self.0 {
+            panic!("deliberate test panic at acceptance {}", tissue.now);
         }
         Ok(FateOutput {
             death: 0.0,
@@ -70,19 +71,19 @@ impl UserFateRule for Panicking {
 }
 
 fn build_panicking(config: &str) -> Result<FateObject, String> {
-    let c: At = parse_config(config)?;
+    let c: At = parse(config)?;
     Ok(FateObject::new(Panicking(c.at)))
 }
 
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Serialize, Deserialize, Default)]
 struct Invalid {
     death: f64,
     division: f64,
 }
+impl Config for Invalid {}
 
 impl UserFateRule for Invalid {
-    fn probabilities(&self, _cell: &FateInput) -> Result<FateOutput, String> {
+    fn probabilities(&self, _cell: &CellView<'_>, _tissue: &Tissue) -> Result<FateOutput, String> {
         Ok(FateOutput {
             death: self.death,
             division: self.division,
@@ -92,14 +93,14 @@ impl UserFateRule for Invalid {
 
 fn build_invalid(config: &str) -> Result<FateObject, String> {
     // `NaN` is written `NaN` in RON.
-    Ok(FateObject::new(parse_config::<Invalid>(config)?))
+    Ok(FateObject::new(parse::<Invalid>(config)?))
 }
 
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Serialize, Deserialize, Default)]
 struct Calls {
     calls: u64,
 }
+impl Config for Calls {}
 
 struct PanickingEnergy {
     after: u64,
@@ -116,7 +117,7 @@ impl UserEnergyTerm for PanickingEnergy {
 }
 
 fn build_panicking_energy(config: &str) -> Result<EnergyObject, String> {
-    let c: Calls = parse_config(config)?;
+    let c: Calls = parse(config)?;
     Ok(EnergyObject::new(PanickingEnergy {
         after: c.calls,
         calls: AtomicU64::new(0),
@@ -129,7 +130,10 @@ impl UserObserver for PanickingObserver {
     fn columns(&self) -> Vec<String> {
         vec!["doomed".to_string()]
     }
-    fn sample(&mut self, input: &ObserverInput<'_>) -> Result<Vec<f64>, String> {
+    fn save_state(&self) -> Result<Option<Vec<u8>>, String> {
+        Ok(None)
+    }
+    fn sample(&mut self, input: &ObserverView<'_>) -> Result<Vec<f64>, String> {
         if input.acceptances >= self.0 {
             panic!("deliberate test panic in an observer");
         }
@@ -138,6 +142,6 @@ impl UserObserver for PanickingObserver {
 }
 
 fn build_panicking_observer(config: &str) -> Result<ObserverObject, String> {
-    let c: At = parse_config(config)?;
+    let c: At = parse(config)?;
     Ok(ObserverObject::new(PanickingObserver(c.at)))
 }
