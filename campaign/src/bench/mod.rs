@@ -163,7 +163,7 @@ fn time_fate_calls(
 pub fn fate_calls(a: &BenchOptions) -> Option<Result<Vec<FateCallRow>, tessera_loader::DylibError>> {
     let path = a.plugin.as_ref()?;
     let dylib = match tessera_loader::fate_rule(path, "clock", "()") {
-        Ok(r) => r,
+        Ok(r) => r.model,
         Err(e) => return Some(Err(e)),
     };
     let reps = if a.quick { 200 } else { 2_000 };
