@@ -89,6 +89,7 @@ fn maximal(initial: Initial, scheme: Scheme, means: MeansSpec) -> Scenario {
         name: "model".into(),
         params: ParamMap::default(),
         config: Some(ron::value::RawValue::from_boxed_ron("(a: 1)".into()).expect("valid RON")),
+        sha256: Some("0".repeat(64)),
     };
     Scenario {
         name: "n".into(),
@@ -99,6 +100,7 @@ fn maximal(initial: Initial, scheme: Scheme, means: MeansSpec) -> Scenario {
             name: "box_walls".into(),
             params,
             config: None,
+            sha256: None,
         },
         cell_types: [(
             "t".to_string(),
@@ -149,6 +151,7 @@ fn maximal(initial: Initial, scheme: Scheme, means: MeansSpec) -> Scenario {
             pictures: false,
             checkpoint_every: 1,
             checkpoint_after_seconds: 0.0,
+            colour: Some("sides".into()),
         },
     }
 }

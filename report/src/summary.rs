@@ -3,7 +3,7 @@
 //! ([`take_msd_curves`]), and read back ([`observer_summaries`]); and the
 //! text of `final.state.json` ([`state_json`]).
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use tessera_core::engine::{Engine, Stats};
@@ -44,6 +44,47 @@ pub struct Summary {
     pub n_cells: usize,
     /// Each observer's `summary()` pairs, keyed by observer name.
     pub observers: BTreeMap<String, BTreeMap<String, f64>>,
+    /// Every model from a plugin library: its file, the file's SHA-256 and
+    /// its resolved config (absent when the run uses none).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub plugins: Vec<PluginLibrary>,
+    /// Plugin libraries that had changed when the run was resumed and were
+    /// accepted (`tessera resume --accept-changed-plugin`); absent when none.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub plugin_changes: Vec<PluginChange>,
+}
+
+/// A model from a plugin library, as `summary.json` records it.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct PluginLibrary {
+    /// The scenario field of the reference (`fate`, `energy[3]`, `observers[2]`).
+    pub field: String,
+    /// The model's name in the library.
+    pub name: String,
+    /// The library file (absolute).
+    pub path: String,
+    /// SHA-256 of the file (lowercase hex).
+    pub sha256: String,
+    /// The interface version the library implements.
+    pub interface_version: u32,
+    /// The model's config with every default filled in (RON).
+    pub config: String,
+}
+
+/// A plugin library that changed between a run's start (or an earlier
+/// resume) and a resume that accepted it.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct PluginChange {
+    /// The scenario field of the reference.
+    pub field: String,
+    /// The library file (absolute).
+    pub path: String,
+    /// SHA-256 before.
+    pub sha256_before: String,
+    /// SHA-256 after.
+    pub sha256_after: String,
+    /// Acceptances at the checkpoint the run continued from with the changed library (0: from the start).
+    pub from_acceptance: u64,
 }
 
 /// Build the summary of a finished run.
@@ -92,6 +133,8 @@ pub fn summarize(
         reference_area: engine.reference_area(),
         n_cells: engine.tessellation().len(),
         observers: obs,
+        plugins: Vec::new(),
+        plugin_changes: Vec::new(),
     }
 }
 

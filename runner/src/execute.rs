@@ -2,6 +2,7 @@
 //! ([`prepare`]) and run from the start or from a checkpoint ([`execute`]),
 //! then every end-of-run file.
 
+use crate::plugins::{check_colour, colour_values, records};
 use crate::sink::{csv_header, RunDirSink};
 use crate::{RunError, RunOutcome};
 use std::fs::File;
@@ -26,6 +27,10 @@ pub(crate) struct Prepared {
     pub(crate) observer_names: Vec<String>,
     pub(crate) run_config: tessera_core::run::RunConfig,
     pub(crate) fate_label: String,
+    /// The scenario's library models (for `summary.json`).
+    pub(crate) libraries: Vec<tessera_scenario::LibraryModel>,
+    /// Libraries accepted as changed by resumes of this run (for `summary.json`).
+    pub(crate) plugin_changes: Vec<tessera_report::summary::PluginChange>,
 }
 
 pub(crate) fn prepare(loaded: Loaded) -> Result<Prepared, RunError> {
@@ -43,8 +48,12 @@ pub(crate) fn prepare(loaded: Loaded) -> Result<Prepared, RunError> {
         fate_cycle,
         reference_means,
         run_config,
+        libraries,
         ..
     } = loaded;
+    if let Some(name) = &resolved.output.colour {
+        check_colour(name, &observers).map_err(RunError::Colour)?;
+    }
     let mut engine = Engine::new(setup)?;
     tessera_scenario::attach_fate(&mut engine, fate, fate_is_none, fate_cycle, reference_means)?;
     Ok(Prepared {
@@ -55,6 +64,8 @@ pub(crate) fn prepare(loaded: Loaded) -> Result<Prepared, RunError> {
         observer_names,
         run_config,
         fate_label,
+        libraries,
+        plugin_changes: Vec::new(),
     })
 }
 
@@ -76,17 +87,28 @@ pub(crate) fn execute(
         observer_names,
         run_config,
         fate_label,
+        libraries,
+        plugin_changes,
     } = prepared;
     let pictures = resolved.output.pictures;
-    let picture =
-        |engine: &Engine, label: &str| tessera_report::tissue::render(engine, &resolved.name, label);
+    let colour = resolved.output.colour.clone();
+    let picture = |engine: &Engine, observers: &[Box<dyn Observer>], label: &str| {
+        let values = colour
+            .as_deref()
+            .and_then(|c| colour_values(engine, observers, c));
+        let colouring = colour
+            .as_deref()
+            .zip(values.as_deref())
+            .map(|(name, values)| tessera_report::tissue::Colouring { name, values });
+        tessera_report::tissue::render_coloured(engine, &resolved.name, label, colouring.as_ref())
+    };
     let ts_path = out_dir.join(files::TIMESERIES);
     let (resume_state, csv) = match from {
         None => {
             if pictures {
                 write_atomic(
                     &out_dir.join(files::INITIAL_SVG),
-                    picture(&engine, "initial").as_bytes(),
+                    picture(&engine, &observers, "initial").as_bytes(),
                 )?;
             }
             let mut csv = File::create(&ts_path).map_err(io_err(&ts_path))?;
@@ -158,6 +180,8 @@ pub(crate) fn execute(
             Some(rest) => format!("{fate_label} returned {rest}"),
             None => f.clone(),
         });
+    summary.plugins = records(&libraries);
+    summary.plugin_changes = plugin_changes;
     if let Some(csv) = tessera_report::summary::take_msd_curves(&mut summary.observers) {
         write_atomic(&out_dir.join(files::MSD_CSV), csv.as_bytes())?;
     }
@@ -168,15 +192,21 @@ pub(crate) fn execute(
     if pictures {
         write_atomic(
             &out_dir.join(files::FINAL_SVG),
-            picture(&engine, "final").as_bytes(),
+            picture(&engine, &observers, "final").as_bytes(),
         )?;
     }
     for (name, svg) in run_plots::from_run_dir(out_dir) {
         write_atomic(&out_dir.join(name), svg.as_bytes())?;
     }
-    // Everything is written: the run no longer needs resuming.
-    remove_if_present(&out_dir.join(files::CHECKPOINT))?;
-    remove_if_present(&out_dir.join(files::RESUME))?;
+    if let Some(failure) = summary.failure.clone() {
+        // Stopped by a plugin: the checkpoint stays, so that the run can go
+        // on from it with a fixed library (`tessera resume --accept-changed-plugin`).
+        crate::mark_stopped(out_dir, &failure, &summary.plugin_changes)?;
+    } else {
+        // Everything is written: the run no longer needs resuming.
+        remove_if_present(&out_dir.join(files::CHECKPOINT))?;
+        remove_if_present(&out_dir.join(files::RESUME))?;
+    }
     Ok(RunOutcome {
         summary,
         iterations_this_call: report.iterations - done_before,

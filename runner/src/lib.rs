@@ -28,6 +28,7 @@
 //! ```
 
 mod execute;
+mod plugins;
 mod sink;
 
 use execute::{execute, prepare};
@@ -57,6 +58,9 @@ pub enum RunError {
     /// The run directory cannot be resumed.
     #[error("cannot resume: {0}")]
     Resume(String),
+    /// `output.colour` names no per-cell quantity of the run.
+    #[error("{0}")]
+    Colour(String),
 }
 
 impl RunError {
@@ -64,7 +68,7 @@ impl RunError {
     pub fn is_bad_input(&self) -> bool {
         match self {
             RunError::Output(e) => e.is_bad_input(),
-            RunError::Engine(_) | RunError::Resume(_) => true,
+            RunError::Engine(_) | RunError::Resume(_) | RunError::Colour(_) => true,
         }
     }
 }
@@ -77,6 +81,52 @@ struct ResumeInfo {
     version: u32,
     /// Directory the scenario's relative paths (state files, plugin libraries) resolve against.
     base_dir: PathBuf,
+    /// Set when a plugin stopped the run (`plugin_failed`): what failed. The
+    /// checkpoint is kept; `resume` continues only with a changed library,
+    /// when asked (`ResumeOptions::accept_changed_plugin`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    stopped: Option<String>,
+    /// Libraries accepted as changed by earlier resumes (for `summary.json`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    plugin_changes: Vec<tessera_report::summary::PluginChange>,
+}
+
+/// How [`resume_with`] treats plugin libraries that changed since the run started.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ResumeOptions {
+    /// Continue with a library whose SHA-256 changed (recorded in
+    /// `summary.json`'s `plugin_changes`); without it such a resume is
+    /// refused. A run stopped by a plugin (`plugin_failed`) is resumed only
+    /// with this and a changed library.
+    pub accept_changed_plugin: bool,
+}
+
+fn write_resume_info(dir: &Path, info: &ResumeInfo) -> Result<(), RunError> {
+    let mut json = serde_json::to_string_pretty(info).unwrap_or_default();
+    json.push('\n');
+    write_atomic(&dir.join(files::RESUME), json.as_bytes())?;
+    Ok(())
+}
+
+fn read_resume_info(dir: &Path) -> Option<ResumeInfo> {
+    let text = std::fs::read_to_string(dir.join(files::RESUME)).ok()?;
+    serde_json::from_str(&text)
+        .ok()
+        .filter(|i: &ResumeInfo| i.format == RESUME_FORMAT && i.version == 1)
+}
+
+/// Record in the resume file that a plugin stopped the run in `dir`.
+pub(crate) fn mark_stopped(
+    dir: &Path,
+    failure: &str,
+    changes: &[tessera_report::summary::PluginChange],
+) -> Result<(), RunError> {
+    let Some(mut info) = read_resume_info(dir) else {
+        return Ok(());
+    };
+    info.stopped = Some(failure.to_string());
+    info.plugin_changes = changes.to_vec();
+    write_resume_info(dir, &info)
 }
 
 const RESUME_FORMAT: &str = "tessera-resume";
@@ -127,10 +177,10 @@ pub fn run(
         format: RESUME_FORMAT.into(),
         version: 1,
         base_dir,
+        stopped: None,
+        plugin_changes: Vec::new(),
     };
-    let mut json = serde_json::to_string_pretty(&info).unwrap_or_default();
-    json.push('\n');
-    write_atomic(&out_dir.join(files::RESUME), json.as_bytes())?;
+    write_resume_info(out_dir, &info)?;
     write_atomic(&out_dir.join(files::RESOLVED), prepared.resolved_text.as_bytes())?;
     // A stale checkpoint of an earlier run in a --force'd directory must not be resumed.
     remove_if_present(&out_dir.join(files::CHECKPOINT))?;
@@ -145,7 +195,33 @@ pub fn is_resumable(dir: &Path) -> bool {
 /// Continue the run in `dir` that was interrupted (killed, crashed, power
 /// lost): from its last checkpoint if it wrote one, else from the start. The
 /// finished run's files are byte-identical to those of an uninterrupted run.
+/// A plugin library that changed since the run started is refused.
 pub fn resume(dir: &Path, progress: impl FnMut(&Sample) -> bool) -> Result<RunOutcome, RunError> {
+    resume_with(dir, ResumeOptions::default(), progress)
+}
+
+fn describe_changes(changes: &[tessera_report::summary::PluginChange]) -> String {
+    changes
+        .iter()
+        .map(|c| {
+            format!(
+                "the plugin library {} ({}) changed since the run started: SHA-256 {} then, {} now",
+                c.path, c.field, c.sha256_before, c.sha256_after
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+/// [`resume`], and with `options.accept_changed_plugin` also with plugin
+/// libraries that changed since the run started — the way to continue a run
+/// that a plugin stopped (`plugin_failed`) once the plugin is fixed; the
+/// summary records every library accepted so (`plugin_changes`).
+pub fn resume_with(
+    dir: &Path,
+    options: ResumeOptions,
+    progress: impl FnMut(&Sample) -> bool,
+) -> Result<RunOutcome, RunError> {
     let info_path = dir.join(files::RESUME);
     let text = match std::fs::read_to_string(&info_path) {
         Ok(t) => t,
@@ -171,17 +247,50 @@ pub fn resume(dir: &Path, progress: impl FnMut(&Sample) -> bool) -> Result<RunOu
         .ok_or_else(|| RunError::Resume(format!("{} is not a {RESUME_FORMAT} file", info_path.display())))?;
     let resolved_path = dir.join(files::RESOLVED);
     let resolved_text = std::fs::read_to_string(&resolved_path).map_err(io_err(&resolved_path))?;
-    let loaded = tessera_scenario::load_str(
+    let before = tessera_scenario::parse_str(&resolved_text, &resolved_path)
+        .map_err(|e| RunError::Resume(e.to_string()))?;
+    // Resolved with the libraries as they are now; their hashes are compared below.
+    let loaded = tessera_scenario::load_str_edited(
         &resolved_text,
         &resolved_path,
         &info.base_dir,
-        &tessera_scenario::Overrides::default(),
         &tessera_plugins::builtin_registry(),
+        plugins::unpin,
     )
     .map_err(|e| RunError::Resume(e.to_string()))?;
+    let mut changes = plugins::changes(&before, &loaded.resolved, &loaded.libraries);
+    let d = dir.display();
+    let again = format!("or start again: `tessera run <your scenario> --out {d} --force`");
+    if let Some(failure) = &info.stopped {
+        if changes.is_empty() {
+            return Err(RunError::Resume(format!(
+                "the run in {d} stopped because {failure}; its plugin libraries are unchanged, so it \
+                 would stop the same way. Fix the plugin and rebuild it; then \
+                 `tessera resume --accept-changed-plugin {d}` continues from the last checkpoint with \
+                 the fixed library; {again}"
+            )));
+        }
+        if !options.accept_changed_plugin {
+            return Err(RunError::Resume(format!(
+                "the run in {d} stopped because {failure}, and {}. To continue from the last \
+                 checkpoint with the changed library: `tessera resume --accept-changed-plugin {d}` \
+                 (summary.json records it); {again}",
+                describe_changes(&changes)
+            )));
+        }
+    } else if !changes.is_empty() && !options.accept_changed_plugin {
+        return Err(RunError::Resume(format!(
+            "{}. A run continues bit for bit only with the libraries it started with: rebuild the \
+             library it was, {again}, or continue with the changed library anyway: \
+             `tessera resume --accept-changed-plugin {d}` (summary.json records it)",
+            describe_changes(&changes)
+        )));
+    }
     remove_stale_temporaries(dir)?;
     let mut prepared = prepare(loaded)?;
-    if prepared.resolved_text != resolved_text {
+    let mut same = prepared.resolved.clone();
+    plugins::pin_like(&mut same, &before);
+    if same.to_ron() != resolved_text {
         return Err(RunError::Resume(format!(
             "{} resolves differently with this build of tessera (its defaults changed); \
              the run cannot be continued bit for bit: start it again",
@@ -215,5 +324,28 @@ pub fn resume(dir: &Path, progress: impl FnMut(&Sample) -> bool) -> Result<RunOu
             Some((state, extra.csv_len))
         }
     };
+    let at = prepared.engine.stats().accepted;
+    for c in &mut changes {
+        c.from_acceptance = at;
+    }
+    let mut all = info.plugin_changes.clone();
+    all.extend(changes.iter().cloned());
+    if !changes.is_empty() {
+        tracing::warn!(
+            "continuing with a changed plugin library: {}",
+            describe_changes(&changes)
+        );
+        // From here on the run belongs to the scenario with the new hashes.
+        write_atomic(&resolved_path, prepared.resolved_text.as_bytes())?;
+        write_resume_info(
+            dir,
+            &ResumeInfo {
+                stopped: None,
+                plugin_changes: all.clone(),
+                ..info
+            },
+        )?;
+    }
+    prepared.plugin_changes = all;
     execute(prepared, dir, from, progress)
 }

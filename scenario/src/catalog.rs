@@ -54,3 +54,61 @@ pub fn plugin_catalog(registry: &Registry) -> String {
     o.push_str(&crate::fields::fields_text());
     o
 }
+
+/// What a plugin library offers (`tessera plugins --library FILE`): its
+/// file, hash and interface version, then each model with its config's
+/// fields, defaults, units and meanings.
+pub fn library_catalog(d: &tessera_loader::LibraryDescription) -> String {
+    let mut o = String::new();
+    let _ = writeln!(o, "{}", d.file.path.display());
+    let _ = writeln!(
+        o,
+        "  interface version {}, sha256 {}",
+        d.interface_version, d.file.sha256
+    );
+    let mut current = "";
+    for m in &d.models {
+        if m.kind != current {
+            let _ = writeln!(o, "\n{}s:", m.kind);
+            current = m.kind;
+        }
+        let _ = writeln!(o, "  {:<22} {}", m.name, m.description);
+        match &m.params {
+            None => {
+                let _ = writeln!(
+                    o,
+                    "      (parameters not described: the model reads its config itself{})",
+                    if d.interface_version < 2 {
+                        "; built against interface version 1"
+                    } else {
+                        ""
+                    }
+                );
+            }
+            Some(p) if p.is_empty() => {
+                let _ = writeln!(o, "      (no parameters)");
+            }
+            Some(params) => {
+                for p in params {
+                    let unit = if p.unit.is_empty() || p.unit == "1" {
+                        String::new()
+                    } else {
+                        format!(" {}", p.unit)
+                    };
+                    let doc = if p.doc.is_empty() {
+                        String::new()
+                    } else {
+                        format!(": {}", p.doc)
+                    };
+                    let _ = writeln!(o, "      {:<16} default {}{unit}{doc}", p.name, p.default);
+                }
+            }
+        }
+    }
+    let _ = writeln!(
+        o,
+        "\nin a scenario: plugin(path: \"{}\", name: \"<name>\", config: (<field>: <value>, …)); a field left out takes its default",
+        d.file.path.display()
+    );
+    o
+}

@@ -98,10 +98,12 @@ pub const FIELDS: &[FieldDoc] = &[
     f("output.pictures", Some("true"), "bool", "write `initial.svg` and `final.svg`"),
     f("output.checkpoint_every", Some("100000"), "acceptances", "acceptances between checkpoints (`checkpoint.bin`, for `tessera resume`); 0 turns them off"),
     f("output.checkpoint_after_seconds", Some("60"), "s", "wall time before the first checkpoint: shorter runs write none; 0 checkpoints from the start; ≥ 0"),
+    f("output.colour", Some("None"), "—", "colour the pictures' cells by a per-cell quantity (`sides`, `neighbours`, `age`, …, or one an observer reports) instead of the shape index"),
     f("<plugin>.name", None, "—", "a registered plugin name (see the plugin tables), or a model's name in a library"),
     f("<plugin>.params", Some("()"), "—", "parameters of a built-in, `(width: 300.0)`; missing ones take their defaults"),
     f("<plugin>.path", Some("None"), "—", "a plugin library file (relative to the scenario's directory); makes the reference a library model"),
     f("<plugin>.config", Some("None"), "—", "configuration of a library model, handed to it as RON text"),
+    f("<plugin>.sha256", Some("None"), "—", "SHA-256 the library file must have; the resolved scenario records it, and a changed library is refused"),
 ];
 
 /// The field table as text, one field a line (for `tessera plugins`).

@@ -59,5 +59,5 @@ pub use model::{
     Stop, TypeAssignment, TypeSpec, MAX_CELLS, MAX_CELLS_REASON,
 };
 pub use params::ParamMap;
-pub use resolve::{attach_fate, Loaded};
+pub use resolve::{attach_fate, LibraryModel, Loaded};
 pub use set::{PathKind, SetError};

@@ -107,6 +107,10 @@ pub struct PluginRef {
     /// Configuration of a library model, handed to it as RON text; it validates it itself.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub config: Option<Box<ron::value::RawValue>>,
+    /// SHA-256 the library file must have (lowercase hex); the resolved
+    /// scenario records it, and a library that changed is refused.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sha256: Option<String>,
 }
 
 impl PluginRef {
@@ -117,6 +121,7 @@ impl PluginRef {
             name: name.to_string(),
             params: ParamMap::default(),
             config: None,
+            sha256: None,
         }
     }
     /// The `none` fate rule.
@@ -249,7 +254,7 @@ pub struct ConvergenceSpec {
 }
 
 /// Output options.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct OutputOptions {
     /// Iterations between time-series rows, ≥ 1.
@@ -265,6 +270,11 @@ pub struct OutputOptions {
     /// runs shorter than this write none. 0 checkpoints from the start.
     #[serde(default = "default_checkpoint_after")]
     pub checkpoint_after_seconds: f64,
+    /// Colour the pictures' cells by this per-cell quantity (`sides`,
+    /// `neighbours`, `age`, … or a per-cell quantity an observer reports)
+    /// instead of the shape index; `None`: the shape index.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub colour: Option<String>,
 }
 
 fn default_sample_every() -> u64 {
@@ -287,6 +297,7 @@ impl Default for OutputOptions {
             pictures: true,
             checkpoint_every: default_checkpoint_every(),
             checkpoint_after_seconds: default_checkpoint_after(),
+            colour: None,
         }
     }
 }

@@ -38,6 +38,26 @@ pub struct Loaded {
     pub run_config: RunConfig,
     /// Directory the scenario's relative paths were resolved against.
     pub base_dir: PathBuf,
+    /// Every model from a plugin library, in scenario order (energy, fate, observers).
+    pub libraries: Vec<LibraryModel>,
+}
+
+/// A model from a plugin library, as a reproducible run records it.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct LibraryModel {
+    /// The scenario field of the reference (`fate`, `energy[3]`, `observers[2]`).
+    pub field: String,
+    /// The model's name in the library.
+    pub name: String,
+    /// The library file, absolute, symbolic links resolved.
+    pub path: PathBuf,
+    /// SHA-256 of the file (lowercase hex).
+    pub sha256: String,
+    /// The interface version the library implements.
+    pub interface_version: u32,
+    /// The model's config with every default filled in (as the plugin
+    /// resolved it; for a plugin that reads its config itself, as written).
+    pub config: String,
 }
 
 impl fmt::Debug for Loaded {
@@ -74,6 +94,7 @@ impl Scenario {
             })
         };
         let mut resolved = self.clone();
+        let mut libraries = Vec::new();
 
         // Name: used as a directory name.
         if self.name.is_empty() {
@@ -117,6 +138,8 @@ impl Scenario {
                 Some((path, config)) => dylib_model(
                     tessera_loader::energy_term(&path, &r.name, config),
                     &field,
+                    &mut resolved.energy[i],
+                    &mut libraries,
                     &mut push,
                 ),
                 None => resolve_plugin(
@@ -145,6 +168,8 @@ impl Scenario {
             Some((path, config)) => dylib_model(
                 tessera_loader::fate_rule(&path, &self.fate.name, config),
                 "fate",
+                &mut resolved.fate,
+                &mut libraries,
                 &mut push,
             ),
             None => resolve_plugin(
@@ -180,6 +205,8 @@ impl Scenario {
                 Some((path, config)) => dylib_model(
                     tessera_loader::observer(&path, &r.name, config),
                     &field,
+                    &mut resolved.observers[i],
+                    &mut libraries,
                     &mut push,
                 ),
                 None => resolve_plugin(
@@ -335,6 +362,7 @@ impl Scenario {
             fate_cycle: self.fate_cycle,
             reference_means: self.reference_means,
             base_dir: base_dir.to_path_buf(),
+            libraries,
             run_config: RunConfig {
                 max_iterations: self.stop.max_iterations,
                 max_acceptances: self.stop.max_acceptances,
@@ -410,15 +438,53 @@ fn library<'a>(
     }
 }
 
-/// A built library model, or its error pushed at the field it is about.
+/// A built library model, recorded (its file's hash and its resolved config
+/// go into the resolved scenario and `libraries`), or its errors pushed at
+/// the fields they are about. A `sha256` the scenario pins must match.
 fn dylib_model<T>(
-    built: Result<T, tessera_loader::DylibError>,
+    built: Result<tessera_loader::Built<T>, tessera_loader::DylibError>,
     field: &str,
+    resolved: &mut PluginRef,
+    libraries: &mut Vec<LibraryModel>,
     push: &mut impl FnMut(String, String),
 ) -> Option<T> {
-    built
-        .map_err(|e| push(format!("{field}.{}", e.field()), e.to_string()))
-        .ok()
+    let b = match built {
+        Ok(b) => b,
+        Err(e) => {
+            for (sub, message) in e.problems() {
+                push(format!("{field}.{sub}"), message);
+            }
+            return None;
+        }
+    };
+    if let Some(pinned) = &resolved.sha256 {
+        if *pinned != b.file.sha256 {
+            push(
+                format!("{field}.sha256"),
+                format!(
+                    "{}: the library changed: its SHA-256 is {}, the scenario expects {pinned} \
+                     (rebuild the library it was, or remove `sha256` to accept this one)",
+                    b.file.path.display(),
+                    b.file.sha256
+                ),
+            );
+            return None;
+        }
+    }
+    resolved.sha256 = Some(b.file.sha256.clone());
+    match ron::value::RawValue::from_boxed_ron(b.resolved_config.clone().into_boxed_str()) {
+        Ok(raw) => resolved.config = Some(raw),
+        Err(e) => tracing::warn!("the resolved config of {field} is not RON ({e}); kept as written"),
+    }
+    libraries.push(LibraryModel {
+        field: field.to_string(),
+        name: resolved.name.clone(),
+        path: b.file.path,
+        sha256: b.file.sha256,
+        interface_version: b.interface_version,
+        config: b.resolved_config,
+    });
+    Some(b.model)
 }
 
 /// Look a plugin up, check its parameters, build it; fill the resolved params.
