@@ -32,6 +32,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("tessera-abi", &[]),
     ("tessera-plugins", &["tessera-core"]),
     ("clock_fate", &["tessera-abi"]),
+    ("contact_inhibition", &["tessera-abi"]),
     ("tessera-loader", &["tessera-core", "tessera-abi"]),
     (
         "tessera-scenario",
