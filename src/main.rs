@@ -8,6 +8,7 @@ use std::process::ExitCode;
 
 mod bench;
 mod fit;
+mod plugins;
 mod progress;
 mod reproduce;
 mod rheology;
@@ -33,14 +34,20 @@ enum Command {
     Resume {
         /// The run directory (`--out` of the interrupted `tessera run`).
         dir: PathBuf,
+        /// Continue even though a plugin library changed since the run started
+        /// (e.g. fixed after it stopped the run with `plugin_failed`); summary.json records it.
+        #[arg(long)]
+        accept_changed_plugin: bool,
     },
     /// Check a scenario and report every problem.
     Validate {
         /// The scenario file (RON).
         scenario: PathBuf,
     },
-    /// List every plugin with its parameters, and the cell-type fields.
-    Plugins,
+    /// List every plugin with its parameters, and the cell-type fields (or what a plugin library offers).
+    Plugins(plugins::PluginsArgs),
+    /// Write a ready plugin crate (a rule skeleton, a test, a scenario that loads it).
+    NewPlugin(plugins::NewPluginArgs),
     /// Measure Monte Carlo throughput on one core (proposals/s, spade at N = 10³…10⁵ and kinetic to 10⁶, full-rebuild baseline).
     Bench(bench::BenchArgs),
     /// Fit the five viscoelastic models of Table 2 to an energy trace (CSV) and write fit.json and fit.svg.
@@ -84,8 +91,10 @@ fn init_tracing(verbose: u8) {
         _ => "trace",
     };
     let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new(default));
+    use std::io::IsTerminal as _;
     let _ = tracing_subscriber::fmt()
         .with_env_filter(filter)
+        .with_ansi(std::io::stderr().is_terminal())
         .with_writer(std::io::stderr)
         .with_target(false)
         .try_init();
@@ -106,19 +115,17 @@ fn main() -> ExitCode {
     init_tracing(cli.verbose);
     match cli.command {
         Command::Run(args) => run::run(args),
-        Command::Resume { dir } => run::resume(&dir),
+        Command::Resume {
+            dir,
+            accept_changed_plugin,
+        } => run::resume(&dir, accept_changed_plugin),
         Command::Validate { scenario } => run::validate(&scenario),
         Command::Bench(args) => bench::run(&args),
         Command::Fit(args) => fit::run(&args),
         Command::Rheology { command } => rheology::run(command),
         Command::Reproduce(args) => reproduce::run(&args),
         Command::Sweep(args) => sweep::run(&args),
-        Command::Plugins => {
-            print!(
-                "{}",
-                tessera_scenario::catalog::plugin_catalog(&tessera_plugins::builtin_registry())
-            );
-            ExitCode::SUCCESS
-        }
+        Command::Plugins(args) => plugins::list(&args),
+        Command::NewPlugin(args) => plugins::new_plugin(&args),
     }
 }

@@ -25,6 +25,10 @@ pub struct RunArgs {
     /// Write into an existing non-empty output directory.
     #[arg(long)]
     force: bool,
+    /// Colour the pictures' cells by this per-cell quantity (`sides`, `neighbours`, `age`, …, or one an
+    /// observer reports) instead of the shape index; overrides output.colour.
+    #[arg(long, value_name = "QUANTITY")]
+    colour: Option<String>,
 }
 
 /// Check a scenario and print what it holds.
@@ -62,12 +66,16 @@ pub fn run(args: RunArgs) -> ExitCode {
         seed: args.seed,
         max_iterations: args.iterations,
     };
-    let loaded = match scenario::load_with(&args.scenario, &overrides, &tessera_plugins::builtin_registry()) {
-        Ok(l) => l,
-        Err(e) => {
-            return fail(&e, true);
-        }
-    };
+    let mut loaded =
+        match scenario::load_with(&args.scenario, &overrides, &tessera_plugins::builtin_registry()) {
+            Ok(l) => l,
+            Err(e) => {
+                return fail(&e, true);
+            }
+        };
+    if args.colour.is_some() {
+        loaded.resolved.output.colour = args.colour.clone();
+    }
     let out = args
         .out
         .clone()
@@ -88,7 +96,7 @@ pub fn run(args: RunArgs) -> ExitCode {
 }
 
 /// Continue an interrupted run.
-pub fn resume(dir: &Path) -> ExitCode {
+pub fn resume(dir: &Path, accept_changed_plugin: bool) -> ExitCode {
     // The bar's length is read from the resolved scenario when it exists; a
     // missing one is reported by `resume` itself.
     let max = std::fs::read_to_string(dir.join(tessera_report::files::RESOLVED))
@@ -96,7 +104,10 @@ pub fn resume(dir: &Path) -> ExitCode {
         .and_then(|t| ron::from_str::<scenario::Scenario>(&t).ok())
         .map_or(0, |s| s.stop.max_iterations);
     let bar = run_progress_bar(max);
-    let result = tessera_runner::resume(dir, |s| {
+    let options = tessera_runner::ResumeOptions {
+        accept_changed_plugin,
+    };
+    let result = tessera_runner::resume_with(dir, options, |s| {
         bar.set_position(s.iteration);
         bar.set_message(format!("acc {} · E {:.2} ε", s.acceptances, s.energy));
         true
