@@ -60,6 +60,7 @@ mod objects;
 mod root;
 pub mod state;
 mod traits;
+pub mod v1;
 mod view;
 
 pub use abi_stable;

@@ -286,7 +286,7 @@ unsafe extern "C" fn drop_box<T>(this: *mut c_void) {
 
 /// The interface-1 slot of an interface-2 rule: a host of interface 1
 /// refuses interface-2 plugins before it could call it.
-unsafe extern "C" fn fate_probabilities_v1<T: UserFateRule>(
+unsafe extern "C" fn fate_probabilities_v1(
     _this: *const c_void,
     _input: &FateInput,
 ) -> AbiResult<FateOutput> {
@@ -326,7 +326,7 @@ unsafe extern "C" fn observer_columns<T: UserObserver>(this: *const c_void) -> A
     guarded(|| Ok(o.columns().into_iter().map(RString::from).collect()))
 }
 
-unsafe extern "C" fn observer_sample_v1<T: UserObserver>(
+unsafe extern "C" fn observer_sample_v1(
     _this: *mut c_void,
     _input: &ObserverInput<'_>,
 ) -> AbiResult<RVec<f64>> {
@@ -335,7 +335,7 @@ unsafe extern "C" fn observer_sample_v1<T: UserObserver>(
     ))
 }
 
-unsafe extern "C" fn observer_summary_v1<T: UserObserver>(
+unsafe extern "C" fn observer_summary_v1(
     _this: *const c_void,
     _input: &ObserverInput<'_>,
 ) -> AbiResult<SummaryPairs> {
@@ -407,7 +407,7 @@ impl<T: UserFateRule> Shims<T> {
     abi_stable::staticref! {
         const FATE_WM: WithMetadata<FateVTable> = WithMetadata::new(FateVTable {
             drop_object: drop_box::<T>,
-            probabilities: fate_probabilities_v1::<T>,
+            probabilities: fate_probabilities_v1,
             probabilities_v2: fate_probabilities::<T>,
             needs: fate_needs::<T>,
         })
@@ -430,8 +430,8 @@ impl<T: UserObserver> Shims<T> {
         const OBSERVER_WM: WithMetadata<ObserverVTable> = WithMetadata::new(ObserverVTable {
             drop_object: drop_box::<T>,
             columns: observer_columns::<T>,
-            sample: observer_sample_v1::<T>,
-            summary: observer_summary_v1::<T>,
+            sample: observer_sample_v1,
+            summary: observer_summary_v1,
             sample_v2: observer_sample::<T>,
             summary_v2: observer_summary::<T>,
             needs: observer_needs::<T>,

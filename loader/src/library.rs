@@ -132,15 +132,29 @@ pub fn open(path: &Path) -> Result<(Library, LibraryFile), DylibError> {
             .map(|s| *s)
             .map_err(|_| DylibError::NotAPlugin(path.to_path_buf()))?;
     let header = header.upgrade().map_err(|e| incompatible(e.to_string()))?;
-    let module = header.init_root_module::<TesseraPlugin_Ref>().map_err(|e| {
-        let (short, full) = crate::incompatible::summarize(&e);
-        tracing::info!("the full layout comparison of {}:\n{full}", path.display());
-        incompatible(format!(
-            "{short}; {} (the full comparison is logged with -v)",
-            rebuild_hint()
-        ))
-    })?;
+    // A library of interface 2, or else one of interface 1 (its prefix types
+    // have fewer fields, which abi_stable checks against the frozen v1 types).
+    let (module, shape) = match header.init_root_module::<TesseraPlugin_Ref>() {
+        Ok(m) => (m, 2),
+        Err(e) => match header.init_root_module::<tessera_abi::v1::TesseraPlugin_Ref>() {
+            Ok(m) => (tessera_abi::v1::upgrade(m), 1),
+            Err(_) => {
+                let (short, full) = crate::incompatible::summarize(&e);
+                tracing::info!("the full layout comparison of {}:\n{full}", path.display());
+                return Err(incompatible(format!(
+                    "{short}; {} (the full comparison is logged with -v)",
+                    rebuild_hint()
+                )));
+            }
+        },
+    };
     let version = module.interface_version();
+    if shape == 1 && version != 1 {
+        return Err(incompatible(format!(
+            "its root module has the shape of interface version 1 but claims version {version}; {}",
+            rebuild_hint()
+        )));
+    }
     if !(OLDEST_INTERFACE_VERSION..=INTERFACE_VERSION).contains(&version) {
         return Err(incompatible(format!(
             "it implements interface version {version}, this tessera implements versions {OLDEST_INTERFACE_VERSION} to {INTERFACE_VERSION}; {}",
