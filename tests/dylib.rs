@@ -12,8 +12,16 @@ use tessera_core::state::TissueState;
 struct Libs {
     clock: PathBuf,
     doubles: PathBuf,
+    /// The doubles with the `panicking` rule fixed (feature `doubles-fixed`).
+    doubles_fixed: PathBuf,
     wrong_version: PathBuf,
     wrong_layout: PathBuf,
+    /// The frozen interface-1 build of the clock plugin (tests/fixtures/plugin-v1).
+    v1_clock: PathBuf,
+    /// The contact_inhibition example.
+    contact: PathBuf,
+    /// The target directory the plugins are built in.
+    target_dir: PathBuf,
 }
 
 fn libs() -> &'static Libs {
@@ -30,14 +38,24 @@ fn libs() -> &'static Libs {
         std::fs::create_dir_all(&out).unwrap();
         let so = |name: &str| out.join(format!("lib{name}.so"));
         // The default build last, so that <profile>/libclock_fate.so is the real plugin afterwards.
-        for (features, name) in [
-            ("wrong-version", "wrong_version"),
-            ("wrong-layout", "wrong_layout"),
-            ("test-doubles", "doubles"),
-            ("", "clock"),
+        // The frozen version-1 plugin is its own workspace (same target directory, so the
+        // registry crates are shared); its package is `clock_fate_v1`, so its file has its own name.
+        for (package, features, name) in [
+            ("tests/fixtures/plugin-v1/Cargo.toml", "", "v1_clock"),
+            ("contact_inhibition", "", "contact_inhibition"),
+            ("clock_fate", "wrong-version", "wrong_version"),
+            ("clock_fate", "wrong-layout", "wrong_layout"),
+            ("clock_fate", "doubles-fixed", "doubles_fixed"),
+            ("clock_fate", "test-doubles", "doubles"),
+            ("clock_fate", "", "clock"),
         ] {
             let mut cmd = Command::new(env!("CARGO"));
-            cmd.args(["build", "--quiet", "-p", "clock_fate", "--target-dir"])
+            cmd.args(["build", "--quiet"]);
+            match package.strip_suffix("Cargo.toml") {
+                Some(_) => cmd.args(["--manifest-path", package, "-p", "clock_fate_v1"]),
+                None => cmd.args(["-p", package]),
+            };
+            cmd.arg("--target-dir")
                 .arg(&target_dir)
                 .current_dir(env!("CARGO_MANIFEST_DIR"));
             if release {
@@ -47,14 +65,23 @@ fn libs() -> &'static Libs {
                 cmd.args(["--features", features]);
             }
             let o = cmd.output().unwrap();
-            assert!(o.status.success(), "building clock_fate: {}", text(&o));
-            std::fs::copy(profile_dir.join("libclock_fate.so"), so(name)).unwrap();
+            assert!(o.status.success(), "building {package} {features}: {}", text(&o));
+            let built = match package {
+                "contact_inhibition" => "libcontact_inhibition.so",
+                "clock_fate" => "libclock_fate.so",
+                _ => "libclock_fate_v1.so",
+            };
+            std::fs::copy(profile_dir.join(built), so(name)).unwrap();
         }
         Libs {
             clock: so("clock"),
             doubles: so("doubles"),
+            doubles_fixed: so("doubles_fixed"),
             wrong_version: so("wrong_version"),
             wrong_layout: so("wrong_layout"),
+            v1_clock: so("v1_clock"),
+            contact: so("contact_inhibition"),
+            target_dir,
         }
     })
 }
@@ -176,9 +203,14 @@ fn dylib_rule_equals_the_builtin_rule_bit_for_bit() {
     let dylib = run(&scenario(&dylib_fate(&libs.clock, "clock", CLOCK_CONFIG), "", ""));
     assert!(builtin.output.status.success(), "{}", text(&builtin.output));
     assert!(dylib.output.status.success(), "{}", text(&dylib.output));
-    for f in ["final.state.json", "timeseries.csv", "summary.json"] {
+    for f in ["final.state.json", "timeseries.csv"] {
         assert!(read(&builtin, f) == read(&dylib, f), "{f} differs");
     }
+    // summary.json also: the library's record (`plugins`) apart.
+    let mut s = summary(&dylib);
+    assert_eq!(s["plugins"][0]["name"], "clock");
+    s.as_object_mut().unwrap().remove("plugins");
+    assert_eq!(s, summary(&builtin));
     // The rule really acted: both deaths and divisions happened.
     let pop = &summary(&dylib)["observers"]["population"];
     let (deaths, divisions) = (
@@ -293,15 +325,31 @@ fn load_failures_are_clear_errors_at_the_scenario_line() {
     .expect("a system libm to use as a shared library that is not a plugin");
     let missing = dir.path().join("libmissing.so");
     let cases: Vec<(String, &str, &str)> = vec![
-        (dylib_fate(&missing, "clock", ""), "fate.path", "no such plugin library"),
-        (dylib_fate(&fake, "clock", ""), "fate.path", "not a shared library"),
-        (dylib_fate(&libm, "clock", ""), "fate.path", "not a Tessera plugin"),
+        (
+            dylib_fate(&missing, "clock", ""),
+            "fate.path",
+            "no such plugin library",
+        ),
+        (
+            dylib_fate(&fake, "clock", ""),
+            "fate.path",
+            "not a shared library",
+        ),
+        (
+            dylib_fate(&libm, "clock", ""),
+            "fate.path",
+            "not a Tessera plugin",
+        ),
         (
             dylib_fate(&libs.wrong_version, "clock", ""),
             "fate.path",
-            "implements interface version 2, this tessera implements version 1",
+            "implements interface version 3, this tessera implements versions 1 to 2",
         ),
-        (dylib_fate(&libs.wrong_layout, "clock", ""), "fate.path", "incompatible plugin interface"),
+        (
+            dylib_fate(&libs.wrong_layout, "clock", ""),
+            "fate.path",
+            "incompatible plugin interface",
+        ),
         (
             dylib_fate(&libs.clock, "clockwork", ""),
             "fate.name",
@@ -309,10 +357,19 @@ fn load_failures_are_clear_errors_at_the_scenario_line() {
         ),
         (
             dylib_fate(&libs.clock, "clock", "lifespan: -5, max_division: 2"),
-            "fate.config",
-            "`max_division` must be in [0, 1], got 2; `lifespan` must be > 0 and finite (acceptances), got -5",
+            "fate.config.lifespan",
+            "`lifespan` must be > 0 and finite (acceptances), got -5",
         ),
-        (dylib_fate(&libs.clock, "clock", "lifespn: 3"), "fate.config", "lifespn"),
+        (
+            dylib_fate(&libs.clock, "clock", "lifespan: -5, max_division: 2"),
+            "fate.config.max_division",
+            "`max_division` must be in [0, 1], got 2",
+        ),
+        (
+            dylib_fate(&libs.clock, "clock", "lifespn: 3"),
+            "fate.config.lifespn",
+            "`lifespn` is not a field of this config; the fields are: division_age,",
+        ),
     ];
     for (fate, field, message) in cases {
         let text = scenario(&fate, "", "");
@@ -325,9 +382,12 @@ fn load_failures_are_clear_errors_at_the_scenario_line() {
             "want {at} {field} {message:?} in\n{err}"
         );
     }
-    // The wrong-layout message comes from abi_stable's layout check and names the field.
+    // The wrong-layout message comes from abi_stable's layout check and names the type and what differs.
     let (_, err, _) = validate(&scenario(&dylib_fate(&libs.wrong_layout, "clock", ""), "", ""));
-    assert!(err.contains("interface_version"), "{err}");
+    assert!(
+        err.contains("type `TesseraPlugin`") && err.contains("mismatched package"),
+        "{err}"
+    );
     // A name of the wrong kind, and several problems at once, all reported together.
     let text = scenario(
         &dylib_fate(&libs.clock, "clock", "death_rate: 7"),
@@ -520,4 +580,384 @@ fn the_engine_rejects_invalid_probabilities_of_any_rule() {
         "{msg}"
     );
     assert_eq!(e.stats().accepted, 40);
+}
+
+// ---------------------------------------------------------------------------
+// Interface version 2 (issue 21)
+// ---------------------------------------------------------------------------
+
+fn path_of(p: &Path) -> String {
+    p.display().to_string()
+}
+
+/// One column of `timeseries.csv`.
+fn column(r: &Run, name: &str) -> Vec<f64> {
+    let csv = String::from_utf8(read(r, "timeseries.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let k = header
+        .iter()
+        .position(|h| *h == name)
+        .unwrap_or_else(|| panic!("no column {name} in {header:?}"));
+    csv.lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(k).unwrap().parse().unwrap())
+        .collect()
+}
+
+fn sha256sum(p: &Path) -> String {
+    let o = Command::new("sha256sum")
+        .arg(p)
+        .output()
+        .expect("sha256sum (coreutils)");
+    assert!(o.status.success(), "{}", text(&o));
+    String::from_utf8_lossy(&o.stdout)
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .to_string()
+}
+
+/// A version-1 plugin (the frozen build of tests/fixtures/plugin-v1) loads
+/// and runs exactly as the version-2 build of the same rule.
+#[test]
+fn a_version_1_plugin_still_loads_and_runs_bit_for_bit() {
+    let libs = libs();
+    let observers = |lib: &Path| format!(", plugin(path: {:?}, name: \"mean_age\")", path_of(lib));
+    let v1 = run(&scenario(
+        &dylib_fate(&libs.v1_clock, "clock", CLOCK_CONFIG),
+        "",
+        &observers(&libs.v1_clock),
+    ));
+    let v2 = run(&scenario(
+        &dylib_fate(&libs.clock, "clock", CLOCK_CONFIG),
+        "",
+        &observers(&libs.clock),
+    ));
+    for r in [&v1, &v2] {
+        assert!(r.output.status.success(), "{}", text(&r.output));
+    }
+    assert!(
+        summary(&v2)["observers"]["population"]["deaths"]
+            .as_f64()
+            .unwrap()
+            > 0.0
+    );
+    assert!(read(&v1, "final.state.json") == read(&v2, "final.state.json"));
+    assert!(read(&v1, "timeseries.csv") == read(&v2, "timeseries.csv"));
+    let versions: Vec<u64> = [&v1, &v2]
+        .iter()
+        .map(|r| summary(r)["plugins"][0]["interface_version"].as_u64().unwrap())
+        .collect();
+    assert_eq!(versions, [1, 2]);
+}
+
+/// The contact inhibition example: a rule that reads the neighbour count
+/// through interface 2, its observer, and its shipped scenario.
+#[test]
+fn contact_inhibition_reads_the_neighbour_count() {
+    let libs = libs();
+    let rule = |max: u32| {
+        dylib_fate(
+            &libs.contact,
+            "contact_inhibition",
+            &format!("max_neighbours: {max}, division: 0.3"),
+        )
+    };
+    let observer = format!(
+        ", plugin(path: {:?}, name: \"neighbour_count\")",
+        path_of(&libs.contact)
+    );
+    // Every cell has at least one neighbouring cell: with max_neighbours 1 none may divide.
+    let none = run(&scenario(&rule(1), "", &observer));
+    let some = run(&scenario(&rule(100), "", &observer));
+    for r in [&none, &some] {
+        assert!(r.output.status.success(), "{}", text(&r.output));
+    }
+    let divisions = |r: &Run| {
+        summary(r)["observers"]["population"]["divisions"]
+            .as_f64()
+            .unwrap()
+    };
+    assert_eq!(divisions(&none), 0.0);
+    assert!(divisions(&some) > 0.0);
+    // A finite planar graph has mean degree below 6 (E ≤ 3V − 6); some cells, not all, touch the wall.
+    for (m, w) in column(&some, "mean_neighbours")
+        .iter()
+        .zip(column(&some, "wall_share"))
+    {
+        assert!(*m > 3.0 && *m < 6.0, "mean neighbour count {m}");
+        assert!(w > 0.0 && w < 1.0, "wall share {w}");
+    }
+    // The shipped scenario validates with the built library.
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("plugins/contact_inhibition");
+    let text = std::fs::read_to_string(dir.join("scenario.ron"))
+        .unwrap()
+        .replace(
+            "../../target/release/libcontact_inhibition.so",
+            &path_of(&libs.contact),
+        );
+    let (code, err, _) = validate(&text);
+    assert_eq!(code, 0, "{err}");
+}
+
+/// The resolved scenario and summary.json record the library's SHA-256
+/// and the plugin's config with its defaults, also when `config` is left out.
+#[test]
+fn runs_record_the_library_hash_and_the_resolved_config() {
+    let libs = libs();
+    let fate = format!(
+        "plugin(path: {:?}, name: \"contact_inhibition\")",
+        path_of(&libs.contact)
+    );
+    let r = run(&scenario(&fate, "", ""));
+    assert!(r.output.status.success(), "{}", text(&r.output));
+    let sha = sha256sum(&libs.contact);
+    let resolved = String::from_utf8(read(&r, "scenario.resolved.ron")).unwrap();
+    assert!(
+        resolved.contains(&format!("sha256: Some(\"{sha}\")")),
+        "{resolved}"
+    );
+    let config = "(max_neighbours: 6, division: 0.1, death: 0.5, small: 0.5, mean: current)";
+    assert!(resolved.contains(config), "{resolved}");
+    let s = summary(&r);
+    let p = &s["plugins"][0];
+    assert_eq!(p["field"], "fate");
+    assert_eq!(p["sha256"], sha.as_str());
+    assert_eq!(p["config"], config);
+    assert_eq!(p["interface_version"], 2);
+    // `tessera plugins --library` lists the same defaults.
+    let o = tessera(&["plugins", "--library", &path_of(&libs.contact)]);
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(
+        t.contains("contact_inhibition") && t.contains("neighbour_count"),
+        "{t}"
+    );
+    assert!(t.contains("max_neighbours") && t.contains(&sha), "{t}");
+}
+
+/// Config errors name the plugin's own field and say what was expected.
+#[test]
+fn config_errors_name_the_field_and_the_expected_kind() {
+    let libs = libs();
+    let fate = dylib_fate(
+        &libs.contact,
+        "contact_inhibition",
+        "max_neighbours: 6.5, mean: median, death: 2",
+    );
+    let (code, err, _) = validate(&scenario(&fate, "", ""));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("3 problems"), "{err}");
+    assert!(err.contains("fate.config.max_neighbours"), "{err}");
+    assert!(
+        err.contains("`max_neighbours` is `6.5`: expected a whole number"),
+        "{err}"
+    );
+    assert!(
+        err.contains("fate.config.mean") && err.contains("relaxed"),
+        "{err}"
+    );
+    assert!(err.contains("fate.config.death"), "{err}");
+    assert!(!err.contains("Expected comma"), "{err}");
+}
+
+/// Load errors are short and say what to do.
+#[test]
+fn load_errors_are_short_and_say_what_to_do() {
+    let libs = libs();
+    let dir = tempfile::tempdir().unwrap();
+    // A missing library: the resolved absolute path and a build hint.
+    let file = dir.path().join("s.ron");
+    std::fs::write(
+        &file,
+        scenario("plugin(path: \"nowhere/libmy_rule.so\", name: \"x\")", "", ""),
+    )
+    .unwrap();
+    let o = tessera(&["validate", &path_of(&file)]);
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    let abs = dir.path().canonicalize().unwrap().join("nowhere/libmy_rule.so");
+    assert!(
+        err.contains(&format!("{}: no such plugin library", abs.display())),
+        "{err}"
+    );
+    assert!(err.contains("cargo build --release"), "{err}");
+    // Not a library: the dynamic loader's own reason.
+    let fake = dir.path().join("libfake.so");
+    std::fs::write(&fake, "this is a text file, not a library\n").unwrap();
+    for f in [fake.clone(), PathBuf::from("/bin/ls")] {
+        let (code, err, _) = validate(&scenario(&dylib_fate(&f, "clock", ""), "", ""));
+        assert_eq!(code, 2, "{err}");
+        let reason = err
+            .split("not a shared library: ")
+            .nth(1)
+            .unwrap_or_else(|| panic!("{err}"));
+        assert!(
+            reason.trim().len() > "dlopen failed".len() && !reason.trim().starts_with("dlopen failed\n"),
+            "{err}"
+        );
+    }
+    // A layout mismatch: one short line naming the field, and what to do.
+    let (code, err, _) = validate(&scenario(&dylib_fate(&libs.wrong_layout, "clock", ""), "", ""));
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.len() < 1500 && err.lines().count() <= 4,
+        "{} bytes:\n{err}",
+        err.len()
+    );
+    assert!(err.contains("type `TesseraPlugin`"), "{err}");
+    assert!(err.contains("rebuild your plugin against tessera-abi"), "{err}");
+}
+
+/// A panic is reported once, with where it happened, and no colour codes
+/// reach a standard error that is not a terminal.
+#[test]
+fn a_panic_is_reported_once_without_colour_codes() {
+    let libs = libs();
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("s.ron");
+    std::fs::write(
+        &file,
+        scenario(&dylib_fate(&libs.doubles, "panicking", "at: 300"), "", ""),
+    )
+    .unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_tessera"))
+        .args(["run", &path_of(&file), "--out", &path_of(&dir.path().join("run"))])
+        .env_remove("RUST_LOG")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert_eq!(err.matches("deliberate test panic").count(), 1, "{err}");
+    assert!(err.contains("doubles.rs:"), "{err}");
+    assert!(!err.contains('\u{1b}'), "{err:?}");
+}
+
+/// A library observer that declares `TERM_ENERGIES` gets every cell's
+/// per-term energies (they sum to the total energy); one that does not gets none.
+#[test]
+fn library_observers_get_the_quantities_they_declare() {
+    let libs = libs();
+    let obs = |declare: bool| {
+        format!(
+            ", plugin(path: {:?}, name: \"term_energy_sum\", config: (declare: {declare}))",
+            path_of(&libs.doubles)
+        )
+    };
+    let fate = dylib_fate(&libs.clock, "clock", CLOCK_CONFIG);
+    let yes = run(&scenario(&fate, "", &obs(true)));
+    let no = run(&scenario(&fate, "", &obs(false)));
+    for r in [&yes, &no] {
+        assert!(r.output.status.success(), "{}", text(&r.output));
+    }
+    // Summation order differs (per cell then per term, vs. the engine's running total): 1e-9 relative.
+    for (sum, energy) in column(&yes, "term_energy_sum").iter().zip(column(&yes, "energy")) {
+        assert!((sum - energy).abs() <= 1e-9 * energy.abs(), "{sum} vs {energy}");
+    }
+    assert!(column(&no, "term_energy_sum").iter().all(|s| *s == 0.0));
+    // Declaring a quantity does not change the dynamics.
+    assert!(read(&yes, "final.state.json") == read(&no, "final.state.json"));
+}
+
+/// A run stopped by a plugin keeps its checkpoint (with the state of a
+/// library observer); `resume` refuses until the library is fixed and the
+/// user accepts it, then continues from the checkpoint bit for bit as a
+/// run with the fixed library from the start.
+#[test]
+fn a_run_stopped_by_a_plugin_resumes_with_the_fixed_library() {
+    let libs = libs();
+    let dir = tempfile::tempdir().unwrap();
+    let lib = dir.path().join("librule.so");
+    let text_with = |lib: &Path| {
+        scenario(
+            &dylib_fate(lib, "panicking", "at: 1500"),
+            "",
+            &format!(", plugin(path: {:?}, name: \"mean_age\")", path_of(lib)),
+        )
+        .replace(
+            "pictures: false)",
+            "pictures: false, checkpoint_every: 200, checkpoint_after_seconds: 0)",
+        )
+    };
+    // The reference: the fixed library from the start.
+    std::fs::copy(&libs.doubles_fixed, &lib).unwrap();
+    let reference = run(&text_with(&lib));
+    assert!(reference.output.status.success(), "{}", text(&reference.output));
+    // The broken library stops the run.
+    std::fs::copy(&libs.doubles, &lib).unwrap();
+    let broken = run(&text_with(&lib));
+    assert_eq!(broken.output.status.code(), Some(1), "{}", text(&broken.output));
+    assert_eq!(summary(&broken)["stop_reason"], "plugin_failed");
+    assert!(
+        broken.out.join("checkpoint.bin").exists(),
+        "the checkpoint was not kept"
+    );
+    let out = path_of(&broken.out);
+    // Unchanged library: refused, saying what to do.
+    let o = tessera(&["resume", &out]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("--accept-changed-plugin"), "{}", text(&o));
+    // Fixed, but not accepted: refused, naming the change.
+    std::fs::copy(&libs.doubles_fixed, &lib).unwrap();
+    let o = tessera(&["resume", &out]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("changed"), "{}", text(&o));
+    // Accepted: it continues from the checkpoint and ends as the reference did.
+    let o = tessera(&["resume", "--accept-changed-plugin", &out]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(read(&broken, "final.state.json") == read(&reference, "final.state.json"));
+    assert!(read(&broken, "timeseries.csv") == read(&reference, "timeseries.csv"));
+    let s = summary(&broken);
+    assert_eq!(s["stop_reason"], summary(&reference)["stop_reason"]);
+    let change = &s["plugin_changes"][0];
+    assert_eq!(change["sha256_before"], sha256sum(&libs.doubles).as_str());
+    assert_eq!(change["sha256_after"], sha256sum(&libs.doubles_fixed).as_str());
+    assert!(change["from_acceptance"].as_u64().unwrap() > 0, "{change}");
+    assert_eq!(
+        s["observers"]["mean_age"],
+        summary(&reference)["observers"]["mean_age"]
+    );
+}
+
+/// `tessera new-plugin` writes a crate outside the tree that builds against
+/// this checkout, passes its own tests, and runs with its scenario.
+#[test]
+fn new_plugin_scaffold_builds_and_runs_outside_the_tree() {
+    let libs = libs();
+    let dir = tempfile::tempdir().unwrap();
+    let krate = dir.path().join("my_rule");
+    let o = tessera(&["new-plugin", "my_rule", "--dir", &path_of(&krate)]);
+    assert!(o.status.success(), "{}", text(&o));
+    // The same dependency versions as this checkout, and its target directory, so
+    // nothing is downloaded or compiled twice.
+    std::fs::copy(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.lock"),
+        krate.join("Cargo.lock"),
+    )
+    .unwrap();
+    let cargo = |args: &[&str]| {
+        let o = Command::new(env!("CARGO"))
+            .args(args)
+            .arg("--target-dir")
+            .arg(&libs.target_dir)
+            .current_dir(&krate)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "cargo {args:?}: {}", text(&o));
+    };
+    cargo(&["build", "--quiet", "--lib"]);
+    cargo(&["test", "--quiet"]);
+    let built = libs.target_dir.join("debug/libmy_rule.so");
+    std::fs::create_dir_all(krate.join("target/release")).unwrap();
+    std::fs::copy(&built, krate.join("target/release/libmy_rule.so")).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_tessera"))
+        .args(["run", "scenario.ron", "--out", "runs/one", "--iterations", "3000"])
+        .current_dir(&krate)
+        .env("RUST_LOG", "off")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let s: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(krate.join("runs/one/summary.json")).unwrap()).unwrap();
+    assert_eq!(s["plugins"][0]["name"], "my_rule");
 }

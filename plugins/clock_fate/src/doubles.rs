@@ -5,8 +5,8 @@ use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicU64, Ordering};
 use tessera_abi::config::{parse, Config};
 use tessera_abi::{
-    CellView, EnergyInput, EnergyObject, Entry, FateObject, FateOutput, ObserverObject, ObserverView, Plugin,
-    Tissue, UserEnergyTerm, UserFateRule, UserObserver,
+    CellView, EnergyInput, EnergyObject, Entry, FateObject, FateOutput, Needs, ObserverObject, ObserverView,
+    Plugin, Tissue, UserEnergyTerm, UserFateRule, UserObserver,
 };
 
 /// The example's models plus the test doubles.
@@ -41,6 +41,11 @@ impl Plugin for WithDoubles {
             "test double: panics at the sample with acceptances ≥ config.at",
             build_panicking_observer,
         ),
+        Entry::raw(
+            "term_energy_sum",
+            "test double: the sum of every cell's term_energies (declares TERM_ENERGIES if config.declare)",
+            build_term_energy_sum,
+        ),
     ];
 }
 
@@ -60,7 +65,8 @@ struct Panicking(u64);
 
 impl UserFateRule for Panicking {
     fn probabilities(&self, _cell: &CellView<'_>, tissue: &Tissue) -> Result<FateOutput, String> {
-        if tissue.now >= self.0 {
+        // The `doubles-fixed` build is the same rule "fixed": it never panics.
+        if tissue.now >= self.0 && !cfg!(feature = "doubles-fixed") {
             panic!("deliberate test panic at acceptance {}", tissue.now);
         }
         Ok(FateOutput {
@@ -144,4 +150,42 @@ impl UserObserver for PanickingObserver {
 fn build_panicking_observer(config: &str) -> Result<ObserverObject, String> {
     let c: At = parse(config)?;
     Ok(ObserverObject::new(PanickingObserver(c.at)))
+}
+
+#[derive(Serialize, Deserialize, Default)]
+struct Declare {
+    declare: bool,
+}
+impl Config for Declare {}
+
+/// Column `term_energy_sum`: Σ over cells of Σ `term_energies` (0 when
+/// the engine maintains none, i.e. without the declaration).
+struct TermEnergySum(bool);
+
+impl UserObserver for TermEnergySum {
+    fn columns(&self) -> Vec<String> {
+        vec!["term_energy_sum".to_string()]
+    }
+    fn needs(&self) -> Needs {
+        if self.0 {
+            Needs::TERM_ENERGIES
+        } else {
+            Needs::NONE
+        }
+    }
+    fn save_state(&self) -> Result<Option<Vec<u8>>, String> {
+        Ok(None)
+    }
+    fn sample(&mut self, input: &ObserverView<'_>) -> Result<Vec<f64>, String> {
+        Ok(vec![input
+            .cells
+            .iter()
+            .map(|c| c.term_energies.iter().sum::<f64>())
+            .sum()])
+    }
+}
+
+fn build_term_energy_sum(config: &str) -> Result<ObserverObject, String> {
+    let c: Declare = parse(config)?;
+    Ok(ObserverObject::new(TermEnergySum(c.declare)))
 }
