@@ -26,7 +26,7 @@ use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
 mod fate_cycle;
-pub use crate::status::{FateCounts, FateStatus, Stats};
+pub use crate::status::{FateCounts, FateKind, FateStatus, Stats};
 
 /// How cells are picked for one proposal.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

@@ -3,14 +3,24 @@
 //! only defines the shape and converts.
 //!
 //! ```text
-//! { "format": "tessera-state", "version": 1,
+//! { "format": "tessera-state", "version": 2,
 //!   "domain": [[x, y], ...],            // µm, counter-clockwise
 //!   "reference_area": A0,               // µm²
 //!   "cell_types": { "<name>": { "stiffness": k, "adhesion": γ, "pressure": λ } },
 //!   "phantom_types": ["<name>", ...],   // optional; types flagged phantom
-//!   "cells": [ { "id", "x", "y", "type", "area", "perimeter", "energy", "parent", "birth" } ],
+//!   "cells": [ { "id", "x", "y", "type", "area", "perimeter", "energy", "parent", "birth",
+//!                "fate", "fate_ends",                    // version 2
+//!                "stiffness", "adhesion", "pressure" } ], // version 2: effective mechanics
 //!   "total_energy": E, "acceptances": n, "iterations": n }
 //! ```
+//!
+//! Version 2 adds, per cell, its fate state (`normal`, `dying`, `dividing`,
+//! `protected`), the acceptance at which that state ends, and the effective
+//! mechanics the energy was computed with (a dying cell's pressure is
+//! `fate_cycle.dying_pressure`, a dividing cell's stiffness and adhesion are
+//! scaled): with them, `total_energy` is Eq. 1 evaluated from the file alone.
+//! Version 1 files (no such fields) are still read; their cells are normal
+//! with their type's mechanics.
 
 use crate::cell::{CellRecord, CellType, CellTypeId, Mechanics};
 use crate::engine::Engine;
@@ -20,8 +30,12 @@ use std::collections::BTreeMap;
 
 /// The value of the `format` key.
 pub const STATE_FORMAT: &str = "tessera-state";
-/// The current `version`.
-pub const STATE_VERSION: u32 = 1;
+/// The current `version` (written).
+pub const STATE_VERSION: u32 = 2;
+/// The versions this build reads.
+pub const STATE_VERSIONS_READ: &[u32] = &[1, 2];
+
+pub use crate::status::FateKind;
 
 /// One cell in a state file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -50,6 +64,36 @@ pub struct CellState {
     /// Birth time (acceptances).
     #[serde(default)]
     pub birth: u64,
+    /// Fate state (version 2; `normal` when absent).
+    #[serde(default)]
+    pub fate: FateKind,
+    /// Acceptance count at which the fate state ends: the deletion of a
+    /// dying cell, the division of a dividing one, the end of a daughter's
+    /// protection (version 2; absent for normal cells).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fate_ends: Option<u64>,
+    /// Effective stiffness `k` the energy was computed with (ε/µm²; version 2).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stiffness: Option<f64>,
+    /// Effective adhesion `γ` (ε/µm; version 2).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub adhesion: Option<f64>,
+    /// Effective pressure coefficient `λ` (ε; version 2).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pressure: Option<f64>,
+}
+
+impl CellState {
+    /// The effective mechanics this file gives the cell: its own (version 2)
+    /// or, where a field is absent (version 1), its type's from `types`.
+    pub fn mechanics(&self, types: &BTreeMap<String, Mechanics>) -> Option<Mechanics> {
+        let t = types.get(&self.cell_type);
+        Some(Mechanics {
+            stiffness: self.stiffness.or(t.map(|m| m.stiffness))?,
+            adhesion: self.adhesion.or(t.map(|m| m.adhesion))?,
+            pressure: self.pressure.or(t.map(|m| m.pressure))?,
+        })
+    }
 }
 
 /// A whole tissue state.
@@ -88,7 +132,7 @@ pub enum StateError {
     #[error("not a tessera state file: format is `{0}`, expected `{STATE_FORMAT}`")]
     Format(String),
     /// Unsupported version.
-    #[error("state file version {0} is not supported (this build reads version {STATE_VERSION})")]
+    #[error("state file version {0} is not supported (this build reads versions 1 and 2)")]
     Version(u32),
     /// A cell names a type that is not defined.
     #[error("cell {id} has type `{name}`, which is not defined; defined types: {}", defined.join(", "))]
@@ -123,6 +167,8 @@ impl TissueState {
                 let g = tess.geometry(id);
                 let p = tess.position(id).unwrap_or_default();
                 let r = engine.cell(id);
+                let (fate, fate_ends) = engine.fate_kind(id);
+                let m = engine.mechanics(id);
                 CellState {
                     id,
                     x: p.x,
@@ -133,6 +179,11 @@ impl TissueState {
                     energy: engine.cell_energy(id),
                     parent: r.parent,
                     birth: r.birth,
+                    fate,
+                    fate_ends,
+                    stiffness: Some(m.stiffness),
+                    adhesion: Some(m.adhesion),
+                    pressure: Some(m.pressure),
                 }
             })
             .collect();
@@ -159,7 +210,7 @@ impl TissueState {
         if self.format != STATE_FORMAT {
             return Err(StateError::Format(self.format.clone()));
         }
-        if self.version != STATE_VERSION {
+        if !STATE_VERSIONS_READ.contains(&self.version) {
             return Err(StateError::Version(self.version));
         }
         Ok(())

@@ -9,7 +9,7 @@ use super::{Engine, EngineError};
 use crate::cell::CellRecord;
 use crate::fate::{FateConfig, FateContext, FateEvent, FateRule, FateSetup, ReferenceMeans};
 use crate::geometry::{CellId, Vec2};
-use crate::status::{FateCounts, FateStatus};
+use crate::status::{FateCounts, FateKind, FateStatus};
 use rand::RngExt;
 
 pub(crate) struct FateState {
@@ -106,6 +106,24 @@ impl Engine {
             .as_ref()
             .and_then(|f| f.status.get(id as usize).copied())
             .unwrap_or(FateStatus::Normal)
+    }
+
+    /// The fate state of a live cell as files report it, with the acceptance
+    /// count at which it ends (`None` for [`FateKind::Normal`]): the deletion
+    /// of a dying cell, the division of a dividing one, the end of a
+    /// daughter's protection against death.
+    pub fn fate_kind(&self, id: CellId) -> (FateKind, Option<u64>) {
+        let Some(f) = self.fate.as_ref() else {
+            return (FateKind::Normal, None);
+        };
+        match f.status.get(id as usize).copied().unwrap_or(FateStatus::Normal) {
+            FateStatus::Dying { ends } => (FateKind::Dying, Some(ends)),
+            FateStatus::Dividing { ends } => (FateKind::Dividing, Some(ends)),
+            FateStatus::Normal => match f.protected_until.get(id as usize).copied() {
+                Some(until) if until > self.stats.accepted => (FateKind::Protected, Some(until)),
+                _ => (FateKind::Normal, None),
+            },
+        }
     }
 
     /// The real (non-phantom) cell count when the rule was attached.
