@@ -22,6 +22,9 @@ pub struct RunArgs {
     /// Override stop.max_iterations.
     #[arg(long)]
     iterations: Option<u64>,
+    /// Write a frame every N acceptances (frames/frame_<acceptance>.vtu, tissue.pvd, cells.csv); overrides output.frames.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    frames: Option<u64>,
     /// Write into an existing non-empty output directory.
     #[arg(long)]
     force: bool,
@@ -61,6 +64,7 @@ pub fn run(args: RunArgs) -> ExitCode {
     let overrides = Overrides {
         seed: args.seed,
         max_iterations: args.iterations,
+        frames: args.frames,
     };
     let loaded = match scenario::load_with(&args.scenario, &overrides, &tessera_plugins::builtin_registry()) {
         Ok(l) => l,

@@ -149,6 +149,7 @@ fn maximal(initial: Initial, scheme: Scheme, means: MeansSpec) -> Scenario {
             pictures: false,
             checkpoint_every: 1,
             checkpoint_after_seconds: 0.0,
+            frames: Some(1),
         },
     }
 }

@@ -125,6 +125,17 @@ pub trait RunSink {
     fn checkpoint_every(&self) -> Option<u64> {
         None
     }
+    /// Acceptances between frames (`None`, the default: no frames). Asked once, at the start.
+    fn frame_every(&self) -> Option<u64> {
+        None
+    }
+    /// A frame is due: the engine has made a multiple of
+    /// [`RunSink::frame_every`] acceptances (or the run starts, at 0). Called
+    /// before a checkpoint at the same acceptance, so the checkpoint's past
+    /// includes the frame.
+    fn frame(&mut self, _engine: &Engine) -> Result<(), Self::Error> {
+        Ok(())
+    }
     /// A checkpoint is due: the loop is between iterations and `state` is its
     /// own counters. The sink decides whether and how to save it (e.g.
     /// [`make_checkpoint`]). Samples already passed to [`RunSink::sample`]
@@ -268,6 +279,7 @@ pub fn run_from<S: RunSink>(
     );
     let every = config.sample_every.max(1);
     let checkpoint_every = sink.checkpoint_every().filter(|&n| n > 0);
+    let frame_every = sink.frame_every().filter(|&n| n > 0);
     let mut buf = Vec::new();
     let mut st = match resume {
         Some(st) => st,
@@ -280,6 +292,9 @@ pub fn run_from<S: RunSink>(
                 start: engine.stats().proposals,
             };
             emit(engine, observers, &mut st.last_sample, &mut buf, sink)?;
+            if frame_every.is_some() {
+                sink.frame(engine)?;
+            }
             st
         }
     };
@@ -351,6 +366,9 @@ pub fn run_from<S: RunSink>(
                 }
                 st.reference_energy = e;
             }
+        }
+        if accepted && frame_every.is_some_and(|n| engine.stats().accepted.is_multiple_of(n)) {
+            sink.frame(engine)?;
         }
         if accepted
             && checkpoint_every.is_some_and(|n| engine.stats().accepted.is_multiple_of(n))

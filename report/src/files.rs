@@ -9,6 +9,8 @@
 //! <out>/msd.csv                 MSD curve points (if the msd observer runs)
 //! <out>/population.svg, turnover.svg, speed.svg, msd.svg
 //!                               plots of the measurement observers present (crate::run_plots)
+//! <out>/frames/frame_<acceptance>.vtu, tissue.pvd, cells.csv
+//!                               frames for ParaView and the per-cell table (if output.frames)
 //! <out>/checkpoint.bin, resume.json
 //!                               while the run is not finished (tessera resume)
 //! ```
@@ -39,3 +41,9 @@ pub const SPEED: &str = "speed.svg";
 pub const MSD: &str = "msd.svg";
 /// MSD curve points: `window,t_hours,msd,cells`.
 pub const MSD_CSV: &str = "msd.csv";
+/// The directory of the frame files (`frame_<acceptance>.vtu`).
+pub const FRAMES_DIR: &str = "frames";
+/// The ParaView collection of the frames, with their times (h).
+pub const PVD: &str = "tissue.pvd";
+/// One row per cell per frame (`crate::cells_table`).
+pub const CELLS_CSV: &str = "cells.csv";

@@ -7,7 +7,9 @@
 //! tables ([`csv`]), the tissue picture ([`tissue`]), the generic line chart
 //! ([`chart`]), the heat map of a value over a grid ([`heatmap`]) and the plots of a run directory ([`run_plots`]), and the fit
 //! report of a CSV column pair behind `tessera fit` ([`fit_report`]: strict
-//! CSV reading, `fit.json`, `fit.svg`). Later: frames and movies.
+//! CSV reading, `fit.json`, `fit.svg`), and the frames of a run: the tissue
+//! cell by cell ([`frame`]), as VTU files and a `.pvd` for ParaView
+//! ([`vtu`]) and as rows of the per-cell table ([`cells_table`]).
 //!
 //! **May depend on:** `tessera-core` (the engine it describes) and
 //! `tessera-fit` (the fits it reports). Not on scenarios or on running: it
@@ -19,15 +21,18 @@
 //! (logged), never a panic. It never prints (errors are `thiserror` enums,
 //! logs go through `tracing`).
 
+pub mod cells_table;
 pub mod chart;
 pub mod csv;
 pub mod files;
 pub mod fit_report;
+pub mod frame;
 pub mod heatmap;
 pub mod out_dir;
 pub mod run_plots;
 pub mod summary;
 pub mod tissue;
+pub mod vtu;
 
 pub use out_dir::{check_out_dir, write_atomic, OutputError};
 pub use summary::{state_json, summarize, Summary};

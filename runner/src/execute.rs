@@ -2,7 +2,8 @@
 //! ([`prepare`]) and run from the start or from a checkpoint ([`execute`]),
 //! then every end-of-run file.
 
-use crate::sink::{csv_header, RunDirSink};
+use crate::frames::FrameWriter;
+use crate::sink::{csv_header, reopen_cut, RunDirSink};
 use crate::{RunError, RunOutcome};
 use std::fs::File;
 use std::io::Write;
@@ -65,7 +66,7 @@ pub(crate) fn prepare(loaded: Loaded) -> Result<Prepared, RunError> {
 pub(crate) fn execute(
     prepared: Prepared,
     out_dir: &Path,
-    from: Option<(LoopState, u64)>,
+    from: Option<(LoopState, u64, u64)>,
     progress: impl FnMut(&Sample) -> bool,
 ) -> Result<RunOutcome, RunError> {
     let Prepared {
@@ -81,6 +82,10 @@ pub(crate) fn execute(
     let picture =
         |engine: &Engine, label: &str| tessera_report::tissue::render(engine, &resolved.name, label);
     let ts_path = out_dir.join(files::TIMESERIES);
+    let frames = match resolved.output.frames {
+        Some(every) => Some(FrameWriter::open(out_dir, every, from.as_ref().map(|f| f.2))?),
+        None => None,
+    };
     let (resume_state, csv) = match from {
         None => {
             if pictures {
@@ -94,20 +99,9 @@ pub(crate) fn execute(
             csv.write_all(header.as_bytes()).map_err(io_err(&ts_path))?;
             (None, (csv, header.len() as u64))
         }
-        Some((state, csv_len)) => {
-            let csv = std::fs::OpenOptions::new()
-                .write(true)
-                .open(&ts_path)
-                .map_err(io_err(&ts_path))?;
-            let actual = csv.metadata().map_err(io_err(&ts_path))?.len();
-            if actual < csv_len {
-                return Err(RunError::Resume(format!(
-                    "{} has {actual} bytes, fewer than the {csv_len} the checkpoint recorded",
-                    ts_path.display()
-                )));
-            }
+        Some((state, csv_len, _)) => {
             // Rows written after the checkpoint are made again, identically.
-            csv.set_len(csv_len).map_err(io_err(&ts_path))?;
+            let csv = reopen_cut(&ts_path, csv_len)?;
             (Some(state), (csv, csv_len))
         }
     };
@@ -129,12 +123,13 @@ pub(crate) fn execute(
         digest: fnv1a(resolved_text.as_bytes()),
         checkpoints_off: false,
         checkpoints: 0,
+        frames,
     };
     let start = Instant::now();
     let report =
         tessera_core::run::run_from(&mut engine, &mut observers, &run_config, &mut sink, resume_state)?;
     let wall_time = start.elapsed();
-    let checkpoints = sink.finish()?;
+    let checkpoints = sink.finish(&engine)?;
     tracing::info!(
         reason = report.reason.as_str(),
         iterations = report.iterations,

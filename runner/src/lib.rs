@@ -28,6 +28,7 @@
 //! ```
 
 mod execute;
+mod frames;
 mod sink;
 
 use execute::{execute, prepare};
@@ -180,6 +181,10 @@ pub fn resume(dir: &Path, progress: impl FnMut(&Sample) -> bool) -> Result<RunOu
     )
     .map_err(|e| RunError::Resume(e.to_string()))?;
     remove_stale_temporaries(dir)?;
+    let frames_dir = dir.join(files::FRAMES_DIR);
+    if frames_dir.is_dir() {
+        remove_stale_temporaries(&frames_dir)?;
+    }
     let mut prepared = prepare(loaded)?;
     if prepared.resolved_text != resolved_text {
         return Err(RunError::Resume(format!(
@@ -198,7 +203,7 @@ pub fn resume(dir: &Path, progress: impl FnMut(&Sample) -> bool) -> Result<RunOu
         Ok(bytes) => {
             let bad = |e: String| RunError::Resume(format!("{}: {e}", cp_path.display()));
             let cp = Checkpoint::from_bytes(&bytes).map_err(|e| bad(e.to_string()))?;
-            let extra: CheckpointExtra = cp.extra.decode().map_err(|e| bad(e.to_string()))?;
+            let extra = CheckpointExtra::decode(&cp.extra).map_err(|e| bad(e.to_string()))?;
             if extra.scenario_digest != fnv1a(resolved_text.as_bytes()) {
                 return Err(bad(format!(
                     "it belongs to another scenario than {}",
@@ -212,7 +217,7 @@ pub fn resume(dir: &Path, progress: impl FnMut(&Sample) -> bool) -> Result<RunOu
                 iterations = state.done,
                 "resuming from the checkpoint"
             );
-            Some((state, extra.csv_len))
+            Some((state, extra.csv_len, extra.cells_len))
         }
     };
     execute(prepared, dir, from, progress)

@@ -2,13 +2,14 @@
 //! `timeseries.csv`, reports samples to a callback, and writes checkpoints
 //! that point at the end of the rows written.
 
+use crate::frames::FrameWriter;
 use crate::RunError;
 use serde::{Deserialize, Serialize};
 use std::fs::File;
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
-use tessera_core::checkpoint::PluginState;
+use tessera_core::checkpoint::{CheckpointError, PluginState};
 use tessera_core::engine::Engine;
 use tessera_core::observer::Observer;
 use tessera_core::run::{make_checkpoint, LoopState, RunSink, Sample, SAMPLE_COLUMNS};
@@ -38,6 +39,32 @@ const PENDING_ROWS_BYTES: usize = 64 * 1024;
 pub(crate) struct CheckpointExtra {
     pub(crate) csv_len: u64,
     pub(crate) scenario_digest: u64,
+    /// Length of `cells.csv` (0 without frames).
+    pub(crate) cells_len: u64,
+}
+
+/// [`CheckpointExtra`] as builds before frames wrote it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+struct CheckpointExtraV1 {
+    csv_len: u64,
+    scenario_digest: u64,
+}
+
+impl CheckpointExtra {
+    /// Decode the run directory's part of a checkpoint, also from a build
+    /// before frames (no `cells_len`).
+    pub(crate) fn decode(state: &PluginState) -> Result<CheckpointExtra, CheckpointError> {
+        state
+            .decode()
+            .or_else(|e| match state.decode::<CheckpointExtraV1>() {
+                Ok(v1) => Ok(CheckpointExtra {
+                    csv_len: v1.csv_len,
+                    scenario_digest: v1.scenario_digest,
+                    cells_len: 0,
+                }),
+                Err(_) => Err(e),
+            })
+    }
 }
 
 /// The run directory's [`RunSink`]: appends whole CSV rows to
@@ -56,6 +83,7 @@ pub(crate) struct RunDirSink<P: FnMut(&Sample) -> bool> {
     pub(crate) digest: u64,
     pub(crate) checkpoints_off: bool,
     pub(crate) checkpoints: u64,
+    pub(crate) frames: Option<FrameWriter>,
 }
 
 impl<P: FnMut(&Sample) -> bool> RunDirSink<P> {
@@ -71,11 +99,14 @@ impl<P: FnMut(&Sample) -> bool> RunDirSink<P> {
         Ok(())
     }
 
-    /// Flush, sync and close the time series.
-    pub(crate) fn finish(mut self) -> Result<u64, RunError> {
+    /// Flush, sync and close the time series; write the last frame and the `.pvd`.
+    pub(crate) fn finish(mut self, engine: &Engine) -> Result<u64, RunError> {
         self.flush_rows()?;
         let path = self.dir.join(files::TIMESERIES);
         self.csv.sync_all().map_err(io_err(&path))?;
+        if let Some(frames) = self.frames.take() {
+            frames.finish(engine)?;
+        }
         Ok(self.checkpoints)
     }
 }
@@ -100,6 +131,15 @@ impl<P: FnMut(&Sample) -> bool> RunSink for RunDirSink<P> {
     fn checkpoint_every(&self) -> Option<u64> {
         Some(self.checkpoint_every).filter(|&n| n > 0)
     }
+    fn frame_every(&self) -> Option<u64> {
+        self.frames.as_ref().map(FrameWriter::every)
+    }
+    fn frame(&mut self, engine: &Engine) -> Result<(), Self::Error> {
+        match &mut self.frames {
+            Some(f) => f.write(engine),
+            None => Ok(()),
+        }
+    }
     fn checkpoint(
         &mut self,
         engine: &Engine,
@@ -114,9 +154,13 @@ impl<P: FnMut(&Sample) -> bool> RunSink for RunDirSink<P> {
         self.flush_rows()?;
         let ts = self.dir.join(files::TIMESERIES);
         self.csv.sync_data().map_err(io_err(&ts))?;
+        if let Some(f) = &mut self.frames {
+            f.sync()?;
+        }
         let extra = CheckpointExtra {
             csv_len: self.csv_len,
             scenario_digest: self.digest,
+            cells_len: self.frames.as_ref().map_or(0, |f| f.cells_len),
         };
         let bytes = PluginState::encode(&extra)
             .and_then(|extra| make_checkpoint(engine, observers, state, extra))
@@ -148,4 +192,25 @@ pub(crate) fn csv_header(observer_columns: &[String]) -> String {
         .chain(observer_columns.iter().map(String::as_str))
         .collect();
     format!("{}\n", header.join(","))
+}
+
+/// Reopen an append-only table of a run being resumed, cut back to the
+/// `len` bytes its checkpoint recorded, positioned at its end; an error if
+/// the file is shorter than that.
+pub(crate) fn reopen_cut(path: &std::path::Path, len: u64) -> Result<File, RunError> {
+    use std::io::Seek as _;
+    let mut f = std::fs::OpenOptions::new()
+        .write(true)
+        .open(path)
+        .map_err(io_err(path))?;
+    let actual = f.metadata().map_err(io_err(path))?.len();
+    if actual < len {
+        return Err(RunError::Resume(format!(
+            "{} has {actual} bytes, fewer than the {len} the checkpoint recorded",
+            path.display()
+        )));
+    }
+    f.set_len(len).map_err(io_err(path))?;
+    f.seek(std::io::SeekFrom::End(0)).map_err(io_err(path))?;
+    Ok(f)
 }

@@ -97,6 +97,7 @@ pub const FIELDS: &[FieldDoc] = &[
     f("output.sample_every", Some("1000"), "iterations", "iterations between time-series rows; ≥ 1"),
     f("output.pictures", Some("true"), "bool", "write `initial.svg` and `final.svg`"),
     f("output.checkpoint_every", Some("100000"), "acceptances", "acceptances between checkpoints (`checkpoint.bin`, for `tessera resume`); 0 turns them off"),
+    f("output.frames", Some("None"), "acceptances", "acceptances between frames: `frames/frame_<acceptance>.vtu` and a row per cell in `cells.csv`, with `tissue.pvd` listing them for ParaView; absent: none; ≥ 1"),
     f("output.checkpoint_after_seconds", Some("60"), "s", "wall time before the first checkpoint: shorter runs write none; 0 checkpoints from the start; ≥ 0"),
     f("<plugin>.name", None, "—", "a registered plugin name (see the plugin tables), or a model's name in a library"),
     f("<plugin>.params", Some("()"), "—", "parameters of a built-in, `(width: 300.0)`; missing ones take their defaults"),

@@ -44,6 +44,8 @@ pub struct Overrides {
     pub seed: Option<u64>,
     /// Replaces `stop.max_iterations`.
     pub max_iterations: Option<u64>,
+    /// Replaces `output.frames`.
+    pub frames: Option<u64>,
 }
 
 impl Scenario {
@@ -54,6 +56,9 @@ impl Scenario {
         }
         if let Some(n) = o.max_iterations {
             self.stop.max_iterations = n;
+        }
+        if let Some(n) = o.frames {
+            self.output.frames = Some(n);
         }
     }
 }

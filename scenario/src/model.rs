@@ -265,6 +265,10 @@ pub struct OutputOptions {
     /// runs shorter than this write none. 0 checkpoints from the start.
     #[serde(default = "default_checkpoint_after")]
     pub checkpoint_after_seconds: f64,
+    /// Acceptances between frames (`frames/frame_<acceptance>.vtu`,
+    /// `tissue.pvd`, `cells.csv`), ≥ 1; absent: no frames.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frames: Option<u64>,
 }
 
 fn default_sample_every() -> u64 {
@@ -287,6 +291,7 @@ impl Default for OutputOptions {
             pictures: true,
             checkpoint_every: default_checkpoint_every(),
             checkpoint_after_seconds: default_checkpoint_after(),
+            frames: None,
         }
     }
 }

@@ -280,6 +280,12 @@ impl Scenario {
         if self.output.sample_every == 0 {
             push("output.sample_every".into(), "must be ≥ 1 iteration".into());
         }
+        if self.output.frames == Some(0) {
+            push(
+                "output.frames".into(),
+                "must be ≥ 1 acceptance (leave it out for no frames)".into(),
+            );
+        }
         let after = self.output.checkpoint_after_seconds;
         if !(after >= 0.0 && after.is_finite()) {
             push(
