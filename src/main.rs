@@ -8,6 +8,7 @@ use std::process::ExitCode;
 
 mod bench;
 mod fit;
+mod movie;
 mod progress;
 mod reproduce;
 mod rheology;
@@ -50,6 +51,8 @@ enum Command {
         #[command(subcommand)]
         command: rheology::RheologyCommand,
     },
+    /// Render the frames of a run (`run --frames N`) as an animated GIF, and an MP4 when ffmpeg is on PATH.
+    Movie(movie::MovieArgs),
     /// The paper's whole set with replicates on all cores, and a report beside the paper's tables and figures.
     Reproduce(reproduce::ReproduceArgs),
     /// Run a sweep file: a base scenario's parameters over a grid or a sample, with replicates; results.csv and charts.
@@ -113,6 +116,7 @@ fn main() -> ExitCode {
         Command::Rheology { command } => rheology::run(command),
         Command::Reproduce(args) => reproduce::run(&args),
         Command::Sweep(args) => sweep::run(&args),
+        Command::Movie(args) => movie::run(&args),
         Command::Plugins => {
             print!(
                 "{}",

@@ -9,7 +9,8 @@
 //! report of a CSV column pair behind `tessera fit` ([`fit_report`]: strict
 //! CSV reading, `fit.json`, `fit.svg`), and the frames of a run: the tissue
 //! cell by cell ([`frame`]), as VTU files and a `.pvd` for ParaView
-//! ([`vtu`]) and as rows of the per-cell table ([`cells_table`]).
+//! ([`vtu`]), as rows of the per-cell table ([`cells_table`]) and as an
+//! animated GIF ([`movie`], drawn with the bundled pixel font [`glyphs`]).
 //!
 //! **May depend on:** `tessera-core` (the engine it describes) and
 //! `tessera-fit` (the fits it reports). Not on scenarios or on running: it
@@ -27,7 +28,9 @@ pub mod csv;
 pub mod files;
 pub mod fit_report;
 pub mod frame;
+pub mod glyphs;
 pub mod heatmap;
+pub mod movie;
 pub mod out_dir;
 pub mod run_plots;
 pub mod summary;

@@ -1,0 +1,122 @@
+//! `tessera movie`: a GIF of a run's frames, and clear errors for a run
+//! without frames, a truncated frame and an existing movie.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn tessera(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_tessera"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap()
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+#[test]
+fn a_run_with_frames_becomes_a_gif_and_bad_input_is_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = tmp.path().join("run");
+    let o = tessera(&[
+        "run",
+        "tests/data/turnover.ron",
+        "--frames",
+        "300",
+        "--out",
+        s(&run),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+
+    let gif_path = tmp.path().join("m.gif");
+    let o = tessera(&[
+        "movie",
+        s(&run),
+        "--out",
+        s(&gif_path),
+        "--fps",
+        "4",
+        "--colour",
+        "fate",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // Decode it with the gif crate: one picture per frame (0, 300, …, 3000), 25 cs each.
+    let bytes = std::fs::read(&gif_path).unwrap();
+    let mut opts = gif::DecodeOptions::new();
+    opts.set_color_output(gif::ColorOutput::RGBA);
+    let mut dec = opts.read_info(&bytes[..]).unwrap();
+    let (w, h) = (dec.width(), dec.height());
+    assert!(w >= 500 && h >= 500, "{w} × {h}");
+    let mut pictures = Vec::new();
+    while let Some(f) = dec.read_next_frame().unwrap() {
+        assert_eq!(f.delay, 25);
+        pictures.push(f.buffer.to_vec());
+    }
+    assert_eq!(pictures.len(), 11);
+    // Dying cells are outlined in red (214, 39, 40) and dividing ones in green (30, 150, 40):
+    // the run has both in most frames; the colours survive the GIF palette closely.
+    let near = |px: &[u8], c: [u8; 3]| px.iter().zip(c).all(|(&a, b)| (a as i32 - b as i32).abs() <= 12);
+    let count = |p: &[u8], c: [u8; 3]| p.chunks(4).filter(|px| near(px, c)).count();
+    let with_red = pictures.iter().filter(|p| count(p, [214, 39, 40]) > 50).count();
+    let with_green = pictures.iter().filter(|p| count(p, [30, 150, 40]) > 50).count();
+    assert!(
+        with_red >= 5 && with_green >= 5,
+        "red in {with_red}, green in {with_green} of 11"
+    );
+    // Pictures change from frame to frame.
+    assert!(pictures.windows(2).all(|p| p[0] != p[1]));
+
+    // An existing movie is not overwritten without --force.
+    let again = tessera(&["movie", s(&run), "--out", s(&gif_path)]);
+    assert_eq!(again.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&again.stderr).contains("--force"));
+    let forced = tessera(&[
+        "movie",
+        s(&run),
+        "--out",
+        s(&gif_path),
+        "--force",
+        "--colour",
+        "age",
+    ]);
+    assert!(
+        forced.status.success(),
+        "{}",
+        String::from_utf8_lossy(&forced.stderr)
+    );
+
+    // A run without frames: exit 2 and how to make them.
+    let bare = tmp.path().join("bare");
+    let o = tessera(&[
+        "run",
+        "tests/data/turnover.ron",
+        "--iterations",
+        "200",
+        "--out",
+        s(&bare),
+    ]);
+    assert!(o.status.success());
+    let o = tessera(&["movie", s(&bare)]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("no frames") && err.contains("--frames N"), "{err}");
+
+    // A frame cut short (a kill during a copy): exit 2, the file named.
+    let cut = run.join("frames/frame_1500.vtu");
+    let text = std::fs::read(&cut).unwrap();
+    std::fs::write(&cut, &text[..text.len() / 3]).unwrap();
+    let o = tessera(&["movie", s(&run), "--out", s(&tmp.path().join("n.gif"))]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("frame_1500.vtu") && err.contains("cut short"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+
+    // Frames per second must be positive.
+    let o = tessera(&["movie", s(&run), "--fps", "0"]);
+    assert_eq!(o.status.code(), Some(2));
+}
