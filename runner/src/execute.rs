@@ -3,7 +3,8 @@
 //! then every end-of-run file.
 
 use crate::frames::FrameWriter;
-use crate::sink::{csv_header, reopen_cut, RunDirSink};
+use crate::sink::{csv_header, RunDirSink};
+use crate::table::reopen_cut;
 use crate::{RunError, RunOutcome};
 use std::fs::File;
 use std::io::Write;

@@ -13,7 +13,7 @@
 //! byte the same. The `.pvd` is a function of the frame interval, the last
 //! acceptance and the time per acceptance, so it needs no saved state.
 
-use crate::sink::reopen_cut;
+use crate::table::reopen_cut;
 use crate::RunError;
 use std::fs::File;
 use std::io::Write;

@@ -30,6 +30,7 @@
 mod execute;
 mod frames;
 mod sink;
+mod table;
 
 use execute::{execute, prepare};
 use serde::{Deserialize, Serialize};

@@ -58,6 +58,8 @@ pub fn grid(sizes: &[usize]) -> Vec<Vec<usize>> {
 pub fn latin_hypercube(n: usize, dims: usize, seed: u64) -> Vec<Vec<f64>> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut out = vec![vec![0.0; dims]; n];
+    // Column by column: one permutation per dimension, the RNG's order.
+    #[allow(clippy::needless_range_loop)]
     for j in 0..dims {
         let mut perm: Vec<usize> = (0..n).collect();
         perm.shuffle(&mut rng);

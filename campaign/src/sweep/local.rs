@@ -98,7 +98,7 @@ fn run_task(plan: &Plan, dir: &Path, task: &Task) -> RunStatus {
     let base_dir = scenario_path.parent().unwrap_or(dir);
     let overrides = Overrides {
         seed: Some(task.seed),
-        max_iterations: None,
+        ..Overrides::default()
     };
     let registry = tessera_plugins::builtin_registry();
     let loaded = match tessera_scenario::load_str(text, &scenario_path, base_dir, &overrides, &registry) {

@@ -39,7 +39,7 @@ fn directions(j: usize) -> [u32; BITS] {
     }
     let (s, a, m0) = JOE_KUO[j - 1];
     let s = s as usize;
-    let mut m = vec![0u32; BITS];
+    let mut m = [0u32; BITS];
     m[..s].copy_from_slice(m0);
     for k in s..BITS {
         let mut x = m[k - s] ^ (m[k - s] << s);
