@@ -8,6 +8,7 @@ use std::process::ExitCode;
 
 mod bench;
 mod fit;
+mod movie;
 mod plugins;
 mod progress;
 mod reproduce;
@@ -59,6 +60,8 @@ enum Command {
         #[command(subcommand)]
         command: rheology::RheologyCommand,
     },
+    /// Render the frames of a run (`run --frames N`) as an animated GIF, and an MP4 when ffmpeg is on PATH.
+    Movie(movie::MovieArgs),
     /// The paper's whole set with replicates on all cores, and a report beside the paper's tables and figures.
     Reproduce(reproduce::ReproduceArgs),
     /// Run a sweep file: a base scenario's parameters over a grid or a sample, with replicates; results.csv and charts.
@@ -137,5 +140,6 @@ fn main() -> ExitCode {
         Command::Sweep(args) => sweep::run(&args),
         Command::Plugins(args) => plugins::list(&args),
         Command::NewPlugin(args) => plugins::new_plugin(&args),
+        Command::Movie(args) => movie::run(&args),
     }
 }

@@ -152,6 +152,7 @@ fn maximal(initial: Initial, scheme: Scheme, means: MeansSpec) -> Scenario {
             checkpoint_every: 1,
             checkpoint_after_seconds: 0.0,
             colour: Some("sides".into()),
+            frames: Some(1),
         },
     }
 }

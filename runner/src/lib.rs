@@ -32,8 +32,10 @@
 //! ```
 
 mod execute;
+mod frames;
 mod plugins;
 mod sink;
+mod table;
 
 use execute::{execute, prepare};
 use serde::{Deserialize, Serialize};
@@ -382,6 +384,10 @@ pub fn resume_with(
         )));
     }
     remove_stale_temporaries(dir)?;
+    let frames_dir = dir.join(files::FRAMES_DIR);
+    if frames_dir.is_dir() {
+        remove_stale_temporaries(&frames_dir)?;
+    }
     let mut prepared = prepare(loaded)?;
     let mut same = prepared.resolved.clone();
     plugins::pin_like(&mut same, &before);
@@ -402,7 +408,7 @@ pub fn resume_with(
         Ok(bytes) => {
             let bad = |e: String| RunError::Resume(format!("{}: {e}", cp_path.display()));
             let cp = Checkpoint::from_bytes(&bytes).map_err(|e| bad(e.to_string()))?;
-            let extra: CheckpointExtra = cp.extra.decode().map_err(|e| bad(e.to_string()))?;
+            let extra = CheckpointExtra::decode(&cp.extra).map_err(|e| bad(e.to_string()))?;
             if extra.scenario_digest != fnv1a(resolved_text.as_bytes()) {
                 return Err(bad(format!(
                     "it belongs to another scenario than {}",
@@ -416,7 +422,7 @@ pub fn resume_with(
                 iterations = state.done,
                 "resuming from the checkpoint"
             );
-            Some((state, extra.csv_len))
+            Some((state, extra.csv_len, extra.cells_len))
         }
     };
     let at = prepared.engine.stats().accepted;

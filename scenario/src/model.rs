@@ -275,6 +275,10 @@ pub struct OutputOptions {
     /// instead of the shape index; `None`: the shape index.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub colour: Option<String>,
+    /// Acceptances between frames (`frames/frame_<acceptance>.vtu`,
+    /// `tissue.pvd`, `cells.csv`), ≥ 1; absent: no frames.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frames: Option<u64>,
 }
 
 fn default_sample_every() -> u64 {
@@ -298,6 +302,7 @@ impl Default for OutputOptions {
             checkpoint_every: default_checkpoint_every(),
             checkpoint_after_seconds: default_checkpoint_after(),
             colour: None,
+            frames: None,
         }
     }
 }
