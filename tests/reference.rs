@@ -8,14 +8,14 @@ use serde_json::Value;
 use std::collections::BTreeSet;
 use std::path::Path;
 use tessera_core::engine::PickOrder;
-use tessera_core::fate::FateConfig;
+use tessera_core::fate::{FateClock, FateConfig, FateDraw};
 use tessera_core::geometry::TessellationKind;
 use tessera_core::registry::{ParamKind, ParamSpec, DIMENSIONLESS};
 use tessera_scenario::catalog;
 use tessera_scenario::fields::{FieldDoc, FIELDS};
 use tessera_scenario::{
     parse_str, ConvergenceSpec, Initial, MeansSpec, MonteCarlo, OutputOptions, ParamMap, PhantomFill,
-    PluginRef, Scenario, Scheme, Stop, TypeAssignment, TypeSpec,
+    PluginRef, ReferenceArea, Scenario, Scheme, Stop, TypeAssignment, TypeSpec,
 };
 
 // ---------------------------------------------------------------------------
@@ -81,7 +81,8 @@ fn paths_of(s: &Scenario) -> BTreeSet<String> {
 
 /// A scenario with every optional field set. Struct literals, so that a new
 /// field does not compile until it is set here (and then documented).
-fn maximal(initial: Initial, scheme: Scheme, means: MeansSpec) -> Scenario {
+fn maximal(initial: Initial, scheme: Scheme, means: MeansSpec, readings: Readings) -> Scenario {
+    let (clock, draw, reference_area) = readings;
     let mut params = ParamMap::default();
     params.set_number("width", 300.0);
     let library = PluginRef {
@@ -126,8 +127,11 @@ fn maximal(initial: Initial, scheme: Scheme, means: MeansSpec) -> Scenario {
             daughter_position: 0.1,
             population_min: 0.1,
             population_max: 3.0,
+            clock,
+            draw,
         },
         reference_means: means,
+        reference_area,
         observers: vec![PluginRef::builtin("population")],
         monte_carlo: MonteCarlo {
             temperature: 1.0,
@@ -156,6 +160,9 @@ fn maximal(initial: Initial, scheme: Scheme, means: MeansSpec) -> Scenario {
     }
 }
 
+/// The readings' choices of one maximal scenario.
+type Readings = (FateClock, FateDraw, ReferenceArea);
+
 /// Scenarios that, together, use every enum alternative.
 fn maximal_scenarios() -> Vec<Scenario> {
     let from_state = |types| Initial::FromState {
@@ -178,6 +185,11 @@ fn maximal_scenarios() -> Vec<Scenario> {
                 perimeter: 1.0,
                 shape: 1.0,
             },
+            (
+                FateClock::Acceptances,
+                FateDraw::Sequential,
+                ReferenceArea::TracksDomain,
+            ),
         ),
         maximal(
             from_state(TypeAssignment::Mixed {
@@ -187,6 +199,7 @@ fn maximal_scenarios() -> Vec<Scenario> {
             }),
             Scheme::Single,
             MeansSpec::FromInitial,
+            (FateClock::Proposals, FateDraw::Exclusive, ReferenceArea::Fixed),
         ),
         maximal(
             from_state(TypeAssignment::Segregated {
@@ -195,7 +208,14 @@ fn maximal_scenarios() -> Vec<Scenario> {
                 fraction,
             }),
             Scheme::Single,
-            MeansSpec::FromInitial,
+            MeansSpec::FromState {
+                path: "relaxed.state.json".into(),
+            },
+            (
+                FateClock::Acceptances,
+                FateDraw::Sequential,
+                ReferenceArea::TracksDomain,
+            ),
         ),
     ];
     // Exhaustive matches: a new alternative does not compile until it is added above.
@@ -210,7 +230,17 @@ fn maximal_scenarios() -> Vec<Scenario> {
             Scheme::Collective { .. } | Scheme::Single => {}
         }
         match s.reference_means {
-            MeansSpec::FromInitial | MeansSpec::Values { .. } => {}
+            MeansSpec::FromInitial | MeansSpec::FromState { .. } | MeansSpec::Values { .. } => {}
+        }
+        match (s.fate_cycle.clock, s.fate_cycle.draw, s.reference_area) {
+            (
+                FateClock::Acceptances | FateClock::Proposals,
+                FateDraw::Sequential | FateDraw::Exclusive,
+                _,
+            ) => {}
+        }
+        match s.reference_area {
+            ReferenceArea::TracksDomain | ReferenceArea::Fixed => {}
         }
     }
     all

@@ -29,8 +29,9 @@ use serde::{Deserialize, Serialize};
 pub const MAGIC: &[u8; 8] = b"TESSCKPT";
 /// Version of the checkpoint encoding; bumped whenever any saved type
 /// changes (2: the tessellation names its backend, spade or kinetic; the
-/// engine saves its sweep cursor).
-pub const VERSION: u32 = 2;
+/// engine saves its sweep cursor; 3: the fate cycle's
+/// `clock` and `draw`).
+pub const VERSION: u32 = 3;
 
 /// The fate cycle's state: marks and their end times, protection, the next
 /// id, the starting population and the counters. The rule itself is not

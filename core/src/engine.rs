@@ -26,7 +26,9 @@ use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
 mod fate_cycle;
+mod reference_area;
 pub use crate::status::{FateCounts, FateStatus, Stats};
+pub use reference_area::ReferenceArea;
 
 /// How cells are picked for one proposal.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -127,6 +129,8 @@ pub struct EngineSetup {
     pub monte_carlo: MonteCarloConfig,
     /// The run's random-number generator, already seeded.
     pub rng: SimRng,
+    /// How `A_0` is computed: from the domain now, or fixed at the start.
+    pub reference_area: ReferenceArea,
 }
 
 /// Errors building or driving an engine.
@@ -209,6 +213,7 @@ pub struct Engine {
     energies: Vec<f64>,
     total: f64,
     reference_area: f64,
+    reference_area_rule: ReferenceArea,
     /// Live phantom cells (constant: phantoms never die or divide).
     phantoms: usize,
     cfg: MonteCarloConfig,
@@ -279,6 +284,7 @@ impl Engine {
         let mut engine = Engine {
             phantoms,
             reference_area: tess.domain().area() / tess.len() as f64,
+            reference_area_rule: setup.reference_area,
             tess,
             boundary: setup.boundary,
             terms: setup.energy_terms,
@@ -607,7 +613,7 @@ impl Engine {
 
     /// Recompute every cached cell energy and the running total (e.g. after a domain change).
     pub fn refresh_all_energies(&mut self) {
-        self.reference_area = self.tess.domain().area() / self.tess.len().max(1) as f64;
+        self.reference_area = self.next_reference_area();
         let mut total = 0.0;
         for i in 0..self.tess.ids().len() {
             let id = self.tess.ids()[i];
@@ -631,7 +637,9 @@ impl Engine {
     pub fn recompute_total_energy_from_scratch(&self) -> Result<f64, MoveError> {
         let gens = self.generators();
         let fresh = Tessellation::new(self.tess.domain().clone(), &gens)?;
-        let a0 = fresh.domain().area() / fresh.len() as f64;
+        let a0 = self
+            .reference_area_rule
+            .value(self.reference_area, fresh.domain().area(), fresh.len());
         Ok(fresh
             .ids()
             .iter()
@@ -674,7 +682,8 @@ impl Engine {
     pub fn real_population(&self) -> usize {
         self.tess.len() - self.phantoms
     }
-    /// `A_0 = domain area / N` (µm²), `N` counting every live cell, phantoms included.
+    /// `A_0` (µm²): domain area / N, `N` counting every live cell, phantoms
+    /// included, now or at the start ([`ReferenceArea`]).
     pub fn reference_area(&self) -> f64 {
         self.reference_area
     }
@@ -744,16 +753,14 @@ impl Engine {
         self.stats.proposals += 1;
         let outcome = self.propose();
         match outcome {
-            Outcome::Accepted => {
-                self.stats.accepted += 1;
-                if self.fate.is_some() {
-                    self.after_accept_fate();
-                }
-            }
+            Outcome::Accepted => self.stats.accepted += 1,
             Outcome::RejectedMetropolis => self.stats.rejected_metropolis += 1,
             Outcome::RejectedOutside => self.stats.rejected_outside += 1,
             Outcome::RejectedCoincident => self.stats.rejected_coincident += 1,
             Outcome::RejectedDegenerate => self.stats.rejected_degenerate += 1,
+        }
+        if self.fate.is_some() {
+            self.after_step_fate(outcome == Outcome::Accepted);
         }
         let ctx = BoundaryContext::new(self.stats.accepted, self.stats.proposals, self.tess.domain());
         if let Some(domain) = self.boundary.update(&ctx) {

@@ -8,6 +8,7 @@ use crate::cell::{CellRecord, CellType, Mechanics};
 use crate::geometry::{CellGeometry, CellId, Tessellation, Vec2};
 use crate::quantity::Quantities;
 use crate::status::FateStatus;
+use serde::{Deserialize, Serialize};
 
 /// What a rule decides for one cell in one cycle.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -200,11 +201,28 @@ pub trait FateRule: Send + Sync {
 }
 
 impl FateProbabilities {
-    /// The decision for two uniform draws in `[0, 1)`: death is tested first.
+    /// The decision for two uniform draws in `[0, 1)`: death is tested first,
+    /// division only if death was not drawn ([`FateDraw::Sequential`]), so
+    /// `P(death) = p_d` and `P(division) = (1 − p_d) p_v`.
     pub fn draw(&self, u_death: f64, u_division: f64) -> Option<FateEvent> {
         if u_death < self.death {
             Some(FateEvent::Death)
         } else if u_division < self.division {
+            Some(FateEvent::Division)
+        } else {
+            None
+        }
+    }
+
+    /// The decision from one uniform draw `u` in `[0, 1)` with disjoint
+    /// events ([`FateDraw::Exclusive`]): death if `u < p_d`, division if
+    /// `u ≥ 1 − p_v` and not death, so `P(death) = p_d` and
+    /// `P(division) = min(p_v, 1 − p_d)` — each probability as the rule
+    /// gave it whenever `p_d + p_v ≤ 1`.
+    pub fn draw_exclusive(&self, u: f64) -> Option<FateEvent> {
+        if u < self.death {
+            Some(FateEvent::Death)
+        } else if u >= 1.0 - self.division {
             Some(FateEvent::Division)
         } else {
             None
@@ -227,10 +245,71 @@ impl FateProbabilities {
     }
 }
 
+/// What the fate cycle's periods count (`fate_cycle.clock`): the paper's
+/// "cell death and division events are interspersed between cell
+/// rearrangement iterations" does not say whether an iteration is a proposal
+/// or an accepted configuration (reading R1).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum FateClock {
+    /// Accepted configurations, the paper's time axis (the default).
+    #[default]
+    Acceptances,
+    /// Proposals (iterations), accepted or not.
+    Proposals,
+}
+
+impl FateClock {
+    /// Both clocks.
+    pub const ALL: [FateClock; 2] = [FateClock::Acceptances, FateClock::Proposals];
+    /// The name a scenario writes.
+    pub const fn name(self) -> &'static str {
+        match self {
+            FateClock::Acceptances => "Acceptances",
+            FateClock::Proposals => "Proposals",
+        }
+    }
+}
+
+/// How a cell's two probabilities become a decision (`fate_cycle.draw`).
+/// The paper: "All cells are assigned characteristic death and division
+/// probabilities"; for the random rule "all the cells have equal
+/// probabilities for death or division".
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum FateDraw {
+    /// Death tested first, division only if death was not drawn:
+    /// `P(division) = (1 − p_death) p_division` ([`FateProbabilities::draw`]; the default).
+    #[default]
+    Sequential,
+    /// Disjoint events from one draw: `P(death) = p_death`,
+    /// `P(division) = p_division` ([`FateProbabilities::draw_exclusive`]).
+    Exclusive,
+}
+
+impl FateDraw {
+    /// Both draws.
+    pub const ALL: [FateDraw; 2] = [FateDraw::Sequential, FateDraw::Exclusive];
+    /// The name a scenario writes.
+    pub const fn name(self) -> &'static str {
+        match self {
+            FateDraw::Sequential => "Sequential",
+            FateDraw::Exclusive => "Exclusive",
+        }
+    }
+    /// The decision for the two uniform draws the engine makes per cell
+    /// (both are always drawn, so the random stream does not depend on the choice).
+    pub fn decide(self, p: &FateProbabilities, u_death: f64, u_division: f64) -> Option<FateEvent> {
+        match self {
+            FateDraw::Sequential => p.draw(u_death, u_division),
+            FateDraw::Exclusive => p.draw_exclusive(u_death),
+        }
+    }
+}
+
 /// Parameters of the fate cycle (the engine's side of death and division).
 ///
-/// Every `cycle` acceptances each eligible cell is tested by the rule. A
-/// marked cell goes through a transition of `transition` acceptances with
+/// Every `cycle` ticks of the `clock` (acceptances by default, or
+/// proposals) each eligible cell is tested by the rule. A
+/// marked cell goes through a transition of `transition` ticks with
 /// modified mechanics — a dying cell gets pressure `dying_pressure` (ε, ≤ 0; negative in practice)
 /// so that it shrinks; a dividing cell's stiffness and adhesion are
 /// multiplied by `dividing_stiffness_factor` (≥ 1) and
@@ -241,9 +320,9 @@ impl FateProbabilities {
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct FateConfig {
-    /// Acceptances between fate tests (`N_cycle`), ≥ 1.
+    /// Ticks of `clock` between fate tests (`N_cycle`), ≥ 1.
     pub cycle: u64,
-    /// Acceptances from marking to death or division, ≥ 0.
+    /// Ticks of `clock` from marking to death or division, ≥ 0.
     pub transition: u64,
     /// Pressure coefficient λ of a dying cell (ε), ≤ 0.
     pub dying_pressure: f64,
@@ -259,6 +338,10 @@ pub struct FateConfig {
     pub population_min: f64,
     /// See `population_min`.
     pub population_max: f64,
+    /// What `cycle`, `transition` and the daughters' protection count.
+    pub clock: FateClock,
+    /// How the death and division probabilities become a decision.
+    pub draw: FateDraw,
 }
 
 impl Default for FateConfig {
@@ -273,6 +356,8 @@ impl Default for FateConfig {
             daughter_position: 0.25,
             population_min: 0.5,
             population_max: 2.0,
+            clock: FateClock::Acceptances,
+            draw: FateDraw::Sequential,
         }
     }
 }
@@ -356,5 +441,68 @@ impl ReferenceMeans {
             perimeter: p / n,
             shape: s / n,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::RngExt;
+
+    #[test]
+    fn exclusive_draw_at_known_points() {
+        let p = FateProbabilities {
+            death: 0.3,
+            division: 0.2,
+        };
+        assert_eq!(p.draw_exclusive(0.0), Some(FateEvent::Death));
+        assert_eq!(p.draw_exclusive(0.2999), Some(FateEvent::Death));
+        assert_eq!(p.draw_exclusive(0.3), None);
+        assert_eq!(p.draw_exclusive(0.7999), None);
+        assert_eq!(p.draw_exclusive(0.8), Some(FateEvent::Division));
+        assert_eq!(p.draw_exclusive(0.9999), Some(FateEvent::Division));
+        let never = FateProbabilities {
+            death: 0.0,
+            division: 0.0,
+        };
+        assert_eq!(never.draw_exclusive(0.0), None);
+        assert_eq!(never.draw_exclusive(0.999_999), None);
+        let both = FateProbabilities {
+            death: 0.7,
+            division: 0.6,
+        };
+        // p_d + p_v > 1: division takes what death leaves, min(0.6, 0.3).
+        assert_eq!(both.draw_exclusive(0.65), Some(FateEvent::Death));
+        assert_eq!(both.draw_exclusive(0.75), Some(FateEvent::Division));
+    }
+
+    /// The frequencies of the two draws: sequential gives division
+    /// (1 − p_d) p_v = 0.14, exclusive p_v = 0.2; death is p_d = 0.3 in both.
+    /// 2 × 10⁵ draws: the sd of a frequency is at most 0.0011, the tolerance
+    /// 0.005 is more than 4 sd (seeded, so it cannot flake).
+    #[test]
+    fn sequential_and_exclusive_frequencies() {
+        let p = FateProbabilities {
+            death: 0.3,
+            division: 0.2,
+        };
+        let mut rng = crate::rng_from_seed(11);
+        let n = 200_000;
+        for (draw, want_div) in [(FateDraw::Sequential, 0.7 * 0.2), (FateDraw::Exclusive, 0.2)] {
+            let (mut d, mut v) = (0usize, 0usize);
+            for _ in 0..n {
+                let (a, b): (f64, f64) = (rng.random(), rng.random());
+                match draw.decide(&p, a, b) {
+                    Some(FateEvent::Death) => d += 1,
+                    Some(FateEvent::Division) => v += 1,
+                    None => {}
+                }
+            }
+            let (fd, fv) = (d as f64 / n as f64, v as f64 / n as f64);
+            assert!((fd - 0.3).abs() < 0.005, "{draw:?}: death {fd}");
+            assert!((fv - want_div).abs() < 0.005, "{draw:?}: division {fv}");
+        }
+        assert_eq!(FateConfig::default().draw, FateDraw::Sequential);
+        assert_eq!(FateConfig::default().clock, FateClock::Acceptances);
     }
 }

@@ -334,15 +334,17 @@ pub fn run_from<S: RunSink>(
                 reason = StopReason::MaxAcceptances;
                 break;
             }
-            if !engine.population_in_band() {
-                tracing::warn!(
-                    n = engine.tessellation().len(),
-                    start = engine.initial_population(),
-                    "population left its band; stopping"
-                );
-                reason = StopReason::PopulationOutOfBand;
-                break;
-            }
+        }
+        // After every proposal: a fate clock that counts proposals also
+        // kills and divides on rejected ones.
+        if !engine.population_in_band() {
+            tracing::warn!(
+                n = engine.tessellation().len(),
+                start = engine.initial_population(),
+                "population left its band; stopping"
+            );
+            reason = StopReason::PopulationOutOfBand;
+            break;
         }
         if done.is_multiple_of(every) {
             emit(engine, observers, &mut st.last_sample, &mut buf, sink)?;

@@ -116,6 +116,7 @@ fn eq1_setup(
         cells: placement::initial_cells(points, 0),
         monte_carlo,
         rng,
+        reference_area: tessera_core::engine::ReferenceArea::TracksDomain,
     }
 }
 

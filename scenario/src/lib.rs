@@ -46,6 +46,7 @@ pub mod fields;
 pub mod initial;
 mod load;
 pub mod locate;
+mod means;
 mod model;
 mod params;
 mod resolve;
@@ -55,8 +56,8 @@ pub use error::{Problem, ScenarioError};
 pub use initial::read_state;
 pub use load::{load, load_str, load_str_edited, load_with, parse_str, Overrides};
 pub use model::{
-    ConvergenceSpec, Initial, MeansSpec, MonteCarlo, OutputOptions, PhantomFill, PluginRef, Scenario, Scheme,
-    Stop, TypeAssignment, TypeSpec, MAX_CELLS, MAX_CELLS_REASON,
+    ConvergenceSpec, Initial, MeansSpec, MonteCarlo, OutputOptions, PhantomFill, PluginRef, ReferenceArea,
+    Scenario, Scheme, Stop, TypeAssignment, TypeSpec, MAX_CELLS, MAX_CELLS_REASON,
 };
 pub use params::ParamMap;
 pub use resolve::{attach_fate, LibraryModel, Loaded};

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use tessera_core::cell::Mechanics;
 use tessera_core::engine::PickOrder;
+pub use tessera_core::engine::ReferenceArea;
 use tessera_core::fate::FateConfig;
 use tessera_core::geometry::TessellationKind;
 
@@ -47,9 +48,14 @@ pub struct Scenario {
     #[serde(default)]
     pub fate_cycle: FateConfig,
     /// `X_m` for the fate rules: `FromInitial` (the all-cell means of the initial
-    /// state, the default) or `Values(area: µm², perimeter: µm, shape: 1)`.
+    /// state, the default), `FromState(path: …)` (those of a state file, e.g. the
+    /// initial optimisation's end) or `Values(area: µm², perimeter: µm, shape: 1)`.
     #[serde(default)]
     pub reference_means: MeansSpec,
+    /// `A_0` of Eq. 1 and of the area rule: `TracksDomain` (domain area / N,
+    /// recomputed; the default) or `Fixed` (that of the initial state).
+    #[serde(default)]
+    pub reference_area: ReferenceArea,
     /// Measurements (default none).
     #[serde(default)]
     pub observers: Vec<PluginRef>,
@@ -131,12 +137,19 @@ impl PluginRef {
 }
 
 /// Where the fate rules' `X_m` come from.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub enum MeansSpec {
     /// All-cell means of the initial state (for a run that starts from a relaxed state).
     #[default]
     FromInitial,
+    /// All-cell means (real cells) of a saved state, e.g. the end of the
+    /// initial optimisation, whatever state the run starts from; the path is
+    /// relative to the scenario file's directory.
+    FromState {
+        /// Path of the state file (`final.state.json` of an earlier run).
+        path: String,
+    },
     /// Given values.
     Values {
         /// `A_m` (µm²).

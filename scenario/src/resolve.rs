@@ -32,7 +32,8 @@ pub struct Loaded {
     pub fate_is_none: bool,
     /// Fate cycle parameters.
     pub fate_cycle: FateConfig,
-    /// Where `X_m` comes from.
+    /// Where `X_m` comes from (`FromInitial` or `Values`: a `FromState` is
+    /// read during resolution and arrives here as the `Values` it gave).
     pub reference_means: MeansSpec,
     /// Stopping and sampling.
     pub run_config: RunConfig,
@@ -187,7 +188,7 @@ impl Scenario {
             area,
             perimeter,
             shape,
-        } = self.reference_means
+        } = self.reference_means.clone()
         {
             for (name, v) in [("area", area), ("perimeter", perimeter), ("shape", shape)] {
                 if !(v > 0.0 && v.is_finite()) {
@@ -328,6 +329,23 @@ impl Scenario {
             &mut push,
         );
 
+        let reference_means = match &self.reference_means {
+            MeansSpec::FromState { path } => {
+                match crate::means::means_of_state(&base_dir.join(path), &cell_types) {
+                    Ok(m) => MeansSpec::Values {
+                        area: m.area,
+                        perimeter: m.perimeter,
+                        shape: m.shape,
+                    },
+                    Err(e) => {
+                        push("reference_means.FromState.path".into(), e);
+                        MeansSpec::FromInitial
+                    }
+                }
+            }
+            other => other.clone(),
+        };
+
         if !problems.is_empty() {
             return Err(problems);
         }
@@ -354,13 +372,14 @@ impl Scenario {
                 cells,
                 monte_carlo,
                 rng,
+                reference_area: self.reference_area,
             },
             observers,
             observer_names: self.observers.iter().map(|o| o.name.clone()).collect(),
             fate,
             fate_is_none: self.fate.name == "none" && self.fate.path.is_none(),
             fate_cycle: self.fate_cycle,
-            reference_means: self.reference_means,
+            reference_means,
             base_dir: base_dir.to_path_buf(),
             libraries,
             run_config: RunConfig {
@@ -401,6 +420,13 @@ pub fn attach_fate(
             perimeter,
             shape,
         },
+        // Read during resolution (`Loaded::reference_means` holds its values);
+        // a caller that builds a `MeansSpec` itself gets the state's means here.
+        MeansSpec::FromState { path } => {
+            return Err(EngineError::Config(vec![format!(
+            "reference_means FromState({path}) must be resolved into values first (Scenario::resolve does)"
+        )]))
+        }
     };
     tracing::info!(?means, "fate rule attached");
     engine.set_fate(FateSetup { rule, config, means })

@@ -1,13 +1,21 @@
 //! The fate cycle: testing cells against the rule, the death and division
 //! transitions, and the edits of the tessellation that end them.
 //!
+//! The cycle runs on its own clock ([`FateClock`]): every `cycle` accepted
+//! configurations (the default) or every `cycle` proposals. Its *ticks* time
+//! the tests, the transitions and the daughters' protection; the times a rule
+//! and a cell record see (`FateContext::now`, `CellRecord::birth`) are always
+//! acceptances, the paper's time axis.
+//!
 //! **Architecture invariant:** the rule only returns probabilities and a
 //! decision; everything here — marking, changing mechanics, deleting and
 //! inserting generators — is the engine's.
 
 use super::{Engine, EngineError};
 use crate::cell::CellRecord;
-use crate::fate::{FateConfig, FateContext, FateEvent, FateRule, FateSetup, FateTissue, ReferenceMeans};
+use crate::fate::{
+    FateClock, FateConfig, FateContext, FateEvent, FateRule, FateSetup, FateTissue, ReferenceMeans,
+};
 use crate::geometry::{CellId, Vec2};
 use crate::status::{FateCounts, FateStatus};
 use rand::RngExt;
@@ -174,21 +182,28 @@ impl Engine {
         }
     }
 
-    /// Called by `step` after every accepted configuration.
-    pub(super) fn after_accept_fate(&mut self) {
+    /// Called by `step` after every proposal (`accepted`: whether it was
+    /// accepted): one tick of the fate clock, if this proposal is one.
+    pub(super) fn after_step_fate(&mut self, accepted: bool) {
         let Some(f) = self.fate.as_ref() else { return };
         if self.failure.is_some() {
             return;
         }
-        let now = self.stats.accepted;
-        if now.is_multiple_of(f.config.cycle) {
-            self.run_cycle(now);
+        let tick = match f.config.clock {
+            FateClock::Acceptances if accepted => self.stats.accepted,
+            FateClock::Acceptances => return,
+            FateClock::Proposals => self.stats.proposals,
+        };
+        if tick.is_multiple_of(f.config.cycle) {
+            self.run_cycle(tick);
         }
-        self.finish_transitions(now);
+        self.finish_transitions(tick);
     }
 
-    fn run_cycle(&mut self, now: u64) {
+    /// Test every unmarked cell; `tick` is the fate clock's count.
+    fn run_cycle(&mut self, tick: u64) {
         let Some(mut f) = self.fate.take() else { return };
+        let now = self.stats.accepted;
         f.counts.cycles += 1;
         let mut marked: Vec<(CellId, FateEvent)> = Vec::new();
         // The tissue as every rule call of this cycle sees it (reads only; no random numbers).
@@ -234,15 +249,15 @@ impl Engine {
                 self.fate = Some(f);
                 return;
             }
-            let decision = match p.draw(u_death, u_division) {
-                Some(FateEvent::Death) if now < f.protected_until[id as usize] => None,
+            let decision = match f.config.draw.decide(&p, u_death, u_division) {
+                Some(FateEvent::Death) if tick < f.protected_until[id as usize] => None,
                 d => d,
             };
             if let Some(event) = decision {
                 marked.push((id, event));
             }
         }
-        let ends = now + f.config.transition;
+        let ends = tick + f.config.transition;
         for &(id, event) in &marked {
             let m = &mut self.mechanics[id as usize];
             f.status[id as usize] = match event {
@@ -266,9 +281,10 @@ impl Engine {
         tracing::debug!(now, "fate cycle");
     }
 
-    fn finish_transitions(&mut self, now: u64) {
+    /// End the transitions due at `tick` (the fate clock's count).
+    fn finish_transitions(&mut self, tick: u64) {
         let Some(mut f) = self.fate.take() else { return };
-        let due = f.pending.partition_point(|&(ends, _)| ends <= now);
+        let due = f.pending.partition_point(|&(ends, _)| ends <= tick);
         let finished: Vec<(u64, CellId)> = f.pending.drain(..due).collect();
         let mut changed = false;
         for (_, id) in finished {
@@ -287,7 +303,7 @@ impl Engine {
                     }
                 }
                 FateStatus::Dividing { .. } => {
-                    if self.divide(&mut f, id, now) {
+                    if self.divide(&mut f, id, tick) {
                         f.counts.divisions += 1;
                         changed = true;
                     } else {
@@ -300,7 +316,7 @@ impl Engine {
         }
         self.fate = Some(f);
         if changed {
-            // N changed, so A_0 and with it every pressure term changed.
+            // N changed, so A_0 (unless fixed) and with it every pressure term changed.
             self.refresh_all_energies();
         }
     }
@@ -312,8 +328,11 @@ impl Engine {
         }
     }
 
-    /// Replace `id` by two daughters on the longest diagonal of its polygon.
-    fn divide(&mut self, f: &mut FateState, id: CellId, now: u64) -> bool {
+    /// Replace `id` by two daughters on the longest diagonal of its polygon;
+    /// they are born now (acceptances) and protected for `protect_cycles`
+    /// cycles from `tick` (the fate clock's count).
+    fn divide(&mut self, f: &mut FateState, id: CellId, tick: u64) -> bool {
+        let now = self.stats.accepted;
         let Some(mother) = self.records[id as usize] else {
             return false;
         };
@@ -359,7 +378,7 @@ impl Engine {
             });
             self.mechanics[d as usize] = base;
             f.status[d as usize] = FateStatus::Normal;
-            f.protected_until[d as usize] = now + f.config.protect_cycles * f.config.cycle;
+            f.protected_until[d as usize] = tick + f.config.protect_cycles * f.config.cycle;
         }
         true
     }

@@ -22,6 +22,16 @@
 //! at every cycle, whatever `p`. Perimeters in µm, areas in µm²; `p` is
 //! dimensionless, per fate cycle.
 //!
+//! **`p0: mean_circle`** (reading R3 of the calibration). The paper's `X_0`
+//! is "the cell property if the cell was a circle (the rest state of a free
+//! cell suspended in solution)", which may also be read as one value for the
+//! tissue, the circle of the mean area: the numerator becomes
+//! `P_i − 2√(πA_m)`. A uniformly squeezed tissue then has shorter perimeters
+//! against the same `P_0`, so the rule becomes a density feedback (with the
+//! exponential form, cells with `P_i ≤ 2√(πA_m)` die with certainty); with
+//! `own_circle` (the default) it acts on the excess perimeter, like a shape rule.
+//! The division probability and the denominator are the same for both.
+//!
 //! Death uses the exponential form 1 by default, as in the paper;
 //! `death_form: logistic` selects `1/(1 + (1/p − 1)(1/p)^((P_i − P_m)/P_0))`. Edge cases
 //! (`NaN`, `p` at 0 or 1, `P_m ≤ P_0`) follow the conventions of
@@ -29,13 +39,57 @@
 
 use super::common::{circle_perimeter, death_form_param, division, DeathForm, RuleInputs, P_PARAM};
 use tessera_core::fate::{FateContext, FateProbabilities, FateRule};
-use tessera_core::registry::{Params, PluginInfo};
+use tessera_core::registry::{Choice, ParamSpec, Params, PluginInfo};
+
+/// Which circle's perimeter is `P_0` in the death exponent's numerator (the
+/// choice `p0`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PerimeterReference {
+    /// `2√(πA_i)`, the circle of the cell's own area (the default).
+    OwnCircle,
+    /// `2√(πA_m)`, the circle of the mean area.
+    MeanCircle,
+}
+
+impl PerimeterReference {
+    /// Both choices.
+    pub const ALL: [PerimeterReference; 2] = [PerimeterReference::OwnCircle, PerimeterReference::MeanCircle];
+    /// The name a scenario writes.
+    pub const fn name(self) -> &'static str {
+        match self {
+            PerimeterReference::OwnCircle => "own_circle",
+            PerimeterReference::MeanCircle => "mean_circle",
+        }
+    }
+}
+
+/// The options of the `p0` choice.
+pub const P0_CHOICES: &[Choice] = &[
+    Choice {
+        name: PerimeterReference::OwnCircle.name(),
+        description: "2√(πA_i), the circle of the cell's own area: death acts on the excess perimeter",
+    },
+    Choice {
+        name: PerimeterReference::MeanCircle.name(),
+        description:
+            "2√(πA_m), the circle of the mean area: death acts on the perimeter itself (a density feedback)",
+    },
+];
 
 /// Registry entry.
 pub const INFO: PluginInfo = PluginInfo {
     name: "perimeter",
     description: "Table 1 perimeter rule: short-perimeter cells die more, long-perimeter cells divide more",
-    params: &[P_PARAM, death_form_param(DeathForm::Exponential)],
+    params: &[
+        P_PARAM,
+        death_form_param(DeathForm::Exponential),
+        ParamSpec::choice(
+            "p0",
+            PerimeterReference::OwnCircle.name(),
+            P0_CHOICES,
+            "P_0 in the death exponent's numerator (reading R3)",
+        ),
+    ],
 };
 
 /// The rule.
@@ -45,6 +99,8 @@ pub struct PerimeterFate {
     pub p: f64,
     /// Death form (default [`DeathForm::Exponential`]).
     pub death_form: DeathForm,
+    /// `P_0` of the death numerator (default [`PerimeterReference::OwnCircle`]).
+    pub p0: PerimeterReference,
 }
 
 impl PerimeterFate {
@@ -52,8 +108,12 @@ impl PerimeterFate {
     pub fn probabilities_of(&self, x: &RuleInputs) -> FateProbabilities {
         let p0_mean = circle_perimeter(x.means.area);
         let pm = x.means.perimeter;
-        // Shift the cell's perimeter so that `x − x0` is its excess over its own circle.
-        let shifted = x.perimeter - circle_perimeter(x.area) + p0_mean;
+        // Shift the cell's perimeter so that `x − x0` is its excess over its
+        // own circle; with the mean circle as P_0 there is nothing to shift.
+        let shifted = match self.p0 {
+            PerimeterReference::OwnCircle => x.perimeter - circle_perimeter(x.area) + p0_mean,
+            PerimeterReference::MeanCircle => x.perimeter,
+        };
         FateProbabilities {
             death: self.death_form.death(self.p, shifted, p0_mean, pm),
             division: division(self.p, x.perimeter, p0_mean, pm),
@@ -61,12 +121,18 @@ impl PerimeterFate {
     }
 }
 
-/// Factory: reads `p` and the `death_form` choice.
+/// Factory: reads `p` and the `death_form` and `p0` choices.
 pub fn build(params: &Params) -> Result<Box<dyn FateRule>, Vec<String>> {
     let death_form = DeathForm::from_params(INFO.name, params).map_err(|e| vec![e])?;
+    let name = params.choice("p0");
+    let p0 = PerimeterReference::ALL
+        .into_iter()
+        .find(|r| r.name() == name)
+        .ok_or_else(|| vec![format!("`perimeter.p0`: no choice is called `{name}`")])?;
     Ok(Box::new(PerimeterFate {
         p: params.get("p"),
         death_form,
+        p0,
     }))
 }
 
@@ -89,11 +155,16 @@ mod tests {
     use std::collections::BTreeMap;
     use std::f64::consts::PI;
     use tessera_core::fate::ReferenceMeans;
+    use tessera_core::registry::ParamValue;
 
     const FORMS: [DeathForm; 2] = DeathForm::ALL;
 
     fn rule(p: f64, death_form: DeathForm) -> PerimeterFate {
-        PerimeterFate { p, death_form }
+        PerimeterFate {
+            p,
+            death_form,
+            p0: PerimeterReference::OwnCircle,
+        }
     }
 
     /// A_i = A_m = 100/π so both circle perimeters are 20 µm exactly; P_m = 30 µm.
@@ -179,13 +250,67 @@ mod tests {
     }
 
     #[test]
+    fn mean_circle_reads_p0_of_the_mean_area() {
+        // A cell of a quarter of the mean area (its circle 10 µm, the mean
+        // circle 20 µm) with P = 25 µm, P_m = 30 µm, p = 0.1, exponential form:
+        // own circle e = (25 − 10)/(30 − 20) = 1.5, mean circle e = (25 − 20)/10 = 0.5.
+        let x = RuleInputs {
+            area: 25.0 / PI,
+            ..round(25.0)
+        };
+        let own = rule(0.1, DeathForm::Exponential);
+        let mean = PerimeterFate {
+            p0: PerimeterReference::MeanCircle,
+            ..own
+        };
+        assert!(close(own.probabilities_of(&x).death, 0.1f64.powf(1.5), 1e-13));
+        assert!(close(mean.probabilities_of(&x).death, 0.1f64.sqrt(), 1e-13));
+        // At or below the mean circle's perimeter the cell dies with certainty.
+        let short = RuleInputs {
+            area: 25.0 / PI,
+            ..round(20.0)
+        };
+        assert_eq!(mean.probabilities_of(&short).death, 1.0);
+        // The logistic form with the mean circle: e = (P − P_m)/P_0 ignores A_i.
+        let logistic = PerimeterFate {
+            death_form: DeathForm::Logistic,
+            ..mean
+        };
+        assert_eq!(
+            logistic.probabilities_of(&x).death,
+            logistic.probabilities_of(&round(25.0)).death
+        );
+        // Division does not depend on the choice; a cell of the mean area
+        // (own circle = mean circle) gets the same death under both.
+        assert_eq!(
+            own.probabilities_of(&x).division,
+            mean.probabilities_of(&x).division
+        );
+        assert_eq!(
+            own.probabilities_of(&round(27.0)),
+            mean.probabilities_of(&round(27.0))
+        );
+    }
+
+    #[test]
     fn factory_defaults_and_validation() {
         let params = Params::defaults(&INFO).unwrap();
         assert_eq!(
-            (params.get("p"), params.choice("death_form")),
-            (0.01, "exponential")
+            (params.get("p"), params.choice("death_form"), params.choice("p0")),
+            (0.01, "exponential", "own_circle")
         );
         assert!(build(&params).is_ok());
+        for name in ["own_circle", "mean_circle"] {
+            let given = BTreeMap::from([("p0".to_string(), ParamValue::from(name))]);
+            let params = Params::resolve(&INFO, &given).unwrap();
+            assert!(build(&params).is_ok(), "{name}");
+        }
+        let given = BTreeMap::from([("p0".to_string(), ParamValue::from(1.0))]);
+        let errs = Params::resolve(&INFO, &given).unwrap_err();
+        assert!(
+            errs[0].contains("`perimeter.p0` is a choice: write one of `own_circle`, `mean_circle`"),
+            "{errs:?}"
+        );
         let given = BTreeMap::from([("death_form".to_string(), 3.0)]);
         let errs = Params::resolve(&INFO, &given).unwrap_err();
         assert!(

@@ -486,6 +486,7 @@ pub(crate) mod tests {
                 tessellation: Default::default(),
             },
             rng,
+            reference_area: tessera_core::engine::ReferenceArea::TracksDomain,
         };
         Engine::new(setup).unwrap()
     }
