@@ -1,7 +1,8 @@
 //! # tessera-campaign
 //!
 //! Campaigns that drive many runs: the paper's whole reproduction with a
-//! report beside the paper's values ([`reproduce`]), the compression rheology
+//! report beside the paper's values ([`reproduce`]) and its qualitative
+//! claims judged by fixed criteria ([`claims`]), the compression rheology
 //! campaigns — Table 3 and the strain-rate sweep ([`rheology`]) — and the
 //! benchmarks ([`bench`]: throughput, speed against accuracy, the cost of the
 //! optional per-cell quantities), declarative parameter sweeps ([`sweep`]:
@@ -23,6 +24,7 @@
 //! files (errors are `thiserror` enums, logs go through `tracing`).
 
 pub mod bench;
+pub mod claims;
 pub mod reproduce;
 pub mod rheology;
 pub mod slurm;

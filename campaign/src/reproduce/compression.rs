@@ -5,6 +5,7 @@
 use super::tables::{md_table, ours_pm, pm};
 use super::verdict::{order, order_comparison, within, Comparison, Verdict};
 use super::Stage;
+use crate::claims::log_slope;
 use crate::rheology::{self, RULES};
 use tessera_report::chart::{fmt_sig, Chart, Series};
 
@@ -78,25 +79,6 @@ pub(crate) fn compare_table3(entries: &[rheology::Table3Entry]) -> Vec<Compariso
         verdict: Verdict::of_share(!softer.is_empty(), lower, softer.len()),
     });
     out
-}
-/// Least-squares slope of log y against log x over the finite positive points.
-fn log_slope(points: &[(f64, f64)]) -> f64 {
-    let p: Vec<(f64, f64)> = points
-        .iter()
-        .filter(|(x, y)| *x > 0.0 && *y > 0.0 && y.is_finite())
-        .map(|(x, y)| (x.ln(), y.ln()))
-        .collect();
-    if p.len() < 2 {
-        return f64::NAN;
-    }
-    let n = p.len() as f64;
-    let (mx, my) = (
-        p.iter().map(|q| q.0).sum::<f64>() / n,
-        p.iter().map(|q| q.1).sum::<f64>() / n,
-    );
-    let sxx: f64 = p.iter().map(|q| (q.0 - mx).powi(2)).sum();
-    let sxy: f64 = p.iter().map(|q| (q.0 - mx) * (q.1 - my)).sum();
-    sxy / sxx
 }
 pub(crate) fn compare_sweep(points: &[rheology::SweepPoint]) -> Vec<Comparison> {
     let mut out = Vec::new();

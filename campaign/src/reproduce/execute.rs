@@ -31,7 +31,51 @@ fn flatten_summary(dir: &Path, values: &mut BTreeMap<String, f64>) -> Result<(),
             values.insert(format!("start.{col}"), first);
         }
     }
+    trace_values(&ts, values);
     Ok(())
+}
+
+/// The value of `col` at the last sample with `acceptances ≤ at`.
+fn at_acceptances(ts: &Table, col: &str, at: f64) -> Option<f64> {
+    let pts = ts.xy("acceptances", col)?;
+    pts.iter().rev().find(|p| p.0 <= at).map(|p| p.1)
+}
+
+/// Numbers of the time series that the claims read (`trace.*`), each only
+/// where its column exists:
+/// - `trace.n_step_sd`: sd of the change of `n_cells` between samples (cells);
+/// - `trace.lead_distance_quarter`, `trace.lead_distance_half`: the leading
+///   cell's distance (µm) at a quarter and at half of the run's acceptances;
+/// - `trace.energy_rise`: `(E(T) − E(T/2)) / (E(T/2) − E(0))` of
+///   `energy_change` (≈ 0 saturated, 1 straight, 3 parabolic);
+/// - `trace.density_ratio`: `density` at the end over at the start.
+fn trace_values(ts: &Table, values: &mut BTreeMap<String, f64>) {
+    let Some(t) = ts.column("acceptances").and_then(|c| c.last().copied()) else {
+        return;
+    };
+    if let Some(n) = ts.column("n_cells") {
+        let d: Vec<f64> = n.windows(2).map(|w| w[1] - w[0]).collect();
+        if d.len() >= 2 {
+            values.insert("trace.n_step_sd".into(), crate::rheology::mean_sd(&d).1);
+        }
+    }
+    if ts.column("lead_distance").is_some() {
+        for (key, f) in [("quarter", 0.25), ("half", 0.5)] {
+            if let Some(v) = at_acceptances(ts, "lead_distance", f * t) {
+                values.insert(format!("trace.lead_distance_{key}"), v);
+            }
+        }
+    }
+    if let (Some(e0), Some(eh), Some(et)) = (
+        at_acceptances(ts, "energy_change", 0.0),
+        at_acceptances(ts, "energy_change", 0.5 * t),
+        at_acceptances(ts, "energy_change", t),
+    ) {
+        values.insert("trace.energy_rise".into(), (et - eh) / (eh - e0));
+    }
+    if let Some(rho) = ts.column("density").filter(|c| c.len() >= 2) {
+        values.insert("trace.density_ratio".into(), rho[rho.len() - 1] / rho[0]);
+    }
 }
 
 fn run_plain(cfg: &Config, job: &Job, scenario: &Path, f: f64) -> Result<BTreeMap<String, f64>, String> {
@@ -91,7 +135,12 @@ pub(crate) fn execute(cfg: &Config, job: &Job) -> Finished {
                 None => stem(&spec.scenario),
             };
             match rheology::run_and_fit(spec, true, cfg.reuse, &FitOptions::default()) {
-                Ok(fit) => (Ok(fit_values(&fit)), Some(fit), variant),
+                Ok(fit) => {
+                    let mut values = fit_values(&fit);
+                    let ts = std::fs::read_to_string(spec.out.join(files::TIMESERIES)).unwrap_or_default();
+                    trace_values(&Table::parse(&ts), &mut values);
+                    (Ok(values), Some(fit), variant)
+                }
                 Err(e) => (Err(e.to_string()), None, variant),
             }
         }

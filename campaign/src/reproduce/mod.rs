@@ -42,6 +42,7 @@ pub use initial::{KURTOSIS_TOLERANCE, MEAN_TOLERANCE, PAPER_INITIAL};
 pub use plan::reduce;
 pub use verdict::{Comparison, Verdict};
 
+use crate::claims::{self, Claim, Evidence};
 use crate::rheology::{self, RunFit, RULES};
 use execute::{execute, Finished};
 use serde::Serialize;
@@ -279,6 +280,9 @@ pub struct Report {
     pub sweep: Vec<rheology::SweepPoint>,
     /// Every comparison with the paper.
     pub comparisons: Vec<Comparison>,
+    /// The paper's qualitative claims, each judged by its criterion
+    /// ([`crate::claims`]).
+    pub claims: Vec<Claim>,
 }
 
 /// Progress of the pool, passed to the callback after every start and finish.
@@ -439,6 +443,14 @@ fn build_report(cfg: &Config, finished: &[Finished]) -> Report {
     comparisons.extend(compression::compare_sweep(&sweep));
     comparisons.extend(channel::compare(&agg, &cfg.mode.rules()));
     comparisons.extend(sorting::compare(&agg, &cfg.mode.rules()));
+    let rules = cfg.mode.rules();
+    let values = |stage: &str, rule: &str, key: &str| claim_values(&runs, stage, rule, key);
+    let claims = claims::evaluate(&Evidence {
+        rules: &rules,
+        values: &values,
+        table3: &table3,
+        sweep: &sweep,
+    });
     Report {
         mode: cfg.mode,
         replicates: cfg.replicates,
@@ -451,5 +463,22 @@ fn build_report(cfg: &Config, finished: &[Finished]) -> Report {
         table3,
         sweep,
         comparisons,
+        claims,
     }
+}
+
+/// The finite values of `key` of the successful runs of `rule` in the stage
+/// with key `stage`; `table3` is the baseline stiffness, `table3_half` the
+/// half-stiffness variants.
+fn claim_values(runs: &[RunRecord], stage: &str, rule: &str, key: &str) -> Vec<f64> {
+    let (stage, half) = match stage.strip_suffix("_half") {
+        Some(s) => (s, true),
+        None => (stage, false),
+    };
+    runs.iter()
+        .filter(|r| r.stage.key() == stage && r.rule == rule && r.error.is_none())
+        .filter(|r| r.stage != Stage::Table3 || r.variant.ends_with("_half") == half)
+        .filter_map(|r| r.values.get(key).copied())
+        .filter(|v| v.is_finite())
+        .collect()
 }

@@ -7,6 +7,7 @@ use super::tables::{md_table, Aggregate};
 use super::verdict::{Comparison, Verdict};
 use super::{channel, compression, homeostasis, initial, sorting};
 use super::{Config, Mode, Report, ReproduceError, RunRecord, Stage, STAGES};
+use crate::claims;
 use crate::rheology;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -74,6 +75,12 @@ fn report_markdown(cfg: &Config, report: &Report, figures: &[(Stage, String)], w
     let a = Aggregate { runs: &report.runs };
     let rules = cfg.mode.rules();
     let mut s = String::from("# Reproduction of Reddy & Katira: ours beside the paper\n\n");
+    let _ = writeln!(
+        s,
+        "**{} of the paper's qualitative claims.** Each claim's criterion is fixed in \
+         `campaign/src/claims/` ([The paper's claims](#the-papers-claims)).\n",
+        claims::score_line(&report.claims)
+    );
     let failed = report.runs.iter().filter(|r| r.error.is_some()).count();
     let _ = writeln!(
         s,
@@ -109,6 +116,13 @@ fn report_markdown(cfg: &Config, report: &Report, figures: &[(Stage, String)], w
         counts(Verdict::Partly),
         counts(Verdict::Disagree),
         counts(Verdict::NotMeasured)
+    );
+    let _ = writeln!(
+        s,
+        "## The paper's claims\n\n{}: the paper's words, the criterion that decides each (fixed before \
+         any calibration), our numbers. Exact values are compared stage by stage below.\n\n{}",
+        claims::score_line(&report.claims),
+        claims::markdown(&report.claims)
     );
     for stage in STAGES {
         let _ = writeln!(s, "## {}\n", stage.title());
