@@ -77,7 +77,7 @@ fn report_markdown(cfg: &Config, report: &Report, figures: &[(Stage, String)], w
     let mut s = String::from("# Reproduction of Reddy & Katira: ours beside the paper\n\n");
     let _ = writeln!(
         s,
-        "**{} of the paper's qualitative claims.** Each claim's criterion is fixed in \
+        "**The paper's qualitative claims: {}.** Each is decided by a criterion fixed in \
          `campaign/src/claims/` ([The paper's claims](#the-papers-claims)).\n",
         claims::score_line(&report.claims)
     );
