@@ -44,6 +44,8 @@ fn write_state(dir: &Path, name: &str, seed: u64) -> TissueState {
         scheme: MoveScheme::Single,
         mean_step: 0.5,
         minutes_per_acceptance: 1.5,
+        pick: Default::default(),
+        tessellation: Default::default(),
     };
     let mech = Mechanics {
         stiffness: 1.0,

@@ -235,6 +235,9 @@ impl Scenario {
                 MeansSpec::FromInitial => Err(SetError::NoSuchPath(format!(
                     "`{path}`: the scenario's reference means are `FromInitial`; write `Values(...)` in it to vary them"
                 ))),
+                MeansSpec::FromState { .. } => Err(SetError::NoSuchPath(format!(
+                    "`{path}`: the scenario's reference means are `FromState(...)`; write `Values(...)` in it to vary them"
+                ))),
             },
             ["stop", "max_iterations"] => {
                 self.stop.max_iterations = cnt(v)?;
