@@ -8,6 +8,8 @@ use std::process::ExitCode;
 
 mod bench;
 mod fit;
+mod movie;
+mod plugins;
 mod progress;
 mod reproduce;
 mod rheology;
@@ -35,14 +37,20 @@ enum Command {
     Resume {
         /// The run directory (`--out` of the interrupted `tessera run`).
         dir: PathBuf,
+        /// Continue even though a plugin library changed since the run started
+        /// (e.g. fixed after it stopped the run with `plugin_failed`); summary.json records it.
+        #[arg(long)]
+        accept_changed_plugin: bool,
     },
     /// Check a scenario and report every problem.
     Validate {
         /// The scenario file (RON).
         scenario: PathBuf,
     },
-    /// List every plugin with its parameters, and the cell-type fields.
-    Plugins,
+    /// List every plugin with its parameters, and the cell-type fields (or what a plugin library offers).
+    Plugins(plugins::PluginsArgs),
+    /// Write a ready plugin crate (a rule skeleton, a test, a scenario that loads it).
+    NewPlugin(plugins::NewPluginArgs),
     /// Measure Monte Carlo throughput on one core (proposals/s, spade at N = 10³…10⁵ and kinetic to 10⁶, full-rebuild baseline).
     Bench(bench::BenchArgs),
     /// Fit the five viscoelastic models of Table 2 to an energy trace (CSV) and write fit.json and fit.svg.
@@ -52,6 +60,8 @@ enum Command {
         #[command(subcommand)]
         command: rheology::RheologyCommand,
     },
+    /// Render the frames of a run (`run --frames N`) as an animated GIF, and an MP4 when ffmpeg is on PATH.
+    Movie(movie::MovieArgs),
     /// The paper's whole set with replicates on all cores, and a report beside the paper's tables and figures.
     Reproduce(reproduce::ReproduceArgs),
     /// Run a sweep file: a base scenario's parameters over a grid or a sample, with replicates; results.csv and charts.
@@ -94,8 +104,10 @@ fn init_tracing(verbose: u8) {
         _ => "trace",
     };
     let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new(default));
+    use std::io::IsTerminal as _;
     let _ = tracing_subscriber::fmt()
         .with_env_filter(filter)
+        .with_ansi(std::io::stderr().is_terminal())
         .with_writer(std::io::stderr)
         .with_target(false)
         .try_init();
@@ -116,19 +128,18 @@ fn main() -> ExitCode {
     init_tracing(cli.verbose);
     match cli.command {
         Command::Run(args) => run::run(args),
-        Command::Resume { dir } => run::resume(&dir),
+        Command::Resume {
+            dir,
+            accept_changed_plugin,
+        } => run::resume(&dir, accept_changed_plugin),
         Command::Validate { scenario } => run::validate(&scenario),
         Command::Bench(args) => bench::run(&args),
         Command::Fit(args) => fit::run(&args),
         Command::Rheology { command } => rheology::run(command),
         Command::Reproduce(args) => reproduce::run(&args),
         Command::Sweep(args) => sweep::run(&args),
-        Command::Plugins => {
-            print!(
-                "{}",
-                tessera_scenario::catalog::plugin_catalog(&tessera_plugins::builtin_registry())
-            );
-            ExitCode::SUCCESS
-        }
+        Command::Plugins(args) => plugins::list(&args),
+        Command::NewPlugin(args) => plugins::new_plugin(&args),
+        Command::Movie(args) => movie::run(&args),
     }
 }

@@ -24,9 +24,16 @@ pub struct RunArgs {
     /// Override stop.max_iterations.
     #[arg(long)]
     iterations: Option<u64>,
+    /// Write a frame every N acceptances (frames/frame_<acceptance>.vtu, tissue.pvd, cells.csv); overrides output.frames.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    frames: Option<u64>,
     /// Write into an existing non-empty output directory.
     #[arg(long)]
     force: bool,
+    /// Colour the pictures' cells by this per-cell quantity (`sides`, `neighbours`, `age`, …, or one an
+    /// observer reports) instead of the shape index; overrides output.colour.
+    #[arg(long, value_name = "QUANTITY")]
+    colour: Option<String>,
 }
 
 /// Check a scenario and print what it holds: everything `run` checks
@@ -82,13 +89,18 @@ pub fn run(args: RunArgs) -> ExitCode {
     let overrides = Overrides {
         seed: args.seed,
         max_iterations: args.iterations,
+        frames: args.frames,
     };
-    let loaded = match scenario::load_with(&args.scenario, &overrides, &tessera_plugins::builtin_registry()) {
-        Ok(l) => l,
-        Err(e) => {
-            return fail(&e, true);
-        }
-    };
+    let mut loaded =
+        match scenario::load_with(&args.scenario, &overrides, &tessera_plugins::builtin_registry()) {
+            Ok(l) => l,
+            Err(e) => {
+                return fail(&e, true);
+            }
+        };
+    if args.colour.is_some() {
+        loaded.resolved.output.colour = args.colour.clone();
+    }
     let out = args
         .out
         .clone()
@@ -114,7 +126,7 @@ pub fn run(args: RunArgs) -> ExitCode {
 }
 
 /// Continue an interrupted run.
-pub fn resume(dir: &Path) -> ExitCode {
+pub fn resume(dir: &Path, accept_changed_plugin: bool) -> ExitCode {
     // The bar's length is read from the resolved scenario when it exists; a
     // missing one is reported by `resume` itself.
     let stop = std::fs::read_to_string(dir.join(tessera_report::files::RESOLVED))
@@ -126,8 +138,11 @@ pub fn resume(dir: &Path) -> ExitCode {
         stop.and_then(|s| s.max_acceptances),
     );
     let interrupt = crate::signals::interrupt();
+    let options = tessera_runner::ResumeOptions {
+        accept_changed_plugin,
+    };
     let result = catch_panic(|| {
-        tessera_runner::resume_with(dir, &interrupt, |s| {
+        tessera_runner::resume_with(dir, options, &interrupt, |s| {
             progress.sample(s);
             true
         })

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use tessera_core::cell::Mechanics;
 use tessera_core::engine::PickOrder;
+pub use tessera_core::engine::ReferenceArea;
 use tessera_core::fate::FateConfig;
 use tessera_core::geometry::TessellationKind;
 
@@ -47,9 +48,14 @@ pub struct Scenario {
     #[serde(default)]
     pub fate_cycle: FateConfig,
     /// `X_m` for the fate rules: `FromInitial` (the all-cell means of the initial
-    /// state, the default) or `Values(area: µm², perimeter: µm, shape: 1)`.
+    /// state, the default), `FromState(path: …)` (those of a state file, e.g. the
+    /// initial optimisation's end) or `Values(area: µm², perimeter: µm, shape: 1)`.
     #[serde(default)]
     pub reference_means: MeansSpec,
+    /// `A_0` of Eq. 1 and of the area rule: `TracksDomain` (domain area / N,
+    /// recomputed; the default) or `Fixed` (that of the initial state).
+    #[serde(default)]
+    pub reference_area: ReferenceArea,
     /// Measurements (default none).
     #[serde(default)]
     pub observers: Vec<PluginRef>,
@@ -107,6 +113,10 @@ pub struct PluginRef {
     /// Configuration of a library model, handed to it as RON text; it validates it itself.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub config: Option<Box<ron::value::RawValue>>,
+    /// SHA-256 the library file must have (lowercase hex); the resolved
+    /// scenario records it, and a library that changed is refused.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sha256: Option<String>,
 }
 
 impl PluginRef {
@@ -117,6 +127,7 @@ impl PluginRef {
             name: name.to_string(),
             params: ParamMap::default(),
             config: None,
+            sha256: None,
         }
     }
     /// The `none` fate rule.
@@ -126,12 +137,19 @@ impl PluginRef {
 }
 
 /// Where the fate rules' `X_m` come from.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub enum MeansSpec {
     /// All-cell means of the initial state (for a run that starts from a relaxed state).
     #[default]
     FromInitial,
+    /// All-cell means (real cells) of a saved state, e.g. the end of the
+    /// initial optimisation, whatever state the run starts from; the path is
+    /// relative to the scenario file's directory.
+    FromState {
+        /// Path of the state file (`final.state.json` of an earlier run).
+        path: String,
+    },
     /// Given values.
     Values {
         /// `A_m` (µm²).
@@ -249,7 +267,7 @@ pub struct ConvergenceSpec {
 }
 
 /// Output options.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct OutputOptions {
     /// Iterations between time-series rows, ≥ 1.
@@ -265,6 +283,15 @@ pub struct OutputOptions {
     /// runs shorter than this write none. 0 checkpoints from the start.
     #[serde(default = "default_checkpoint_after")]
     pub checkpoint_after_seconds: f64,
+    /// Colour the pictures' cells by this per-cell quantity (`sides`,
+    /// `neighbours`, `age`, … or a per-cell quantity an observer reports)
+    /// instead of the shape index; `None`: the shape index.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub colour: Option<String>,
+    /// Acceptances between frames (`frames/frame_<acceptance>.vtu`,
+    /// `tissue.pvd`, `cells.csv`), ≥ 1; absent: no frames.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frames: Option<u64>,
 }
 
 fn default_sample_every() -> u64 {
@@ -287,6 +314,8 @@ impl Default for OutputOptions {
             pictures: true,
             checkpoint_every: default_checkpoint_every(),
             checkpoint_after_seconds: default_checkpoint_after(),
+            colour: None,
+            frames: None,
         }
     }
 }
