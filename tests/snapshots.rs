@@ -372,6 +372,11 @@ fn run_twin(file: &Path, edit: &dyn Fn(&mut Scenario)) -> Result<Value, String> 
     let mut summary = serde_json::to_value(&outcome.summary).map_err(|e| e.to_string())?;
     let fields = summary.as_object_mut().ok_or("summary is not an object")?;
     fields.remove("energy_relative_difference");
+    // Library provenance (path, SHA-256 of the built library) changes with
+    // the compiler and is absent from built-in runs by design; the dylib
+    // tests check it. A twin is about the run, not where its rule came from.
+    fields.remove("plugins");
+    fields.remove("plugin_changes");
     let (rows, means) = column_means(&out.join("timeseries.csv"))?;
     fields.insert("start_cells".into(), json!(start_cells));
     fields.insert("timeseries_rows".into(), json!(rows));
@@ -435,10 +440,25 @@ fn builtin_twin(file: &Path, first: &Value) -> Result<(), String> {
         Ok(())
     } else {
         Err(format!(
-            "the built-in `{}` rule gives a different run from the library's",
-            sc.fate.name
+            "the built-in `{}` rule gives a different run from the library's (fields that differ: {})",
+            sc.fate.name,
+            differing_fields(first, &second).join(", ")
         ))
     }
+}
+
+/// The top-level fields of two summaries that differ, to say what a twin broke.
+fn differing_fields(a: &Value, b: &Value) -> Vec<String> {
+    let (Some(a), Some(b)) = (a.as_object(), b.as_object()) else {
+        return vec!["(not objects)".into()];
+    };
+    let mut keys: Vec<&String> = a.keys().chain(b.keys()).collect();
+    keys.sort();
+    keys.dedup();
+    keys.into_iter()
+        .filter(|k| a.get(*k) != b.get(*k))
+        .map(|k| k.to_string())
+        .collect()
 }
 
 fn scenario_files() -> Vec<PathBuf> {
