@@ -353,3 +353,44 @@ fn misspelt_readings_list_the_valid_names() {
     .unwrap();
     assert_eq!(l.resolved.fate.params.0["p0"].name(), Some("mean_circle"));
 }
+
+/// R1, protection: under `clock: Proposals` a daughter's protection is
+/// counted in proposals like the transitions, and what files and plugins are
+/// told (`Engine::is_protected`, the state file's `protected`) reads the
+/// same clock. With acceptances (a third of the proposals here) a daughter
+/// would wrongly look protected for about three times as long.
+#[test]
+fn protection_follows_the_fate_clock() {
+    let tmp = tempfile::tempdir().unwrap();
+    write_state(tmp.path(), "a", 7);
+    let fate = r#"(name: "random", params: (p: 0.05))"#;
+    let cycle = "fate_cycle: (cycle: 10, transition: 7, protect_cycles: 3, population_min: 0.0, population_max: 10.0, clock: Proposals),";
+    let mut e = engine_of(load(&scenario(BOX, EQ1, fate, cycle), tmp.path()).unwrap());
+    let mut checked = 0;
+    for _ in 0..1000u64 {
+        e.step();
+        let now = e.stats().proposals;
+        assert_eq!(e.fate_clock_now(), now);
+        let state = TissueState::from_engine(&e);
+        for (c, &id) in state.cells.iter().zip(e.tessellation().ids()) {
+            let until = e.protected_until(id);
+            assert_eq!(e.is_protected(id), now < until, "cell {id} at proposal {now}");
+            assert_eq!(c.id, id);
+            if e.is_protected(id) {
+                // Born at a division ending on this clock: protection is 3 cycles of 10 proposals.
+                assert!(until <= now + 30, "cell {id}: protected until {until} at {now}");
+                if e.fate_status(id) == FateStatus::Normal {
+                    assert_eq!(c.fate_ends, Some(until), "cell {id} at proposal {now}");
+                    checked += 1;
+                }
+            } else if e.fate_status(id) == FateStatus::Normal {
+                // Counted in acceptances, a recent daughter would still look protected.
+                assert_eq!(
+                    c.fate_ends, None,
+                    "cell {id} at proposal {now}: no longer protected"
+                );
+            }
+        }
+    }
+    assert!(checked > 0, "some daughter was protected during the run");
+}

@@ -84,7 +84,8 @@ pub struct CellView<'a> {
     pub pressure: f64,
     /// Fate state.
     pub fate: FateState,
-    /// When the current death or division happens (acceptances; 0 when `Normal`).
+    /// When the current death or division happens, on the fate clock
+    /// (acceptances; proposals under `fate_cycle.clock: Proposals`; 0 when `Normal`).
     pub fate_ends: u64,
     /// A newborn cell that cannot be marked for death yet (`fate_cycle.protect_cycles`).
     pub protected: bool,

@@ -68,6 +68,10 @@ pub struct FateTissue<'a> {
     types: &'a [CellType],
     status: &'a [FateStatus],
     protected_until: &'a [u64],
+    /// The fate clock's count at this cycle (acceptances, or proposals under
+    /// `fate_cycle.clock: Proposals`): the clock of `protected_until` and of
+    /// the transitions' ends.
+    pub clock_now: u64,
     /// Means of area, perimeter and shape index over the real (non-phantom)
     /// cells at this cycle (they follow the tissue; `FateContext::means` are fixed).
     pub current_means: ReferenceMeans,
@@ -82,7 +86,8 @@ impl<'a> FateTissue<'a> {
         records: &'a [Option<CellRecord>],
         types: &'a [CellType],
         status: &'a [FateStatus],
-        protected_until: &'a [u64],
+        // Until when each cell is protected, and the fate clock now.
+        (protected_until, clock_now): (&'a [u64], u64),
         current_means: ReferenceMeans,
         real_cells: usize,
     ) -> Self {
@@ -92,6 +97,7 @@ impl<'a> FateTissue<'a> {
             types,
             status,
             protected_until,
+            clock_now,
             current_means,
             real_cells,
         }
@@ -113,9 +119,14 @@ impl<'a> FateTissue<'a> {
             .copied()
             .unwrap_or(FateStatus::Normal)
     }
-    /// Until when (acceptances) a newborn cell cannot be marked for death.
+    /// Until when (on the fate clock, [`FateTissue::clock_now`]) a newborn
+    /// cell cannot be marked for death.
     pub fn protected_until(&self, id: CellId) -> u64 {
         self.protected_until.get(id as usize).copied().unwrap_or(0)
+    }
+    /// Whether a newborn cell cannot be marked for death at this cycle.
+    pub fn is_protected(&self, id: CellId) -> bool {
+        self.clock_now < self.protected_until(id)
     }
     /// Generator position of a live cell (µm).
     pub fn position(&self, id: CellId) -> Option<Vec2> {

@@ -67,7 +67,8 @@ pub struct CellState {
     /// Fate state (version 2; `normal` when absent).
     #[serde(default)]
     pub fate: FateKind,
-    /// Acceptance count at which the fate state ends: the deletion of a
+    /// Count of the fate clock (acceptances; proposals under
+    /// `fate_cycle.clock: Proposals`) at which the fate state ends: the deletion of a
     /// dying cell, the division of a dividing one, the end of a daughter's
     /// protection (version 2; absent for normal cells).
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -92,7 +92,7 @@ pub(crate) fn fate_cell<'a>(ctx: &FateContext<'a>, buf: &'a mut Vec<Neighbour>) 
         .unwrap_or(Vec2::new(f64::NAN, f64::NAN));
     let centre = ctx.centroid.unwrap_or_else(|| centroid(g));
     let (fate, fate_ends) = fate_state(ctx.tissue.map_or(FateStatus::Normal, |t| t.status(c.id)));
-    let protected = ctx.tissue.is_some_and(|t| ctx.now < t.protected_until(c.id));
+    let protected = ctx.tissue.is_some_and(|t| t.is_protected(c.id));
     CellView {
         id: c.id,
         cell_type: c.cell_type,
@@ -233,7 +233,7 @@ impl Sample {
                 pressure: m.pressure,
                 fate,
                 fate_ends,
-                protected: now < engine.protected_until(id),
+                protected: engine.is_protected(id),
                 term_energies: (&[][..]).into(),
             });
         }

@@ -122,6 +122,22 @@ impl Engine {
     }
 
     /// Until when (acceptances) a newborn cell cannot be marked for death (0 without a rule).
+    /// The fate clock's count now: acceptances, or proposals under
+    /// `fate_cycle.clock: Proposals` (acceptances when no rule is attached).
+    /// Transition ends and protection are counted on this clock.
+    pub fn fate_clock_now(&self) -> u64 {
+        match self.fate.as_ref().map(|f| f.config.clock) {
+            Some(FateClock::Proposals) => self.stats.proposals,
+            _ => self.stats.accepted,
+        }
+    }
+
+    /// Whether a newborn cell cannot be marked for death yet (its protection
+    /// ends later on the fate clock).
+    pub fn is_protected(&self, id: CellId) -> bool {
+        self.fate_clock_now() < self.protected_until(id)
+    }
+
     pub fn protected_until(&self, id: CellId) -> u64 {
         self.fate
             .as_ref()
@@ -141,7 +157,7 @@ impl Engine {
             FateStatus::Dying { ends } => (FateKind::Dying, Some(ends)),
             FateStatus::Dividing { ends } => (FateKind::Dividing, Some(ends)),
             FateStatus::Normal => match f.protected_until.get(id as usize).copied() {
-                Some(until) if until > self.stats.accepted => (FateKind::Protected, Some(until)),
+                Some(until) if until > self.fate_clock_now() => (FateKind::Protected, Some(until)),
                 _ => (FateKind::Normal, None),
             },
         }
@@ -251,7 +267,7 @@ impl Engine {
                 &self.records,
                 &self.types,
                 &f.status,
-                &f.protected_until,
+                (&f.protected_until, tick),
                 current,
                 real,
             ));
