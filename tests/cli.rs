@@ -390,3 +390,61 @@ fn a_collapsing_population_stops_with_a_report_and_keeps_its_files() {
     let rows = String::from_utf8(read(&out, "timeseries.csv")).unwrap();
     assert!(rows.lines().count() > 2);
 }
+
+/// The number of points and the fill of every cell polygon of a tissue
+/// picture (the cells' group comes first; the domain outline has `fill="none"`).
+fn polygons(svg: &str) -> Vec<(usize, String)> {
+    svg.lines()
+        .filter(|l| l.starts_with("<polygon points=\"") && !l.contains("fill=\"none\""))
+        .map(|l| {
+            let points = l.split('"').nth(1).unwrap_or("");
+            let fill = l.split("fill=\"").nth(1).and_then(|f| f.split('"').next());
+            (points.split(' ').count(), fill.unwrap_or("").to_string())
+        })
+        .collect()
+}
+
+/// `--colour sides` fills every cell by its number of polygon edges: the
+/// picture's polygons list one point per edge, so the point count is an
+/// independent reading of the quantity. Cells with the same count share one
+/// fill, different counts get different fills, and the legend names it.
+#[test]
+fn run_colour_fills_cells_by_the_named_quantity() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("run");
+    let o = run_into(&out, &["--iterations", "300", "--colour", "sides"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let svg = String::from_utf8(read(&out, "final.svg")).unwrap();
+    assert!(svg.contains(">sides</text>"), "the legend names the quantity");
+    let cells = polygons(&svg);
+    assert!(cells.len() > 20, "{} cell polygons", cells.len());
+    let mut by_count: std::collections::BTreeMap<usize, std::collections::BTreeSet<String>> =
+        Default::default();
+    for (n, fill) in cells {
+        by_count.entry(n).or_default().insert(fill);
+    }
+    assert!(by_count.len() >= 3, "side counts present: {:?}", by_count.keys());
+    for (n, fills) in &by_count {
+        assert_eq!(fills.len(), 1, "cells with {n} sides have fills {fills:?}");
+    }
+    let distinct: std::collections::BTreeSet<&String> = by_count.values().flatten().collect();
+    assert_eq!(
+        distinct.len(),
+        by_count.len(),
+        "one fill per side count: {by_count:?}"
+    );
+    // The resolved scenario records the choice, so a rerun colours the same way.
+    let resolved = String::from_utf8(read(&out, "scenario.resolved.ron")).unwrap();
+    assert!(resolved.contains("colour: Some(\"sides\")"), "{resolved}");
+
+    // An unknown quantity is refused before anything runs, naming the valid ones.
+    let bad = tmp.path().join("bad");
+    let o = run_into(&bad, &["--iterations", "10", "--colour", "sidez"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let t = text(&o);
+    assert!(
+        t.contains("sidez") && t.contains("sides") && t.contains("area"),
+        "{t}"
+    );
+    assert!(!bad.join("summary.json").exists(), "nothing was run");
+}
