@@ -56,9 +56,12 @@ fn turnover_keeps_tessellation_and_energy_exact() {
     attach(&mut e, 0.05, config);
     let (mut saw_wall, mut saw_adjacent) = (false, false);
     let mut nbrs = Vec::new();
-    for k in 0..60_000 {
+    // Daughters cannot die for 2 cycles (the default), so N grows: from 150
+    // to about 870 cells in 20 000 steps (to 40× in 60 000, which took a
+    // minute). That is turnover enough, with hundreds of each event.
+    for k in 0..20_000 {
         e.step();
-        if k % 5000 == 0 {
+        if k % 2000 == 0 {
             check_consistent(&e);
         }
         if k % 50 == 0 {
