@@ -961,3 +961,49 @@ fn new_plugin_scaffold_builds_and_runs_outside_the_tree() {
         serde_json::from_slice(&std::fs::read(krate.join("runs/one/summary.json")).unwrap()).unwrap();
     assert_eq!(s["plugins"][0]["name"], "my_rule");
 }
+
+/// `tessera-abi` is depended on from outside this workspace, so a copy of it
+/// alone must package (no inherited manifest fields, no path dependencies,
+/// the files its manifest names, such as the README, exist) and build.
+#[test]
+fn the_interface_crate_packages_and_builds_on_its_own() {
+    let libs = libs();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = tempfile::tempdir().unwrap();
+    let copy = dir.path().join("tessera-abi");
+    fn copy_tree(from: &Path, to: &Path) {
+        std::fs::create_dir_all(to).unwrap();
+        for e in std::fs::read_dir(from).unwrap() {
+            let p = e.unwrap().path();
+            let dest = to.join(p.file_name().unwrap());
+            if p.is_dir() {
+                copy_tree(&p, &dest);
+            } else {
+                std::fs::copy(&p, &dest).unwrap();
+            }
+        }
+    }
+    copy_tree(&root.join("abi/src"), &copy.join("src"));
+    for f in ["Cargo.toml", "README.md"] {
+        std::fs::copy(root.join("abi").join(f), copy.join(f)).unwrap_or_else(|e| panic!("abi/{f}: {e}"));
+    }
+    // The workspace's lock file: the same dependency versions, nothing downloaded.
+    std::fs::copy(root.join("Cargo.lock"), copy.join("Cargo.lock")).unwrap();
+    for args in [
+        &["package", "--offline", "--allow-dirty", "--no-verify", "--quiet"][..],
+        &["build", "--offline", "--quiet"][..],
+    ] {
+        let o = Command::new(env!("CARGO"))
+            .args(args)
+            .arg("--target-dir")
+            .arg(&libs.target_dir)
+            .current_dir(&copy)
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "cargo {args:?} in a copy of abi/: {}",
+            text(&o)
+        );
+    }
+}
