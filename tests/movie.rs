@@ -120,3 +120,105 @@ fn a_run_with_frames_becomes_a_gif_and_bad_input_is_refused() {
     let o = tessera(&["movie", s(&run), "--fps", "0"]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+/// Puts ffmpeg (and ffprobe) on PATH with apt-get when they are missing, or
+/// fails saying why.
+fn ensure_ffmpeg() {
+    let ok = || {
+        ["ffmpeg", "ffprobe"].iter().all(|p| {
+            Command::new(p)
+                .arg("-version")
+                .output()
+                .is_ok_and(|o| o.status.success())
+        })
+    };
+    if ok() {
+        return;
+    }
+    let install = || {
+        Command::new("apt-get")
+            .args(["install", "-y", "-qq", "--no-install-recommends", "ffmpeg"])
+            .env("DEBIAN_FRONTEND", "noninteractive")
+            .output()
+    };
+    let first = install();
+    if !first.as_ref().is_ok_and(|o| o.status.success()) {
+        let _ = Command::new("apt-get").args(["update", "-qq"]).output();
+        let second = install();
+        assert!(
+            second.as_ref().is_ok_and(|o| o.status.success()),
+            "ffmpeg is needed to test the MP4 and `apt-get install ffmpeg` failed: {:?}",
+            second.map(|o| String::from_utf8_lossy(&o.stderr).into_owned())
+        );
+    }
+    assert!(
+        ok(),
+        "ffmpeg/ffprobe still not on PATH after apt-get install ffmpeg"
+    );
+}
+
+/// With ffmpeg on PATH an H.264 MP4 is written beside the GIF, read back by
+/// ffprobe (an independent decoder): one picture per frame at the asked rate,
+/// the GIF's size. Without ffmpeg only the GIF is written.
+#[test]
+fn with_ffmpeg_an_mp4_is_written_beside_the_gif() {
+    ensure_ffmpeg();
+    let tmp = tempfile::tempdir().unwrap();
+    let run = tmp.path().join("run");
+    let o = tessera(&[
+        "run",
+        "tests/data/turnover.ron",
+        "--frames",
+        "300",
+        "--out",
+        s(&run),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let gif_path = tmp.path().join("m.gif");
+    let o = tessera(&["movie", s(&run), "--out", s(&gif_path), "--fps", "4"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mp4 = tmp.path().join("m.mp4");
+    let probe = Command::new("ffprobe")
+        .args(["-v", "error", "-count_frames", "-select_streams", "v:0"])
+        .args([
+            "-show_entries",
+            "stream=codec_name,width,height,nb_read_frames,avg_frame_rate",
+        ])
+        .args(["-of", "default=noprint_wrappers=1"])
+        .arg(&mp4)
+        .output()
+        .unwrap();
+    assert!(
+        probe.status.success(),
+        "{}",
+        String::from_utf8_lossy(&probe.stderr)
+    );
+    let info = String::from_utf8_lossy(&probe.stdout);
+    let field = |k: &str| {
+        info.lines()
+            .find_map(|l| l.strip_prefix(&format!("{k}=")))
+            .unwrap_or_else(|| panic!("{k} missing in {info}"))
+            .to_string()
+    };
+    assert_eq!(field("codec_name"), "h264");
+    // Frames at acceptances 0, 300, …, 3000, as in the GIF.
+    assert_eq!(field("nb_read_frames"), "11");
+    assert_eq!(field("avg_frame_rate"), "4/1");
+    let bytes = std::fs::read(&gif_path).unwrap();
+    let dec = gif::DecodeOptions::new().read_info(&bytes[..]).unwrap();
+    // ffmpeg pads odd sizes to even ones (H.264 with 4:2:0 needs them).
+    let even = |n: u16| (n as u32).div_ceil(2) * 2;
+    assert_eq!(field("width"), even(dec.width()).to_string());
+    assert_eq!(field("height"), even(dec.height()).to_string());
+
+    // ffmpeg not on PATH: the GIF alone, and the run still succeeds.
+    let out = tmp.path().join("alone.gif");
+    let o = Command::new(env!("CARGO_BIN_EXE_tessera"))
+        .args(["movie", s(&run), "--out", s(&out)])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env("PATH", tmp.path().join("empty"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.exists() && !tmp.path().join("alone.mp4").exists());
+}
