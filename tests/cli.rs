@@ -448,3 +448,48 @@ fn run_colour_fills_cells_by_the_named_quantity() {
     );
     assert!(!bad.join("summary.json").exists(), "nothing was run");
 }
+
+/// A run directory's `scenario.resolved.ron` reruns the run alone, from any
+/// working directory: the state file it starts from (a path relative to the
+/// shipped scenario) is written absolute, and the rerun's files are the
+/// original's, byte for byte.
+#[test]
+fn a_resolved_scenario_reruns_from_its_run_directory() {
+    let tmp = tempfile::tempdir().unwrap();
+    let first = tmp.path().join("first");
+    let o = tessera(&[
+        "run",
+        "scenarios/homeostasis_none.ron",
+        "--iterations",
+        "400",
+        "--out",
+        first.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let resolved = String::from_utf8(read(&first, "scenario.resolved.ron")).unwrap();
+    let state = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/states");
+    let state = std::fs::canonicalize(state).unwrap();
+    assert!(
+        resolved.contains(&format!(
+            "{:?}",
+            state.join("relaxed.state.json").display().to_string()
+        )),
+        "{resolved}"
+    );
+    let again = tmp.path().join("again");
+    let o = Command::new(env!("CARGO_BIN_EXE_tessera"))
+        .args(["run", "scenario.resolved.ron", "--out"])
+        .arg(&again)
+        .current_dir(&first)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    for f in [
+        "timeseries.csv",
+        "final.state.json",
+        "summary.json",
+        "scenario.resolved.ron",
+    ] {
+        assert!(read(&first, f) == read(&again, f), "{f} differs in the rerun");
+    }
+}

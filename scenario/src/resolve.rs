@@ -3,7 +3,7 @@
 //! scenario, everything a run needs.
 
 use crate::error::Problem;
-use crate::model::{MeansSpec, PluginRef, Scenario, Scheme};
+use crate::model::{Initial, MeansSpec, PluginRef, Scenario, Scheme};
 use crate::params::ParamMap;
 use std::collections::BTreeSet;
 use std::fmt;
@@ -369,6 +369,7 @@ impl Scenario {
             cells = cells.len(),
             "scenario resolved"
         );
+        absolute_paths(&mut resolved, base_dir);
         Ok(Loaded {
             resolved,
             setup: EngineSetup {
@@ -564,6 +565,33 @@ where
                 push(field.to_string(), e);
             }
             None
+        }
+    }
+}
+
+/// The resolved scenario runs from anywhere (its run directory, a sweep
+/// point's directory): every file it names (the initial state, the state of
+/// `reference_means`, plugin libraries) becomes absolute, against the
+/// scenario's directory, with symbolic links resolved where the file exists.
+fn absolute_paths(sc: &mut Scenario, base_dir: &Path) {
+    let absolute = |p: &mut String| {
+        let full = base_dir.join(&*p);
+        let full = std::fs::canonicalize(&full).unwrap_or(full);
+        *p = full.display().to_string();
+    };
+    if let Initial::FromState { path, .. } = &mut sc.initial {
+        absolute(path);
+    }
+    if let MeansSpec::FromState { path } = &mut sc.reference_means {
+        absolute(path);
+    }
+    let refs = std::iter::once(&mut sc.boundary)
+        .chain(std::iter::once(&mut sc.fate))
+        .chain(sc.energy.iter_mut())
+        .chain(sc.observers.iter_mut());
+    for r in refs {
+        if let Some(path) = &mut r.path {
+            absolute(path);
         }
     }
 }
