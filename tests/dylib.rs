@@ -1007,3 +1007,73 @@ fn the_interface_crate_packages_and_builds_on_its_own() {
         );
     }
 }
+
+/// A library rule and a library observer see what built-in rules see: the
+/// rule checks each cell's view (perimeter = shared edges + wall edges, age,
+/// position and centroid in the box, distinct neighbours, the type's
+/// mechanics; an error would stop the run naming the cell), and the
+/// observer's sums meet identities known independently: the cells tile the
+/// 90 × 90 µm box (Σ A = 8 100 µm², Σ A·centroid = 8 100 · (45, 45), Σ wall
+/// = 360 µm), neighbours are symmetric, and at the end the positions, fate
+/// states and pressures equal the state file's.
+#[test]
+fn library_views_hold_what_the_engine_holds() {
+    let libs = libs();
+    let config = "size: 90.0, stiffness: 1.0, adhesion: 24.0, pressure: 1.0";
+    let obs = format!(
+        ", plugin(path: {:?}, name: \"view_sums\")",
+        path_of(&libs.doubles)
+    );
+    let r = run(&scenario(
+        &dylib_fate(&libs.doubles, "checks_view", config),
+        "",
+        &obs,
+    ));
+    assert!(r.output.status.success(), "{}", text(&r.output));
+    let s = summary(&r);
+    assert!(
+        s["observers"]["population"]["deaths"].as_f64().unwrap() > 5.0,
+        "{s}"
+    );
+    let col = |k: &str| column(&r, k);
+    let close =
+        |a: f64, b: f64, what: &str| assert!((a - b).abs() <= 1e-9 * b.abs().max(1.0), "{what}: {a} vs {b}");
+    for i in 0..col("v_area").len() {
+        close(col("v_area")[i], 8100.0, "Σ A");
+        close(col("v_area_cx")[i], 8100.0 * 45.0, "Σ A·cx");
+        close(col("v_area_cy")[i], 8100.0 * 45.0, "Σ A·cy");
+        close(col("v_wall")[i], 360.0, "Σ wall");
+        close(col("v_perimeter_gap")[i], 0.0, "Σ P − shared − wall");
+        assert_eq!(col("v_neighbour_asym")[i], 0.0, "neighbours are symmetric");
+        close(col("v_shared_asym")[i], 0.0, "shared lengths are symmetric");
+        close(col("v_mean_area_gap")[i], 0.0, "mean area");
+        assert_eq!(col("v_age_gap")[i], 0.0, "age = now − birth");
+    }
+    // The last sample is the end of the run, which the state file holds.
+    assert_eq!(
+        *col("iteration").last().unwrap(),
+        s["iterations"].as_f64().unwrap()
+    );
+    let state: serde_json::Value = serde_json::from_slice(&read(&r, "final.state.json")).unwrap();
+    let cells = state["cells"].as_array().unwrap();
+    let sum = |f: &dyn Fn(&serde_json::Value) -> f64| cells.iter().map(f).sum::<f64>();
+    let last = |k: &str| *col(k).last().unwrap();
+    close(last("v_x"), sum(&|c| c["x"].as_f64().unwrap()), "Σ x");
+    close(last("v_y"), sum(&|c| c["y"].as_f64().unwrap()), "Σ y");
+    close(
+        last("v_pressure"),
+        sum(&|c| c["pressure"].as_f64().unwrap()),
+        "Σ λ",
+    );
+    for (k, fate) in [
+        ("v_dying", "dying"),
+        ("v_dividing", "dividing"),
+        ("v_protected", "protected"),
+    ] {
+        assert_eq!(
+            last(k),
+            sum(&|c| (c["fate"] == fate) as u8 as f64),
+            "{fate} cells"
+        );
+    }
+}
