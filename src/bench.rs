@@ -200,8 +200,7 @@ fn run_accuracy(a: &AccuracyOptions) -> ExitCode {
     );
     let progress = RunsProgress::new(RUNS);
     let started = std::time::Instant::now();
-    let report = accuracy::measure_all(a, |done, total| progress.set(done, total));
-    progress.finish();
+    let report = progress.around(|| accuracy::measure_all(a, |done, total| progress.set(done, total)));
     let report = match report {
         Ok(r) => r,
         Err(e) => {

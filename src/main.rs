@@ -69,15 +69,11 @@ enum Command {
 }
 
 /// Exit code for bad input (scenario, arguments, existing output directory).
-const BAD_INPUT: u8 = 2;
+const BAD_INPUT: u8 = tessera_runner::ending::EXIT_BAD_INPUT;
 
 /// Exit code of a run or campaign stopped by SIGTERM or SIGINT after writing
 /// its checkpoints (EX_TEMPFAIL: `tessera resume` / `--resume` continues it).
-const INTERRUPTED: u8 = 75;
-
-/// Exit code of a run that panicked (a bug), as Rust's own default; the
-/// done marker says so too.
-const PANICKED: u8 = 101;
+const INTERRUPTED: u8 = tessera_runner::ending::EXIT_INTERRUPTED;
 
 /// Print `e` as an error and return the exit code: [`BAD_INPUT`] for bad
 /// input, 1 for any other failure.

@@ -174,13 +174,18 @@ impl RunProgress {
     }
 }
 
-/// The progress of a campaign's runs: a bar on a terminal, a plain line per
-/// finished run otherwise (`[  42 s] 3/10 runs done`).
+/// The progress of a campaign's runs: a bar on a terminal; otherwise a
+/// plain line per finished run (`[   42 s] 3/10 runs done`) and, while runs
+/// go on, one about every 30 s ([`RunsProgress::around`]), so that a long
+/// campaign in a batch log is never silent.
 pub struct RunsProgress {
     /// The bar (hidden without a terminal).
     pub bar: ProgressBar,
     clock: LineClock,
     logged: AtomicUsize,
+    done: AtomicUsize,
+    total: AtomicUsize,
+    message: Mutex<String>,
 }
 
 impl RunsProgress {
@@ -190,18 +195,61 @@ impl RunsProgress {
             bar: progress_bar(0, template),
             clock: LineClock::new(),
             logged: AtomicUsize::new(0),
+            done: AtomicUsize::new(0),
+            total: AtomicUsize::new(0),
+            message: Mutex::new(String::new()),
         }
     }
     /// `done` of `total` runs have finished (callable from any thread).
     pub fn set(&self, done: usize, total: usize) {
         self.bar.set_length(total as u64);
         self.bar.set_position(done as u64);
+        self.done.store(done, Ordering::Relaxed);
+        self.total.store(total, Ordering::Relaxed);
         if !on_terminal() && self.logged.fetch_max(done, Ordering::Relaxed) < done {
-            eprintln!("{} {done}/{total} runs done", self.clock.stamp());
+            eprintln!("{}", self.line());
         }
     }
-    /// Remove the bar.
-    pub fn finish(&self) {
+    /// What is running, shown after the counts (`running: homeostasis 2/5`).
+    pub fn set_message(&self, message: String) {
+        self.bar.set_message(message.clone());
+        if let Ok(mut m) = self.message.lock() {
+            *m = message;
+        }
+    }
+    /// `[   42 s] 3/10 runs done; running: …`.
+    fn line(&self) -> String {
+        let message = self.message.lock().map(|m| m.clone()).unwrap_or_default();
+        format!(
+            "{} {}/{} runs done{}",
+            self.clock.stamp(),
+            self.done.load(Ordering::Relaxed),
+            self.total.load(Ordering::Relaxed),
+            if message.is_empty() {
+                String::new()
+            } else {
+                format!("; running: {message}")
+            }
+        )
+    }
+    /// Run `f` (the campaign), with a line about every 30 s from a second
+    /// thread when stderr is not a terminal; then remove the bar.
+    pub fn around<T>(&self, f: impl FnOnce() -> T) -> T {
+        let stop = std::sync::atomic::AtomicBool::new(false);
+        let result = std::thread::scope(|s| {
+            s.spawn(|| {
+                while !stop.load(Ordering::Relaxed) {
+                    std::thread::sleep(Duration::from_millis(200));
+                    if self.clock.due() {
+                        eprintln!("{}", self.line());
+                    }
+                }
+            });
+            let result = f();
+            stop.store(true, Ordering::Relaxed);
+            result
+        });
         self.bar.finish_and_clear();
+        result
     }
 }

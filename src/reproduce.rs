@@ -1,10 +1,9 @@
 //! `tessera reproduce` (`tessera_campaign::reproduce`): one progress bar
 //! over every run, the running stages as its message.
 
-use crate::progress::progress_bar;
+use crate::progress::{RunsProgress, RUNS};
 use crate::{fail, fail_all};
 use clap::Args;
-use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -34,6 +33,11 @@ pub struct ReproduceArgs {
     /// With --force: read finished run directories again instead of re-running them.
     #[arg(long, requires = "force")]
     reuse: bool,
+    /// Finish a reproduction that was interrupted (SIGTERM, Ctrl-C) in --out: give it the
+    /// flags it had; finished runs are read again, interrupted ones resume from their
+    /// checkpoints (--force --reuse).
+    #[arg(long, conflicts_with_all = ["force", "reuse"])]
+    resume: bool,
 }
 
 /// `tessera reproduce`: one progress bar over every run, the running stages as its message.
@@ -59,33 +63,17 @@ pub fn run(a: &ReproduceArgs) -> ExitCode {
         cfg.sweep_replicates = r;
     }
     cfg.jobs = a.jobs;
-    cfg.force = a.force;
-    cfg.reuse = a.reuse;
+    cfg.force = a.force || a.resume;
+    cfg.reuse = a.reuse || a.resume;
+    cfg.interrupt = crate::signals::interrupt();
     eprintln!("reproducing the paper ({mode:?}) into {}", out.display());
-    let bar = progress_bar(
-        0,
-        "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} runs (eta {eta}) {msg}",
-    );
-    // Without a terminal (a run in the background) the bar is hidden: log
-    // one line per finished run instead.
-    let log_lines = !std::io::stderr().is_terminal();
-    let logged = std::sync::atomic::AtomicUsize::new(0);
-    let started = std::time::Instant::now();
-    let result = reproduce::reproduce(&cfg, |p| {
-        bar.set_length(p.total as u64);
-        bar.set_position(p.done as u64);
-        bar.set_message(p.running());
-        if log_lines && logged.fetch_max(p.done, std::sync::atomic::Ordering::Relaxed) < p.done {
-            eprintln!(
-                "[{:>6.0} s] {}/{} runs done; running: {}",
-                started.elapsed().as_secs_f64(),
-                p.done,
-                p.total,
-                p.running()
-            );
-        }
+    let progress = RunsProgress::new(RUNS);
+    let result = progress.around(|| {
+        reproduce::reproduce(&cfg, |p| {
+            progress.set_message(p.running());
+            progress.set(p.done, p.total);
+        })
     });
-    bar.finish_and_clear();
     match result {
         Ok(o) => {
             let failed: Vec<_> = o.report.runs.iter().filter(|r| r.error.is_some()).collect();
@@ -107,6 +95,13 @@ pub fn run(a: &ReproduceArgs) -> ExitCode {
             }
         }
         Err(reproduce::ReproduceError::Config(problems)) => fail_all(&problems),
+        Err(e @ reproduce::ReproduceError::Interrupted { .. }) => {
+            eprintln!(
+                "interrupted: {e}; {} finishes it",
+                crate::signals::resume_command()
+            );
+            ExitCode::from(crate::INTERRUPTED)
+        }
         Err(e) => fail(&e, e.is_bad_input()),
     }
 }

@@ -39,6 +39,20 @@ pub struct Common {
     /// again instead of re-running them (runs without summary.json are run).
     #[arg(long, requires = "force")]
     reuse: bool,
+    /// Finish a campaign that was interrupted (SIGTERM, Ctrl-C) in --out: give it the flags
+    /// it had; finished runs are fitted again, interrupted ones resume from their
+    /// checkpoints (--force --reuse).
+    #[arg(long, conflicts_with_all = ["force", "reuse"])]
+    resume: bool,
+}
+
+impl Common {
+    fn force(&self) -> bool {
+        self.force || self.resume
+    }
+    fn reuse(&self) -> bool {
+        self.reuse || self.resume
+    }
 }
 
 #[derive(Args, Debug)]
@@ -108,7 +122,7 @@ fn prepare(c: &Common, rates: &[f64], specs: &[RunSpec], out: &Path) -> Result<(
     if !problems.is_empty() {
         return Err(fail_all(&problems));
     }
-    if let Err(e) = check_out_dir(out, c.force) {
+    if let Err(e) = check_out_dir(out, c.force()) {
         return Err(fail(&e, e.is_bad_input()));
     }
     if let Err(e) = std::fs::create_dir_all(out) {
@@ -122,13 +136,27 @@ fn prepare(c: &Common, rates: &[f64], specs: &[RunSpec], out: &Path) -> Result<(
     Ok(())
 }
 
-/// Run everything with a progress bar; report failed runs on stderr.
-fn execute(specs: &[RunSpec], force: bool, reuse: bool) -> Vec<RunFit> {
+/// Run everything with a progress bar; report failed runs on stderr. `Err`
+/// with the exit code when SIGTERM or SIGINT stopped the runs (they keep
+/// their checkpoints; `--resume` finishes them).
+fn execute(specs: &[RunSpec], reuse: bool) -> Result<Vec<RunFit>, ExitCode> {
     let progress = RunsProgress::new(RUNS);
-    let results = rheology::run_all(specs, force, reuse, &FitOptions::default(), |done, _| {
-        progress.set(done, specs.len())
+    let interrupt = crate::signals::interrupt();
+    let results = progress.around(|| {
+        rheology::run_all(specs, reuse, &interrupt, &FitOptions::default(), |done, _| {
+            progress.set(done, specs.len())
+        })
     });
-    progress.finish();
+    if interrupt.is_requested() {
+        let done = results.iter().filter(|r| r.is_ok()).count();
+        eprintln!(
+            "interrupted with {done} of {} runs finished; the others keep their checkpoints; \
+             {} finishes them",
+            specs.len(),
+            crate::signals::resume_command()
+        );
+        return Err(ExitCode::from(crate::INTERRUPTED));
+    }
     let mut fits = Vec::new();
     for r in results {
         match r {
@@ -136,7 +164,7 @@ fn execute(specs: &[RunSpec], force: bool, reuse: bool) -> Vec<RunFit> {
             Err(e) => eprintln!("warning: {e}"),
         }
     }
-    fits
+    Ok(fits)
 }
 
 fn table(a: TableArgs) -> ExitCode {
@@ -153,7 +181,10 @@ fn table(a: TableArgs) -> ExitCode {
         replicates,
         a.out.display()
     );
-    let fits = execute(&specs, true, a.common.reuse);
+    let fits = match execute(&specs, a.common.reuse()) {
+        Ok(f) => f,
+        Err(code) => return code,
+    };
     if fits.is_empty() {
         eprintln!("error: every run failed");
         return ExitCode::from(1);
@@ -200,7 +231,10 @@ fn sweep(a: SweepArgs) -> ExitCode {
         rates.len(),
         a.out.display()
     );
-    let fits = execute(&specs, true, a.common.reuse);
+    let fits = match execute(&specs, a.common.reuse()) {
+        Ok(f) => f,
+        Err(code) => return code,
+    };
     if fits.is_empty() {
         eprintln!("error: every run failed");
         return ExitCode::from(1);

@@ -1,13 +1,11 @@
 //! `tessera run`, `tessera resume` and `tessera validate`
 //! (`tessera_scenario`, `tessera_runner`).
 
+use crate::fail;
 use crate::progress::RunProgress;
-use crate::{fail, BAD_INPUT, INTERRUPTED, PANICKED};
 use clap::Args;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use tessera_report::done::{Done, DoneStatus};
-use tessera_report::OutputError;
 use tessera_runner::{RunError, RunOutcome};
 use tessera_scenario::{self as scenario, Overrides};
 
@@ -73,15 +71,13 @@ pub fn validate(path: &Path) -> ExitCode {
 
 /// `file:line:col: field: message` for an error of [`tessera_runner::check`].
 pub fn engine_problem(path: &Path, e: &RunError) -> String {
-    let field = match e {
-        RunError::Engine(engine) => tessera_runner::engine_error_field(engine),
-        _ => return format!("{}: {e}", path.display()),
-    };
-    let at = std::fs::read_to_string(path)
-        .ok()
-        .and_then(|t| scenario::locate::Locator::new(&t).find(field))
-        .map_or(String::new(), |p| format!("{}:{}:", p.line, p.col));
-    format!("{}:{at} {field}: {e}", path.display())
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    let p = tessera_runner::check_problem(e, &text);
+    match (p.position, p.field.is_empty()) {
+        (_, true) => format!("{}: {e}", path.display()),
+        (Some(_), false) => format!("{}:{p}", path.display()),
+        (None, false) => format!("{}: {p}", path.display()),
+    }
 }
 
 /// Run a scenario into its run directory.
@@ -158,37 +154,23 @@ fn catch_panic<T>(f: impl FnOnce() -> T) -> Option<T> {
 }
 
 /// Print how the run ended, write its done marker into `dir`
-/// ([`tessera_report::done`]) and return its exit code. No marker is
-/// written when the directory was never the run's: it was refused (not
-/// empty, in use) or is not a run directory, or the run did not get as
-/// far as creating it.
+/// ([`tessera_report::done`]) and return its exit code
+/// ([`tessera_runner::ending`]). No marker is written when the directory was
+/// never the run's: it was refused (not empty, in use) or is not a run
+/// directory, or the run did not get as far as creating it.
 fn report_run(result: Option<Result<RunOutcome, RunError>>, dir: &Path) -> ExitCode {
-    let (code, status) = match result {
-        None => (PANICKED, Some(DoneStatus::Panicked)),
-        Some(result) => {
-            let status = match &result {
-                Ok(o) if o.summary.failure.is_some() => Some(DoneStatus::PluginFailed),
-                Ok(_) => Some(DoneStatus::Finished),
-                Err(RunError::Interrupted { .. }) => Some(DoneStatus::Interrupted),
-                // The run had the directory (a disk that filled, a file
-                // that could not be written): it failed there.
-                Err(RunError::Output(OutputError::Io { .. })) => Some(DoneStatus::Failed),
-                Err(_) => None,
-            };
-            (print_outcome(result), status)
-        }
-    };
-    if let Some(status) = status.filter(|_| dir.is_dir()) {
-        let exit_code = code;
-        if let Err(e) = tessera_report::done::write(dir, Done { exit_code, status }) {
-            eprintln!("warning: cannot write the done marker: {e}");
-        }
+    let ending = tessera_runner::ending::ending(result.as_ref());
+    if let Some(result) = result {
+        print_outcome(result, dir);
     }
-    ExitCode::from(code)
+    if let Err(e) = tessera_runner::ending::mark(dir, ending) {
+        eprintln!("warning: cannot write the done marker: {e}");
+    }
+    ExitCode::from(ending.exit_code)
 }
 
-/// Print how the run ended; its exit code.
-fn print_outcome(result: Result<RunOutcome, RunError>) -> u8 {
+/// Print how the run in `dir` ended.
+fn print_outcome(result: Result<RunOutcome, RunError>, dir: &Path) {
     match result {
         Ok(o) => {
             let s = &o.summary;
@@ -222,24 +204,25 @@ fn print_outcome(result: Result<RunOutcome, RunError>) -> u8 {
             println!("wall time:      {:.2} s", o.wall_time.as_secs_f64());
             println!("proposals/s:    {:.0}", o.proposals_per_second());
             println!("output:         {}", o.out_dir.display());
-            if s.failure.is_some() {
-                // A plugin failed at run time: not the scenario's syntax, but not a success.
-                1
-            } else {
-                0
-            }
         }
-        Err(e @ RunError::Interrupted { .. }) => {
-            eprintln!("interrupted: {e}");
-            INTERRUPTED
+        Err(e @ RunError::Interrupted { .. }) => eprintln!("interrupted: {e}"),
+        Err(e) if e.is_disk_full() => {
+            let resumable = tessera_runner::is_resumable(dir);
+            eprintln!(
+                "error: the disk is full: {e}\n{}",
+                if resumable {
+                    format!(
+                        "the run stopped; {} keeps its last checkpoint and nothing in it passes for \
+                         finished: free some space, then `tessera resume {}` continues it",
+                        dir.display(),
+                        dir.display()
+                    )
+                } else {
+                    "the run stopped before it could start its directory: free some space and run it again"
+                        .to_string()
+                }
+            );
         }
-        Err(e) => {
-            eprintln!("error: {e}");
-            if e.is_bad_input() {
-                BAD_INPUT
-            } else {
-                1
-            }
-        }
+        Err(e) => eprintln!("error: {e}"),
     }
 }

@@ -26,3 +26,13 @@ pub fn interrupt() -> Interrupt {
         })
         .clone()
 }
+
+/// `` `tessera <this command line> --resume` ``: how a campaign that SIGTERM
+/// stopped is finished (its `--force`, `--reuse` and `--resume` left out).
+pub fn resume_command() -> String {
+    let flags: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|f| !matches!(f.as_str(), "--force" | "--reuse" | "--resume"))
+        .collect();
+    format!("`tessera {} --resume`", flags.join(" "))
+}

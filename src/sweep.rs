@@ -66,7 +66,11 @@ pub fn run(args: &SweepArgs) -> ExitCode {
     let bar = progress_bar(total as u64, RUNS);
     let lines = !std::io::stderr().is_terminal();
     let done = AtomicUsize::new(0);
-    let outcomes = sweep::run_local(&plan, &dir, &LocalOptions { jobs }, |task, o| {
+    let options = LocalOptions {
+        jobs,
+        interrupt: crate::signals::interrupt(),
+    };
+    let outcomes = sweep::run_local(&plan, &dir, &options, |task, o| {
         let n = done.fetch_add(1, Ordering::Relaxed) + 1;
         bar.inc(1);
         if lines {
@@ -74,6 +78,7 @@ pub fn run(args: &SweepArgs) -> ExitCode {
                 RunStatus::Reused => "reused (finished earlier)".to_string(),
                 RunStatus::Ran => format!("ran in {:.1} s", o.seconds),
                 RunStatus::Resumed => format!("resumed and finished in {:.1} s", o.seconds),
+                RunStatus::Interrupted => "interrupted (checkpoint written)".to_string(),
                 RunStatus::Failed(e) => format!("FAILED after {:.1} s: {e}", o.seconds),
             };
             eprintln!("[{n}/{total}] {}: {what}", task.run_dir.display());
@@ -92,18 +97,32 @@ pub fn run(args: &SweepArgs) -> ExitCode {
             _ => None,
         })
         .collect();
+    let interrupted = count(|s| *s == RunStatus::Interrupted);
     println!(
-        "runs:      {total} ({} ran, {} resumed, {} reused, {} failed)",
+        "runs:      {total} ({} ran, {} resumed, {} reused, {} failed{})",
         count(|s| *s == RunStatus::Ran),
         count(|s| *s == RunStatus::Resumed),
         count(|s| *s == RunStatus::Reused),
-        failed.len()
+        failed.len(),
+        if interrupted > 0 {
+            format!(", {interrupted} interrupted")
+        } else {
+            String::new()
+        }
     );
     if let Err(code) = results(&plan, &dir) {
         return code;
     }
     for (i, e) in &failed {
         eprintln!("error: {}: {e}", plan.tasks[*i].run_dir.display());
+    }
+    if interrupted > 0 {
+        eprintln!(
+            "interrupted: {interrupted} runs stopped (with checkpoints) or did not start; \
+             `tessera sweep --resume {}` finishes them",
+            dir.display()
+        );
+        return ExitCode::from(crate::INTERRUPTED);
     }
     if failed.is_empty() {
         ExitCode::SUCCESS

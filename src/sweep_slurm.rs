@@ -10,7 +10,7 @@ use std::path::Path;
 use std::process::ExitCode;
 use std::time::Duration;
 use tessera_campaign::slurm::{self, SlurmOptions, TaskState};
-use tessera_campaign::sweep::{local::is_finished, Plan};
+use tessera_campaign::sweep::{self, local::is_finished, Plan};
 
 /// The Slurm executor's flags (used only with `--executor slurm`).
 #[derive(Args, Debug)]
@@ -21,8 +21,10 @@ pub struct SlurmArgs {
     /// Slurm: the account to charge [default: yours].
     #[arg(long)]
     account: Option<String>,
-    /// Slurm: the time limit of each run, in minutes [default: an hour]. A
-    /// run that reaches it checkpoints; `--resume` continues it.
+    /// Slurm: the time limit of each run, in minutes [default: twice an
+    /// estimate plus a minute; the estimate is the longest run's proposal
+    /// budget × the cost per proposal a short pilot run measures here]. A run
+    /// that reaches it checkpoints; `--resume` continues it.
     #[arg(long, value_name = "MINUTES")]
     time: Option<u64>,
     /// Slurm: at most this many runs at once (the array's %K).
@@ -92,6 +94,18 @@ pub fn run(plan: &Plan, dir: &Path, a: &SlurmArgs) -> Result<Vec<usize>, ExitCod
     options.partition = a.partition.clone();
     options.account = a.account.clone();
     options.time = a.time.map(|m| Duration::from_secs(m * 60));
+    if options.time.is_none() {
+        let e = sweep::estimate(plan, &dir).map_err(|e| fail(&e, e.is_bad_input()))?;
+        options.estimate = Some(slurm::RunEstimate {
+            time: e.per_run,
+            how: e.how(),
+        });
+    }
+    println!(
+        "time:      {} per run: {}",
+        slurm::time_limit(&options),
+        slurm::time_limit_reason(&options)
+    );
     options.throttle = a.throttle;
     options.cpus_per_task = a.cpus_per_task;
     options.poll = Duration::from_secs_f64(a.poll);
@@ -155,6 +169,9 @@ pub fn run(plan: &Plan, dir: &Path, a: &SlurmArgs) -> Result<Vec<usize>, ExitCod
             let why = match s {
                 TaskState::Interrupted => {
                     "interrupted (time limit, preemption or scancel) after a checkpoint".to_string()
+                }
+                TaskState::Failed(code) if code == tessera_runner::ending::EXIT_DISK_FULL => {
+                    "the disk filled (exit code 74); it keeps its last checkpoint".to_string()
                 }
                 TaskState::Failed(code) => format!("failed with exit code {code}"),
                 TaskState::Missing => "killed, cancelled or never ran (no done marker)".to_string(),

@@ -1,7 +1,9 @@
 //! End-to-end tests of the `tessera` binary.
 
+mod binary;
+use binary::{tessera, text};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 use tessera_core::state::TissueState;
 
 const FILES: &[&str] = &[
@@ -13,23 +15,6 @@ const FILES: &[&str] = &[
     "final.state.json",
     "done.json",
 ];
-
-fn tessera(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tessera"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("tessera runs")
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "status {:?}\n--- stdout\n{}\n--- stderr\n{}",
-        o.status.code(),
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
 
 fn tiny() -> String {
     data("tiny.ron")

@@ -204,3 +204,85 @@ fn zero_replicates_is_bad_input() {
     assert!(err.is_bad_input());
     assert!(!tmp.path().join("o").exists());
 }
+
+/// `tessera reproduce` without a terminal prints a line per finished run and
+/// one about every `TESSERA_PROGRESS_SECONDS` (30 s by default) between them;
+/// SIGTERM stops it cleanly (the running run checkpoints, no other starts,
+/// no report, exit 75) and `--resume` finishes it into the report an
+/// uninterrupted reproduction writes, byte for byte.
+#[test]
+fn sigterm_stops_a_reproduction_and_resume_finishes_it_identically() {
+    use std::io::BufRead;
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    let reproduce = |out: &Path| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_tessera"));
+        c.args(["reproduce", "--tiny", "--jobs", "1", "--out"])
+            .arg(out)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .env("TESSERA_PROGRESS_SECONDS", "0.05");
+        c
+    };
+    let o = reproduce(&a).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    let out = String::from_utf8_lossy(&o.stdout);
+    let runs: usize = out
+        .split_whitespace()
+        .next()
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("{out}"));
+    // One line per finished run, and the lines between them.
+    let lines = err.lines().filter(|l| l.contains(" runs done")).count();
+    assert!(lines > runs, "{lines} progress lines for {runs} runs:\n{err}");
+
+    let mut child = reproduce(&b)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let stderr = child.stderr.take().unwrap();
+    let (tx, rx) = std::sync::mpsc::channel();
+    let reader = std::thread::spawn(move || {
+        let mut all = String::new();
+        for line in std::io::BufReader::new(stderr).lines().map_while(Result::ok) {
+            let _ = tx.send(line.clone());
+            all.push_str(&line);
+            all.push('\n');
+        }
+        all
+    });
+    // Once the second run has finished, the third is running.
+    let mut seen = Vec::new();
+    while let Ok(line) = rx.recv() {
+        let second = line.contains(&format!(" 2/{runs} runs done"));
+        seen.push(line);
+        if second {
+            break;
+        }
+    }
+    let st = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let status = child.wait().unwrap();
+    let err = reader.join().unwrap();
+    assert_eq!(status.code(), Some(75), "{}\n{err}", seen.join("\n"));
+    assert!(
+        err.contains("interrupted:") && err.contains("--resume` finishes it"),
+        "{err}"
+    );
+    assert!(
+        !b.join("report.json").exists(),
+        "an interrupted reproduction writes no report"
+    );
+
+    let o = reproduce(&b).arg("--resume").output().unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        std::fs::read_to_string(a.join("report.json")).unwrap(),
+        std::fs::read_to_string(b.join("report.json")).unwrap(),
+        "the resumed reproduction's report differs from the uninterrupted one's"
+    );
+}

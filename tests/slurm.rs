@@ -12,7 +12,12 @@
 //! 2. the unfinished tasks — exactly those three — are resubmitted and finish;
 //!    the two finished ones do not run again;
 //! 3. every run directory is byte-identical to the same command run locally;
-//! 4. with `slurmctld` stopped, asking `squeue` is an error, not "done".
+//! 4. a task killed by its time limit (a job of its own with a one-minute
+//!    limit, Slurm's smallest: SIGTERM, then SIGKILL after `KillWait`)
+//!    checkpoints (state `TIMEOUT`, marker `interrupted`); resubmitted, it
+//!    finishes byte-identical to the same run made here uninterrupted;
+//! 5. `tessera sweep --executor slurm` equals the local executor;
+//! 6. with `slurmctld` stopped, asking `squeue` is an error, not "done".
 
 mod run_dirs;
 use run_dirs::files_of;
@@ -112,6 +117,8 @@ fn a_job_array_survives_cancellation_and_kills_and_resubmission_finishes_it_iden
     // ones finish at once.
     std::fs::write(root.join("long.ron"), scenario(250_000)).unwrap();
     std::fs::write(root.join("short.ron"), scenario(3_000)).unwrap();
+    // Measured before anything runs on the cluster.
+    let speed = pilot_speed(&root);
     let campaign = root.join("sweep");
     let kinds = ["long", "long", "short", "short", "short"];
     let task = |index: u32, base: &Path| Task {
@@ -173,6 +180,7 @@ fn a_job_array_survives_cancellation_and_kills_and_resubmission_finishes_it_iden
         .status()
         .unwrap();
     assert!(st.success(), "kill -KILL {pid}");
+    let timed = TimedTask::submit(&root, speed);
     slurm::follow(&job, &campaign, &options, |_| true).unwrap();
     let states = slurm::collect(&campaign, &tasks).unwrap();
     assert_eq!(
@@ -233,6 +241,7 @@ fn a_job_array_survives_cancellation_and_kills_and_resubmission_finishes_it_iden
         }
     }
 
+    timed.finish_identically(&root);
     sweep_through_slurm_equals_local(&root);
 
     // The controller gone: squeue fails, and that is an error, not "done".
@@ -254,9 +263,150 @@ fn a_job_array_survives_cancellation_and_kills_and_resubmission_finishes_it_iden
     let _ = std::fs::remove_dir_all(&root);
 }
 
+/// Slurm's smallest time limit is a minute, and the controller looks for
+/// jobs over their limit every 30 s, so SIGTERM comes 60–90 s after a task
+/// starts. The timed task first sleeps [`TIMED_SLEEP`] seconds (time the
+/// limit counts, at no cost), then runs for about [`TIMED_RUN`] seconds at
+/// the speed a pilot measures here first — past 90 s even if the machine
+/// then runs it half again as fast as the pilot (it runs beside other
+/// tasks, so it runs slower, if anything).
+const TIMED_SLEEP: u64 = 50;
+/// See [`TIMED_SLEEP`].
+const TIMED_RUN: f64 = 60.0;
+
+/// The timed run's scenario, `iterations` long, with few rows.
+fn timed_scenario(iterations: u64) -> String {
+    scenario(iterations).replace("sample_every: 100", "sample_every: 5000")
+}
+
+/// Proposals per second of the timed scenario on this machine, alone.
+fn pilot_speed(root: &Path) -> f64 {
+    std::fs::write(root.join("pilot.ron"), timed_scenario(300_000)).unwrap();
+    let o = Command::new(TESSERA)
+        .arg("run")
+        .arg(root.join("pilot.ron"))
+        .arg("--out")
+        .arg(root.join("pilot"))
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{out}{}", String::from_utf8_lossy(&o.stderr));
+    out.lines()
+        .find_map(|l| l.strip_prefix("proposals/s:"))
+        .and_then(|v| v.trim().parse().ok())
+        .unwrap_or_else(|| panic!("no proposals/s in\n{out}"))
+}
+
+/// A run killed by its time limit, and the same run made here without one.
+struct TimedTask {
+    campaign: PathBuf,
+    tasks: Vec<Task>,
+    options: SlurmOptions,
+    job: slurm::Submitted,
+    local: std::process::Child,
+}
+
+impl TimedTask {
+    /// Submit the run with a one-minute limit, and start the reference run here.
+    fn submit(root: &Path, speed: f64) -> TimedTask {
+        let iterations = (speed * TIMED_RUN) as u64;
+        std::fs::write(root.join("timed.ron"), timed_scenario(iterations)).unwrap();
+        let campaign = root.join("timed");
+        let command = |out: &Path| {
+            vec![
+                TESSERA.to_string(),
+                "run".to_string(),
+                root.join("timed.ron").display().to_string(),
+                "--out".to_string(),
+                out.display().to_string(),
+            ]
+        };
+        let dir = campaign.join("runs/run0");
+        // `sleep` first, then the shell becomes tessera (SIGTERM reaches it).
+        let run = command(&dir).join(" ");
+        let tasks = vec![Task {
+            index: 0,
+            dir: dir.clone(),
+            command: vec![
+                "sh".to_string(),
+                "-c".to_string(),
+                format!("sleep {TIMED_SLEEP} && exec {run}"),
+            ],
+        }];
+        let mut options = SlurmOptions::new("tessera-timed", PathBuf::from(TESSERA));
+        options.time = Some(Duration::from_secs(60));
+        options.poll = Duration::from_millis(500);
+        slurm::write(&campaign, &tasks, &options).unwrap();
+        let script = std::fs::read_to_string(campaign.join("sweep.sbatch")).unwrap();
+        assert!(script.contains("#SBATCH --time=0-00:01:00\n"), "{script}");
+        let job = slurm::submit(&campaign, &tasks, &options, None).unwrap();
+        let reference = command(&root.join("timed-local"));
+        let local = Command::new(&reference[0])
+            .args(&reference[1..])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        TimedTask {
+            campaign,
+            tasks,
+            options,
+            job,
+            local,
+        }
+    }
+
+    /// Wait for the time limit to stop it, resubmit it without one, and
+    /// compare it with the reference run.
+    fn finish_identically(mut self, root: &Path) {
+        slurm::follow(&self.job, &self.campaign, &self.options, |_| true).unwrap();
+        let show = Command::new("scontrol")
+            .args(["show", "job", &format!("{}_0", self.job.job_id)])
+            .output()
+            .unwrap();
+        let show = String::from_utf8_lossy(&show.stdout).into_owned();
+        let log = std::fs::read_to_string(self.campaign.join(format!("slurm/{}_0.out", self.job.job_id)))
+            .unwrap_or_default();
+        assert!(
+            show.contains("JobState=TIMEOUT"),
+            "the time limit stopped the task:\n{show}\n{log}"
+        );
+        assert_eq!(
+            slurm::collect(&self.campaign, &self.tasks).unwrap(),
+            vec![(0, TaskState::Interrupted)],
+            "SIGTERM at the time limit: a checkpoint and the marker `interrupted`\n{log}"
+        );
+        assert!(log.contains("interrupted"), "{log}");
+        let dir = &self.tasks[0].dir;
+        assert!(dir.join("checkpoint.bin").is_file() && !dir.join("summary.json").exists());
+        // Resubmitted with room to finish.
+        self.options.time = Some(Duration::from_secs(1800));
+        slurm::write(&self.campaign, &self.tasks, &self.options).unwrap();
+        let again = slurm::submit(&self.campaign, &self.tasks, &self.options, None).unwrap();
+        slurm::follow(&again, &self.campaign, &self.options, |_| true).unwrap();
+        let log = std::fs::read_to_string(self.campaign.join(format!("slurm/{}_0.out", again.job_id)))
+            .unwrap_or_default();
+        assert_eq!(
+            slurm::collect(&self.campaign, &self.tasks).unwrap(),
+            vec![(0, TaskState::Finished)],
+            "{log}"
+        );
+        assert!(log.contains("resuming the unfinished run"), "{log}");
+        assert!(self.local.wait().unwrap().success(), "the reference run");
+        let (a, b) = (files_of(&root.join("timed-local")), files_of(dir));
+        let names = |f: &[(String, Vec<u8>)]| f.iter().map(|(n, _)| n.clone()).collect::<Vec<_>>();
+        assert_eq!(names(&a), names(&b));
+        for ((n, x), (_, y)) in a.iter().zip(&b) {
+            assert!(
+                x == y,
+                "{n} differs between the uninterrupted run and the one its time limit stopped"
+            );
+        }
+    }
+}
+
 /// `tessera sweep --executor slurm` gives the local executor's results.csv
-/// and run directories byte for byte (Slurm's directories also hold the
-/// done marker, which the in-process local executor does not write); a
+/// and run directories byte for byte, done markers included; a
 /// resume of a finished sweep submits nothing; `--dry-run` writes only the
 /// script and the task table; without `sbatch` on PATH nothing is created.
 fn sweep_through_slurm_equals_local(root: &Path) {
@@ -315,17 +465,14 @@ fn sweep_through_slurm_equals_local(root: &Path) {
     assert_eq!(csv(&local).lines().count(), 5, "a header and four runs");
     for e in std::fs::read_dir(local.join("runs")).unwrap().flatten() {
         let other = slurm.join("runs").join(e.file_name());
-        let without_marker = |d: &Path| {
-            files_of(d)
-                .into_iter()
-                .filter(|(n, _)| n != "done.json")
-                .collect::<Vec<_>>()
-        };
+        // The done marker too: the local executor writes the one `tessera
+        // run` writes under Slurm.
         assert!(
-            without_marker(&e.path()) == without_marker(&other),
+            files_of(&e.path()) == files_of(&other),
             "{} differs between the executors",
             e.path().display()
         );
+        assert!(e.path().join("done.json").is_file());
     }
     // Finished: a resume submits nothing and rewrites the same results.
     let (code, text) = sweep(&["--resume", &s, "--executor", "slurm", "--poll", "0.5"]);

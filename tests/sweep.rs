@@ -2,25 +2,10 @@
 //! depend on the number of workers, points that rerun alone, growing a sweep
 //! and `--resume` (which finishes what is missing and nothing else).
 
+mod binary;
+use binary::{tessera, text};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn tessera(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tessera"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("tessera runs")
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "status {:?}\n--- stdout\n{}\n--- stderr\n{}",
-        o.status.code(),
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
+use std::process::Output;
 
 fn tiny() -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -312,4 +297,132 @@ fn resume_finishes_what_is_missing_and_nothing_else() {
             );
         }
     }
+}
+
+/// The planner checks each point as `tessera run` does before its first
+/// iteration (the engine built from it): a base whose state file has two
+/// coincident generators parses and resolves, but no run of it could start,
+/// so the sweep is refused before anything runs, the problem reported once
+/// at the base scenario's `initial`.
+#[test]
+fn a_sweep_of_runs_that_could_not_start_is_refused_before_anything_runs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let mut state: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(root.join("states/relaxed.state.json")).unwrap()).unwrap();
+    let (x, y) = (state["cells"][0]["x"].clone(), state["cells"][0]["y"].clone());
+    state["cells"][1]["x"] = x;
+    state["cells"][1]["y"] = y;
+    std::fs::write(tmp.path().join("twin.state.json"), state.to_string()).unwrap();
+    let base = std::fs::read_to_string(root.join("homeostasis_none.ron"))
+        .unwrap()
+        .replace("states/relaxed.state.json", "twin.state.json");
+    std::fs::write(tmp.path().join("twin.ron"), base).unwrap();
+    let file = tmp.path().join("doomed.ron");
+    std::fs::write(
+        &file,
+        r#"Sweep(
+    name: "doomed",
+    base: "twin.ron",
+    vary: [(path: "monte_carlo.temperature", values: List([1.0, 2.0]))],
+)"#,
+    )
+    .unwrap();
+    let out = tmp.path().join("out");
+    let o = sweep(&[file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{t}");
+    let at = format!("{}:21:", tmp.path().join("twin.ron").display());
+    assert!(
+        t.contains(&at) && t.contains("initial: cannot start the simulation"),
+        "{t}"
+    );
+    assert_eq!(t.matches("coincides with the generator").count(), 1, "{t}");
+    assert!(!out.exists(), "nothing is created for a doomed sweep");
+}
+
+/// Without `--time`, the Slurm executor's limit is twice a per-run estimate
+/// plus a minute: the largest proposal budget × the cost per proposal a
+/// pilot measures; the script says how it was derived. A dry run needs no
+/// Slurm.
+#[test]
+fn a_slurm_dry_run_derives_the_time_limit_from_a_pilot_and_says_how() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("long.ron");
+    // Ten million proposals per run: a limit of many minutes, so that the
+    // arithmetic below is not hidden by the one-minute floor.
+    std::fs::write(
+        &file,
+        format!(
+            r#"Sweep(
+    name: "long",
+    base: "{}",
+    set: {{ "stop.max_iterations": 10000000 }},
+    vary: [(path: "monte_carlo.temperature", values: List([0.5, 2.0]))],
+)"#,
+            tiny()
+        ),
+    )
+    .unwrap();
+    let out = tmp.path().join("out");
+    let o = sweep(&[
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--executor",
+        "slurm",
+        "--dry-run",
+    ]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(0), "{t}");
+    let script = read(&out.join("sweep.sbatch"));
+    let why = script
+        .lines()
+        .find(|l| l.starts_with("# The time limit of each task: twice the estimated run time"))
+        .unwrap_or_else(|| panic!("no comment on the limit in\n{script}"));
+    // "… the estimate: 10000000 proposals (…) × 12.345 µs per proposal (a pilot of 5000 proposals …) = 123 s."
+    let number_before = |marker: &str| -> f64 {
+        let head = &why[..why.find(marker).unwrap_or_else(|| panic!("{marker}: {why}"))];
+        head.split_whitespace().last().unwrap().parse().unwrap()
+    };
+    assert_eq!(number_before(" proposals (the largest"), 1e7, "{why}");
+    assert_eq!(number_before(" proposals of point"), 5000.0, "{why}");
+    let micros = number_before(" µs per proposal");
+    assert!(micros > 0.0 && micros < 1e4, "{why}");
+    let seconds = 1e7 * micros * 1e-6;
+    // Twice the estimate plus a minute, rounded up to minutes (±1 for the
+    // rounding of the printed cost).
+    let minutes = (2.0 * seconds + 60.0) / 60.0;
+    let limit = script
+        .lines()
+        .find_map(|l| l.strip_prefix("#SBATCH --time="))
+        .unwrap_or_else(|| panic!("{script}"));
+    let parts: Vec<f64> = limit.split(['-', ':']).map(|p| p.parse().unwrap()).collect();
+    let given = parts[0] * 1440.0 + parts[1] * 60.0 + parts[2];
+    assert!(
+        (given - minutes.ceil()).abs() <= 1.0,
+        "{limit} for {seconds} s: {why}"
+    );
+    assert!(t.contains(&format!("time:      {limit} per run")), "{t}");
+    assert!(!out.join(".pilot").exists(), "the pilot's directory is removed");
+
+    // A given limit wins, and the script says so.
+    let given = tmp.path().join("given");
+    let o = sweep(&[
+        file.to_str().unwrap(),
+        "--out",
+        given.to_str().unwrap(),
+        "--executor",
+        "slurm",
+        "--dry-run",
+        "--time",
+        "7",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let script = read(&given.join("sweep.sbatch"));
+    assert!(script.contains("#SBATCH --time=0-00:07:00\n"), "{script}");
+    assert!(
+        script.contains("# The time limit of each task: as given (--time).\n"),
+        "{script}"
+    );
 }

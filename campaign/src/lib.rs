@@ -8,7 +8,9 @@
 //! optional per-cell quantities), declarative parameter sweeps ([`sweep`]:
 //! the sweep file, its planner, the local executor, the results), and the
 //! Slurm executor ([`slurm`]: a task table as a job array, followed and
-//! collected through done markers).
+//! collected through done markers); every campaign makes its run
+//! directories in this process through one executor ([`one_run`]: reused,
+//! resumed or run, a done marker left, stopped by SIGTERM with a checkpoint).
 //!
 //! **May depend on:** every library crate below it — `tessera-core`,
 //! `tessera-plugins`, `tessera-fit`, `tessera-loader`, `tessera-scenario`,
@@ -25,6 +27,7 @@
 
 pub mod bench;
 pub mod claims;
+pub mod one_run;
 pub mod reproduce;
 pub mod rheology;
 pub mod slurm;

@@ -20,7 +20,10 @@
 //! an uninterrupted one. An [`Interrupt`] (SIGTERM, in the CLI) stops a run
 //! between two iterations with a checkpoint ([`RunError::Interrupted`]); its
 //! resumed files are byte-identical too. Nothing time-dependent goes into
-//! the files. It never prints (errors are [`RunError`], logs go through
+//! the files. How a run ended is one [`ending::Ending`]: the exit code the
+//! CLI returns and the done marker the run directory keeps, the same
+//! whoever ran it; a disk that fills is an error of its own
+//! ([`RunError::is_disk_full`]) that leaves the directory resumable. It never prints (errors are [`RunError`], logs go through
 //! `tracing`).
 //!
 //! ```no_run
@@ -31,6 +34,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod ending;
 mod execute;
 mod frames;
 mod plugins;
@@ -96,6 +100,16 @@ impl RunError {
             RunError::Interrupted { .. } => false,
         }
     }
+
+    /// Whether the run stopped because the disk (or the quota) filled while
+    /// it wrote its directory; the directory keeps its last checkpoint, and
+    /// `tessera resume` continues it once there is space.
+    pub fn is_disk_full(&self) -> bool {
+        match self {
+            RunError::Output(OutputError::Io { source, .. }) => ending::is_storage_full(source),
+            _ => false,
+        }
+    }
 }
 
 /// A request to stop runs early, shared with whoever decides (a signal
@@ -140,6 +154,24 @@ pub fn engine_error_field(e: &EngineError) -> &'static str {
         EngineError::NoCells | EngineError::UnknownType { .. } | EngineError::Geometry(_) => "initial",
         EngineError::NonFiniteEnergy { .. } | EngineError::PluginFailed(_) => "energy",
         EngineError::Config(_) => "fate_cycle",
+    }
+}
+
+/// An error of [`check`] as a scenario [`tessera_scenario::Problem`]: the
+/// field it is about ([`engine_error_field`]; `output.colour` for an unknown
+/// colour) and its position in `scenario_text`, the scenario's file.
+pub fn check_problem(e: &RunError, scenario_text: &str) -> tessera_scenario::Problem {
+    let field = match e {
+        RunError::Engine(engine) => engine_error_field(engine),
+        RunError::Colour(_) => "output.colour",
+        _ => "",
+    };
+    tessera_scenario::Problem {
+        field: field.to_string(),
+        position: (!field.is_empty())
+            .then(|| tessera_scenario::locate::Locator::new(scenario_text).find(field))
+            .flatten(),
+        message: e.to_string(),
     }
 }
 

@@ -28,8 +28,8 @@ impl fmt::Display for Problem {
 /// Why a scenario could not be loaded. Every variant is bad input.
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
-    /// The scenario file could not be read.
-    #[error("{}: cannot read scenario file: {source}", path.display())]
+    /// The file (a scenario, or a file that names one) could not be read.
+    #[error("{}: cannot read the file: {source}", path.display())]
     Read {
         /// The file.
         path: PathBuf,
@@ -59,17 +59,20 @@ pub enum ScenarioError {
 }
 
 fn format_invalid(path: &Path, problems: &[Problem]) -> String {
+    problem_list(
+        &format!("{}: invalid scenario", path.display()),
+        problems.iter().map(|p| format!("{}:{p}", path.display())),
+    )
+}
+
+/// `HEADING, n problem(s):` and one indented line per problem: how every
+/// list of problems (a scenario's, a sweep's) is shown.
+pub fn problem_list(heading: &str, problems: impl ExactSizeIterator<Item = String>) -> String {
     let n = problems.len();
-    let mut s = format!(
-        "{}: invalid scenario, {n} problem{}:",
-        path.display(),
-        if n == 1 { "" } else { "s" }
-    );
+    let mut s = format!("{heading}, {n} problem{}:", if n == 1 { "" } else { "s" });
     for p in problems {
         s.push_str("\n  ");
-        s.push_str(&path.display().to_string());
-        s.push(':');
-        s.push_str(&p.to_string());
+        s.push_str(&p);
     }
     s
 }

@@ -52,9 +52,9 @@ mod params;
 mod resolve;
 mod set;
 
-pub use error::{Problem, ScenarioError};
+pub use error::{problem_list, Problem, ScenarioError};
 pub use initial::read_state;
-pub use load::{load, load_str, load_str_edited, load_with, parse_str, Overrides};
+pub use load::{load, load_str, load_str_edited, load_with, parse_ron, parse_str, read_text, Overrides};
 pub use model::{
     ConvergenceSpec, Initial, MeansSpec, MonteCarlo, OutputOptions, PhantomFill, PluginRef, ReferenceArea,
     Scenario, Scheme, Stop, TypeAssignment, TypeSpec, MAX_CELLS, MAX_CELLS_REASON,

@@ -15,8 +15,15 @@ fn ron_options() -> ron::Options {
 
 /// Parse scenario text. `path` is used in messages (and nothing else).
 pub fn parse_str(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
+    parse_ron(text, path)
+}
+
+/// Parse RON text into `T` (a scenario, a sweep file) with `file:line:column`
+/// errors that say what was expected; `Some` is implicit. `path` is used in
+/// messages (and nothing else).
+pub fn parse_ron<T: serde::de::DeserializeOwned>(text: &str, path: &Path) -> Result<T, ScenarioError> {
     ron_options()
-        .from_str::<Scenario>(text)
+        .from_str::<T>(text)
         .map_err(|e| ScenarioError::Syntax {
             path: path.to_path_buf(),
             line: e.span.start.line.max(1),
@@ -31,7 +38,7 @@ fn describe_ron_error(e: &ron::Error) -> String {
         ron::Error::Eof => "unexpected end of file (is a closing `)`, `]` or `}` missing?)".to_string(),
         ron::Error::ExpectedComma => "expected a comma `,` between fields or items".to_string(),
         ron::Error::TrailingCharacters => {
-            "unexpected text after the end of the scenario (an extra `)`?)".to_string()
+            "unexpected text after the end of the file (an extra `)`?)".to_string()
         }
         _ => msg,
     }
@@ -63,6 +70,14 @@ impl Scenario {
     }
 }
 
+/// The text of the file at `path` ([`ScenarioError::Read`] if it cannot be read).
+pub fn read_text(path: &Path) -> Result<String, ScenarioError> {
+    std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
 /// Read, parse and resolve a scenario file with the built-in plugins.
 pub fn load(path: &Path) -> Result<Loaded, ScenarioError> {
     load_with(path, &Overrides::default(), &tessera_plugins::builtin_registry())
@@ -70,10 +85,7 @@ pub fn load(path: &Path) -> Result<Loaded, ScenarioError> {
 
 /// Read, parse, apply `overrides` and resolve against `registry`.
 pub fn load_with(path: &Path, overrides: &Overrides, registry: &Registry) -> Result<Loaded, ScenarioError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let text = read_text(path)?;
     let base = path.parent().unwrap_or(Path::new("."));
     load_str(&text, path, base, overrides, registry)
 }

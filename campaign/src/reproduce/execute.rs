@@ -4,6 +4,7 @@
 
 use super::plan::{read_scenario, stem, Job, Work};
 use super::{Config, RunRecord};
+use crate::one_run::RunStatus;
 use crate::rheology::{self, RunFit};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -80,26 +81,27 @@ fn trace_values(ts: &Table, values: &mut BTreeMap<String, f64>) {
 
 fn run_plain(cfg: &Config, job: &Job, scenario: &Path, f: f64) -> Result<BTreeMap<String, f64>, String> {
     let dir = cfg.out.join(&job.dir);
-    let reuse = cfg.reuse && dir.join(files::SUMMARY).is_file();
-    if !reuse {
-        let (text, _) = read_scenario(scenario).map_err(|e| e.to_string())?;
-        let base = scenario.parent().unwrap_or(Path::new("."));
-        let registry = tessera_plugins::builtin_registry();
-        let loaded = tessera_scenario::load_str_edited(&text, scenario, base, &registry, |sc| {
-            sc.seed = job.seed;
-            sc.output.pictures = false;
-            super::plan::reduce(sc, f);
-        })
-        .map_err(|e| e.to_string())?;
-        let outcome = tessera_runner::run(loaded, &dir, true, |_| true).map_err(|e| e.to_string())?;
-        if let Some(failure) = outcome.summary.failure {
-            return Err(failure);
-        }
+    let (text, _) = read_scenario(scenario).map_err(|e| e.to_string())?;
+    let base = scenario.parent().unwrap_or(Path::new("."));
+    let registry = tessera_plugins::builtin_registry();
+    let loaded = tessera_scenario::load_str_edited(&text, scenario, base, &registry, |sc| {
+        sc.seed = job.seed;
+        sc.output.pictures = false;
+        super::plan::reduce(sc, f);
+    })
+    .map_err(|e| e.to_string())?;
+    match crate::one_run::make(loaded, &dir, cfg.reuse, &cfg.interrupt) {
+        RunStatus::Failed(e) => return Err(e),
+        RunStatus::Interrupted => return Err(INTERRUPTED.to_string()),
+        RunStatus::Ran | RunStatus::Resumed | RunStatus::Reused => {}
     }
     let mut values = BTreeMap::new();
     flatten_summary(&dir, &mut values)?;
     Ok(values)
 }
+
+/// The error of a run that an interrupt stopped (or that it kept from starting).
+pub(crate) const INTERRUPTED: &str = "interrupted; its directory keeps its checkpoint";
 
 fn fit_values(fit: &RunFit) -> BTreeMap<String, f64> {
     BTreeMap::from([
@@ -134,7 +136,7 @@ pub(crate) fn execute(cfg: &Config, job: &Job) -> Finished {
                 Some(r) => format!("{}_rate{r}", stem(&spec.scenario)),
                 None => stem(&spec.scenario),
             };
-            match rheology::run_and_fit(spec, true, cfg.reuse, &FitOptions::default()) {
+            match rheology::run_and_fit(spec, cfg.reuse, &cfg.interrupt, &FitOptions::default()) {
                 Ok(fit) => {
                     let mut values = fit_values(&fit);
                     let ts = std::fs::read_to_string(spec.out.join(files::TIMESERIES)).unwrap_or_default();

@@ -192,9 +192,15 @@ pub struct Config {
     pub jobs: Option<usize>,
     /// Write into a non-empty output directory.
     pub force: bool,
-    /// With `force`: read finished run directories (with `summary.json`)
-    /// instead of running them again.
+    /// With `force`: read finished run directories of the same scenario
+    /// instead of running them again (interrupted ones are resumed from
+    /// their checkpoints in any case).
     pub reuse: bool,
+    /// Stops every run with a checkpoint when requested (SIGTERM, in the
+    /// CLI); the runs not yet started are not started, and no report is
+    /// written ([`ReproduceError::Interrupted`]). Running the same
+    /// reproduction again with `force` and `reuse` finishes it.
+    pub interrupt: tessera_runner::Interrupt,
 }
 
 impl Config {
@@ -209,6 +215,7 @@ impl Config {
             jobs: None,
             force: false,
             reuse: false,
+            interrupt: tessera_runner::Interrupt::default(),
         }
     }
 }
@@ -227,6 +234,15 @@ pub enum ReproduceError {
     /// The thread pool could not be built.
     #[error("cannot build the thread pool: {0}")]
     Pool(String),
+    /// [`Config::interrupt`] stopped the runs (with checkpoints) before all
+    /// had finished; no report was written.
+    #[error("interrupted with {done} of {total} runs finished; the others keep their checkpoints")]
+    Interrupted {
+        /// Runs finished.
+        done: usize,
+        /// Runs in all.
+        total: usize,
+    },
 }
 
 impl ReproduceError {
@@ -235,7 +251,7 @@ impl ReproduceError {
         match self {
             ReproduceError::Out(e) => e.is_bad_input(),
             ReproduceError::Config(_) => true,
-            ReproduceError::Pool(_) => false,
+            ReproduceError::Pool(_) | ReproduceError::Interrupted { .. } => false,
         }
     }
 }
@@ -408,6 +424,12 @@ pub fn reproduce(cfg: &Config, progress: impl Fn(&Progress) + Sync) -> Result<Ou
         .into_iter()
         .flatten()
         .collect();
+    if cfg.interrupt.is_requested() {
+        return Err(ReproduceError::Interrupted {
+            done: finished.iter().filter(|f| f.record.error.is_none()).count(),
+            total: jobs.len(),
+        });
+    }
     let report = build_report(cfg, &finished);
     let wall_time = started.elapsed();
     let files = report::write_report(cfg, &report, &finished, wall_time.as_secs_f64())?;

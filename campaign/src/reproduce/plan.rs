@@ -52,10 +52,7 @@ pub fn reduce(sc: &mut Scenario, f: f64) {
 }
 
 pub(crate) fn read_scenario(path: &Path) -> Result<(String, Scenario), ScenarioError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let text = scenario::read_text(path)?;
     let sc = scenario::parse_str(&text, path)?;
     Ok((text, sc))
 }

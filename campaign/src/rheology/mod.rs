@@ -24,12 +24,13 @@ pub use table3::{
     PAPER_TABLE3,
 };
 
+use crate::one_run::RunStatus;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use tessera_fit::{FitOptions, ModelFit};
-use tessera_runner::RunError;
+use tessera_runner::Interrupt;
 use tessera_scenario::{self as scenario, ScenarioError};
 
 /// pN·nm per ε. The energy unit is fixed by `k = 1 ε/µm²` ≙ the paper's
@@ -48,14 +49,23 @@ pub enum RheologyError {
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
     /// A run failed.
-    #[error("{scenario} (seed {seed}): {source}")]
+    #[error("{scenario} (seed {seed}): {message}")]
     Run {
         /// Scenario name.
         scenario: String,
         /// Seed.
         seed: u64,
         /// What went wrong.
-        source: RunError,
+        message: String,
+    },
+    /// An [`Interrupt`] stopped the run with a checkpoint, or came before it
+    /// started; running the campaign again with `reuse` continues it.
+    #[error("{} (seed {seed}): interrupted; its directory keeps its checkpoint", dir.display())]
+    Interrupted {
+        /// The run directory.
+        dir: PathBuf,
+        /// Seed.
+        seed: u64,
     },
     /// A run's time series could not be read or fitted.
     #[error("{dir}: {message}")]
@@ -112,10 +122,7 @@ pub struct RunFit {
 }
 
 fn load(spec: &RunSpec) -> Result<scenario::Loaded, ScenarioError> {
-    let text = std::fs::read_to_string(&spec.scenario).map_err(|source| ScenarioError::Read {
-        path: spec.scenario.clone(),
-        source,
-    })?;
+    let text = scenario::read_text(&spec.scenario)?;
     let base = spec.scenario.parent().unwrap_or(Path::new("."));
     let registry = tessera_plugins::builtin_registry();
     scenario::load_str_edited(&text, &spec.scenario, base, &registry, |sc| {
@@ -198,34 +205,38 @@ pub fn fit_run(spec: &RunSpec, rate: f64, opts: &FitOptions) -> Result<RunFit, R
     })
 }
 
-/// Run one compression and fit it. `force` lets it overwrite its directory;
-/// `reuse` fits a finished run directory (one with `summary.json`) again
-/// instead of running it.
+/// Run one compression and fit it, in its directory, through the campaigns'
+/// executor ([`crate::one_run::make`]): `reuse` fits a finished run of the
+/// same scenario again instead of running it; an interrupted run is resumed
+/// from its checkpoint; `interrupt` stops it with one.
 pub fn run_and_fit(
     spec: &RunSpec,
-    force: bool,
     reuse: bool,
+    interrupt: &Interrupt,
     opts: &FitOptions,
 ) -> Result<RunFit, RheologyError> {
     let loaded = load(spec)?;
     let name = loaded.resolved.name.clone();
     let rate = loaded.resolved.boundary.params.number("rate").unwrap_or(f64::NAN);
-    if reuse && spec.out.join("summary.json").is_file() {
-        return fit_run(spec, rate, opts);
+    match crate::one_run::make(loaded, &spec.out, reuse, interrupt) {
+        RunStatus::Failed(message) => Err(RheologyError::Run {
+            scenario: name,
+            seed: spec.seed,
+            message,
+        }),
+        RunStatus::Interrupted => Err(RheologyError::Interrupted {
+            dir: spec.out.clone(),
+            seed: spec.seed,
+        }),
+        RunStatus::Ran | RunStatus::Resumed | RunStatus::Reused => fit_run(spec, rate, opts),
     }
-    tessera_runner::run(loaded, &spec.out, force, |_| true).map_err(|source| RheologyError::Run {
-        scenario: name,
-        seed: spec.seed,
-        source,
-    })?;
-    fit_run(spec, rate, opts)
 }
 
 /// Run every spec in parallel; `progress(done, total)` after each.
 pub fn run_all<F: Fn(usize, usize) + Sync>(
     specs: &[RunSpec],
-    force: bool,
     reuse: bool,
+    interrupt: &Interrupt,
     opts: &FitOptions,
     progress: F,
 ) -> Vec<Result<RunFit, RheologyError>> {
@@ -233,7 +244,7 @@ pub fn run_all<F: Fn(usize, usize) + Sync>(
     specs
         .par_iter()
         .map(|s| {
-            let r = run_and_fit(s, force, reuse, opts);
+            let r = run_and_fit(s, reuse, interrupt, opts);
             progress(done.fetch_add(1, Ordering::Relaxed) + 1, specs.len());
             r
         })

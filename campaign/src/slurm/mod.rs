@@ -34,7 +34,7 @@ mod queue;
 mod script;
 
 pub use queue::{collect, follow, queued, submit, unfinished, Submitted, TaskState};
-pub use script::{time_limit, write, SBATCH, TASKS};
+pub use script::{time_limit, time_limit_reason, write, SBATCH, TASKS};
 
 use std::path::PathBuf;
 use std::time::Duration;
@@ -49,6 +49,16 @@ pub struct Task {
     /// The command line that starts the run (program first), for example
     /// `tessera run DIR/scenario.ron --out DIR --force`.
     pub command: Vec<String>,
+}
+
+/// An estimate of one run's wall time and how it was derived (the batch
+/// script says so beside the time limit it gives).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunEstimate {
+    /// The estimated wall time of one run (the longest).
+    pub time: Duration,
+    /// How it was derived, in one line.
+    pub how: String,
 }
 
 /// How to submit.
@@ -71,7 +81,7 @@ pub struct SlurmOptions {
     pub time: Option<Duration>,
     /// An estimate of one run's wall time, for the time limit when
     /// [`SlurmOptions::time`] is not given ([`time_limit`]).
-    pub estimate: Option<Duration>,
+    pub estimate: Option<RunEstimate>,
     /// Further `#SBATCH` options, written as given (e.g. `--qos=short`).
     pub extra: Vec<String>,
     /// How often `squeue` is asked (s).

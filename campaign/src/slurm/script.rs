@@ -22,7 +22,12 @@ pub const LOGS: &str = "slurm";
 pub fn time_limit(options: &SlurmOptions) -> String {
     let limit = options
         .time
-        .or_else(|| options.estimate.map(|e| e * 2 + Duration::from_secs(60)))
+        .or_else(|| {
+            options
+                .estimate
+                .as_ref()
+                .map(|e| e.time * 2 + Duration::from_secs(60))
+        })
         .unwrap_or(Duration::from_secs(3600));
     let minutes = limit.as_secs().div_ceil(60).max(1);
     format!(
@@ -31,6 +36,18 @@ pub fn time_limit(options: &SlurmOptions) -> String {
         (minutes % 1440) / 60,
         minutes % 60
     )
+}
+
+/// Where [`time_limit`] comes from, in words (the batch script's comment).
+pub fn time_limit_reason(options: &SlurmOptions) -> String {
+    match (&options.time, &options.estimate) {
+        (Some(_), _) => "as given (--time)".to_string(),
+        (None, Some(e)) => format!(
+            "twice the estimated run time plus a minute, rounded up to minutes; the estimate: {}",
+            e.how
+        ),
+        (None, None) => "an hour (no --time and no estimate)".to_string(),
+    }
 }
 
 /// `'word'`, for a POSIX shell.
@@ -157,9 +174,11 @@ fn script(campaign: &Path, tasks: &[Task], options: &SlurmOptions) -> String {
          # Written by tessera: {n} run(s) of {name}, one per task of a Slurm job array.\n\
          # Each task runs the command of its line in {TASKS} (or `tessera resume` when its\n\
          # run directory holds an unfinished run) and leaves done.json there when it ends.\n\
-         # Submit them all with `sbatch {SBATCH}`, or some: `sbatch --array=3,5 {SBATCH}`.",
+         # Submit them all with `sbatch {SBATCH}`, or some: `sbatch --array=3,5 {SBATCH}`.\n\
+         # The time limit of each task: {why}.",
         n = tasks.len(),
         name = options.job_name,
+        why = time_limit_reason(options),
     );
     let mut sbatch = vec![
         format!("--job-name={}", options.job_name),
@@ -232,6 +251,7 @@ pub fn write(campaign: &Path, tasks: &[Task], options: &SlurmOptions) -> Result<
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::slurm::RunEstimate;
 
     fn options() -> SlurmOptions {
         SlurmOptions::new("demo", PathBuf::from("/opt/bin/tessera"))
@@ -241,13 +261,19 @@ mod tests {
     fn time_limits_round_up_to_minutes_with_a_margin() {
         let mut o = options();
         assert_eq!(time_limit(&o), "0-01:00:00", "an hour without time or estimate");
-        o.estimate = Some(Duration::from_secs(90));
+        let estimate = |s| RunEstimate {
+            time: Duration::from_secs(s),
+            how: "a guess".to_string(),
+        };
+        o.estimate = Some(estimate(90));
         // 2 × 90 s + 60 s = 240 s = 4 min.
         assert_eq!(time_limit(&o), "0-00:04:00");
-        o.estimate = Some(Duration::from_secs(91));
+        assert!(time_limit_reason(&o).ends_with("the estimate: a guess"));
+        o.estimate = Some(estimate(91));
         assert_eq!(time_limit(&o), "0-00:05:00", "242 s round up");
         o.time = Some(Duration::from_secs(26 * 3600 + 61));
         assert_eq!(time_limit(&o), "1-02:02:00", "a given time wins");
+        assert_eq!(time_limit_reason(&o), "as given (--time)");
         o.time = Some(Duration::from_secs(1));
         assert_eq!(time_limit(&o), "0-00:01:00", "never below a minute");
     }

@@ -128,17 +128,3 @@ pub enum Design {
         points: u64,
     },
 }
-
-/// Parse sweep text. Errors are `(line, column, message)`.
-pub fn parse(text: &str) -> Result<SweepFile, (usize, usize, String)> {
-    ron::Options::default()
-        .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
-        .from_str::<SweepFile>(text)
-        .map_err(|e| {
-            (
-                e.span.start.line.max(1),
-                e.span.start.col.max(1),
-                e.code.to_string(),
-            )
-        })
-}

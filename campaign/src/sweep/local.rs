@@ -5,32 +5,28 @@
 //! reused; one that holds an interrupted run is resumed
 //! ([`tessera_runner::resume`]); anything else is run (again). So running a
 //! sweep again — or `--resume` — does what is missing and nothing else.
+//!
+//! Each task goes through [`crate::one_run::make`], which every campaign
+//! shares: it leaves the done marker `tessera run` leaves, and a run
+//! directory's state is read from it as the Slurm executor reads it
+//! ([`is_finished`]), so a run directory is the same whichever executor
+//! wrote it.
 
 use super::plan::{point_file, Plan, Task};
 use super::SweepError;
+pub use crate::one_run::{is_finished, RunStatus};
 use std::path::Path;
 use std::time::Instant;
-use tessera_report::files;
 use tessera_scenario::Overrides;
 
 /// Options of the local executor.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, Default)]
 pub struct LocalOptions {
     /// Runs at a time (≥ 1).
     pub jobs: usize,
-}
-
-/// What became of one task.
-#[derive(Clone, Debug, PartialEq)]
-pub enum RunStatus {
-    /// Its run directory already held the finished run.
-    Reused,
-    /// It ran from the start.
-    Ran,
-    /// It continued an interrupted run from its checkpoint.
-    Resumed,
-    /// It failed; why.
-    Failed(String),
+    /// Stops every run with a checkpoint when requested (SIGTERM, in the
+    /// CLI); the runs not yet started are not started. `--resume` finishes them.
+    pub interrupt: tessera_runner::Interrupt,
 }
 
 /// One finished task, as the progress callback sees it.
@@ -42,12 +38,6 @@ pub struct TaskOutcome {
     pub status: RunStatus,
     /// Wall time of this call (s).
     pub seconds: f64,
-}
-
-/// Whether the run directory `dir` holds a finished run (its summary is
-/// written and nothing is left to resume).
-pub fn is_finished(dir: &Path) -> bool {
-    dir.join(files::SUMMARY).is_file() && !tessera_runner::is_resumable(dir)
 }
 
 /// Run every task of `plan` that is not finished, `opts.jobs` at a time,
@@ -70,7 +60,7 @@ pub fn run_local(
             .with_max_len(1)
             .map(|task| {
                 let started = Instant::now();
-                let status = run_task(plan, dir, task);
+                let status = run_task(plan, dir, task, opts);
                 let outcome = TaskOutcome {
                     index: task.index,
                     status,
@@ -84,7 +74,7 @@ pub fn run_local(
     Ok(outcomes)
 }
 
-fn run_task(plan: &Plan, dir: &Path, task: &Task) -> RunStatus {
+fn run_task(plan: &Plan, dir: &Path, task: &Task, opts: &LocalOptions) -> RunStatus {
     let rd = dir.join(&task.run_dir);
     let Some(text) = plan
         .points
@@ -105,28 +95,5 @@ fn run_task(plan: &Plan, dir: &Path, task: &Task) -> RunStatus {
         Ok(l) => l,
         Err(e) => return RunStatus::Failed(e.to_string()),
     };
-    if is_finished(&rd) {
-        let same =
-            std::fs::read_to_string(rd.join(files::RESOLVED)).is_ok_and(|t| t == loaded.resolved_ron());
-        if same {
-            return RunStatus::Reused;
-        }
-        tracing::warn!(dir = %rd.display(), "the run directory holds another scenario's run: running it again");
-    } else if tessera_runner::is_resumable(&rd) {
-        return match tessera_runner::resume(&rd, |_| true) {
-            Ok(_) => RunStatus::Resumed,
-            Err(e) => {
-                tracing::warn!(dir = %rd.display(), "cannot resume ({e}): running it again");
-                match tessera_runner::run(loaded, &rd, true, |_| true) {
-                    Ok(_) => RunStatus::Ran,
-                    Err(e) => RunStatus::Failed(e.to_string()),
-                }
-            }
-        };
-    }
-    match tessera_runner::run(loaded, &rd, true, |_| true) {
-        Ok(o) if o.summary.failure.is_some() => RunStatus::Failed(o.summary.failure.unwrap_or_default()),
-        Ok(_) => RunStatus::Ran,
-        Err(e) => RunStatus::Failed(e.to_string()),
-    }
+    crate::one_run::make(loaded, &rd, true, &opts.interrupt)
 }

@@ -3,7 +3,8 @@
 //! per point), a sweep directory that holds the plan, each point's resolved
 //! scenario and its run directories ([`dir`]), the local executor
 //! ([`local`]: a rayon pool that runs what is missing and reuses what is
-//! finished) and the results ([`results`]: `results.csv`, `results.json` and
+//! finished), a per-run time estimate for a batch system's time limit
+//! ([`estimate`]: a pilot of the longest point) and the results ([`results`]: `results.csv`, `results.json` and
 //! a chart per collected value), which depend only on the run directories —
 //! not on the executor, the number of workers or the order runs finish in.
 //!
@@ -19,6 +20,7 @@
 
 pub mod design;
 pub mod dir;
+pub mod estimate;
 pub mod file;
 pub mod local;
 pub mod plan;
@@ -26,6 +28,7 @@ pub mod results;
 pub mod sobol;
 
 pub use dir::{read_plan, write_plan};
+pub use estimate::{estimate, Estimate};
 pub use file::{Design, Item, SweepFile, Values, Vary};
 pub use local::{run_local, LocalOptions, RunStatus, TaskOutcome};
 pub use plan::{plan, Plan, Point, Task};
@@ -34,7 +37,7 @@ pub use results::{write_results, Results};
 use std::fmt;
 use std::path::PathBuf;
 use tessera_report::OutputError;
-use tessera_scenario::Problem;
+use tessera_scenario::{Problem, ScenarioError};
 
 /// A problem in a sweep file or in a scenario it uses.
 #[derive(Clone, Debug, PartialEq)]
@@ -54,26 +57,10 @@ impl fmt::Display for Located {
 /// Why a sweep cannot be planned, run or collected.
 #[derive(Debug, thiserror::Error)]
 pub enum SweepError {
-    /// The sweep file cannot be read.
-    #[error("{}: cannot read the sweep file: {source}", path.display())]
-    Read {
-        /// The file.
-        path: PathBuf,
-        /// Why.
-        source: std::io::Error,
-    },
-    /// The sweep file is malformed RON or has the wrong shape.
-    #[error("{}:{line}:{col}: {message}", path.display())]
-    Syntax {
-        /// The file.
-        path: PathBuf,
-        /// Line (1-based).
-        line: usize,
-        /// Column (1-based).
-        col: usize,
-        /// What was expected.
-        message: String,
-    },
+    /// The sweep file cannot be read, or is malformed RON or has the wrong
+    /// shape (`file:line:column` and what was expected).
+    #[error(transparent)]
+    File(#[from] ScenarioError),
     /// The sweep or its scenarios have problems; all of them are listed.
     #[error("{}", format_invalid(problems))]
     Invalid {
@@ -89,13 +76,7 @@ pub enum SweepError {
 }
 
 fn format_invalid(problems: &[Located]) -> String {
-    let n = problems.len();
-    let mut s = format!("invalid sweep, {n} problem{}:", if n == 1 { "" } else { "s" });
-    for p in problems {
-        s.push_str("\n  ");
-        s.push_str(&p.to_string());
-    }
-    s
+    tessera_scenario::problem_list("invalid sweep", problems.iter().map(Located::to_string))
 }
 
 impl SweepError {

@@ -4,7 +4,7 @@
 //! seed). Every problem is collected before anything is written.
 
 use super::design::{grid, latin_hypercube, map_unit, spaced};
-use super::file::{self, Design, Item, SweepFile, Values};
+use super::file::{Design, Item, SweepFile, Values};
 use super::sobol::{sobol, MAX_DIMENSIONS};
 use super::{Located, SweepError};
 use serde::{Deserialize, Serialize};
@@ -128,16 +128,8 @@ enum PointProblem {
 /// file, of its base scenario and of every point's scenario is reported
 /// together ([`SweepError::Invalid`]); nothing is written.
 pub fn plan(path: &Path, registry: &Registry) -> Result<Plan, SweepError> {
-    let text = std::fs::read_to_string(path).map_err(|source| SweepError::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    let sweep = file::parse(&text).map_err(|(line, col, message)| SweepError::Syntax {
-        path: path.to_path_buf(),
-        line,
-        col,
-        message,
-    })?;
+    let text = tessera_scenario::read_text(path)?;
+    let sweep: SweepFile = tessera_scenario::parse_ron(&text, path)?;
     let mut ck = Checker {
         sweep_path: path,
         locator: Locator::new(&text),
@@ -586,11 +578,18 @@ fn resolve_point(
     if !set_errors.is_empty() {
         return Err(set_errors);
     }
-    match result {
+    let problems = match result {
+        // What `tessera run` checks before its first iteration too (the
+        // engine built, the fate rule attached): no sweep submits a doomed run.
         Ok(loaded) => {
-            let mut s = loaded.resolved;
-            absolutize(&mut s, base_dir);
-            Ok(s)
+            let mut s = loaded.resolved.clone();
+            match tessera_runner::check(loaded) {
+                Ok(()) => {
+                    absolutize(&mut s, base_dir);
+                    return Ok(s);
+                }
+                Err(e) => vec![tessera_runner::check_problem(&e, base_text)],
+            }
         }
         Err(e) => {
             let problems = e.problems().to_vec();
@@ -600,34 +599,35 @@ fn resolve_point(
                     message: e.to_string(),
                 }]);
             }
-            Err(problems
-                .into_iter()
-                .map(|p| {
-                    let varied = sweep.vary.iter().position(|v| {
-                        let plugin = v.path.strip_suffix(".name").unwrap_or(&v.path);
-                        p.field == v.path || p.field.starts_with(&format!("{plugin}."))
-                    });
-                    let set = sweep
-                        .set
-                        .keys()
-                        .find(|k| p.field == **k || p.field.starts_with(&format!("{k}.")));
-                    if let (None, Some(k)) = (varied, set) {
-                        return PointProblem::Sweep {
-                            field: format!("set.{k}"),
-                            message: p.message,
-                        };
-                    }
-                    match varied {
-                        Some(i) => PointProblem::Sweep {
-                            field: format!("vary[{i}].values"),
-                            message: format!("{}: {}", p.field, p.message),
-                        },
-                        None => PointProblem::Base(p),
-                    }
-                })
-                .collect())
+            problems
         }
-    }
+    };
+    Err(problems
+        .into_iter()
+        .map(|p| {
+            let varied = sweep.vary.iter().position(|v| {
+                let plugin = v.path.strip_suffix(".name").unwrap_or(&v.path);
+                p.field == v.path || p.field.starts_with(&format!("{plugin}."))
+            });
+            let set = sweep
+                .set
+                .keys()
+                .find(|k| p.field == **k || p.field.starts_with(&format!("{k}.")));
+            if let (None, Some(k)) = (varied, set) {
+                return PointProblem::Sweep {
+                    field: format!("set.{k}"),
+                    message: p.message,
+                };
+            }
+            match varied {
+                Some(i) => PointProblem::Sweep {
+                    field: format!("vary[{i}].values"),
+                    message: format!("{}: {}", p.field, p.message),
+                },
+                None => PointProblem::Base(p),
+            }
+        })
+        .collect())
 }
 
 /// Relative paths (the state file, plugin libraries) made absolute.

@@ -213,10 +213,7 @@ pub struct Template {
 impl Template {
     /// Read `path` and check that it resolves into a non-empty tissue.
     pub fn read(path: &Path) -> Result<Template, AccuracyError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = scenario::read_text(path)?;
         let mut t = Template {
             text,
             path: path.to_path_buf(),

@@ -1,0 +1,103 @@
+//! One run directory of a campaign, made or finished in this process: the
+//! in-process executor that every campaign shares (a sweep's local executor,
+//! `reproduce`, the rheology campaigns). A finished run of the same resolved
+//! scenario is reused when the caller asks; an interrupted one is resumed
+//! from its checkpoint; anything else is run (again) into the directory,
+//! which is the campaign's own. Every run leaves the done marker `tessera
+//! run` leaves ([`tessera_runner::ending`]), and a directory's state is read
+//! from it as the Slurm executor reads it ([`is_finished`]), so a run
+//! directory is the same whoever made it. An [`Interrupt`] (SIGTERM, in the
+//! CLI) stops the run with a checkpoint; the next call resumes it.
+
+use std::path::Path;
+use tessera_report::files;
+use tessera_runner::{Interrupt, RunError, RunOutcome};
+use tessera_scenario::Loaded;
+
+/// What became of one run directory.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RunStatus {
+    /// It already held the finished run.
+    Reused,
+    /// It ran from the start.
+    Ran,
+    /// It continued an interrupted run from its checkpoint.
+    Resumed,
+    /// An [`Interrupt`] stopped it after a checkpoint: the next call resumes it.
+    Interrupted,
+    /// It failed; why.
+    Failed(String),
+}
+
+/// Whether the run directory `dir` holds a finished run: its done marker
+/// says `finished` (as the Slurm executor reads it), its summary is written
+/// and nothing is left to resume. A directory without a marker (written by
+/// a library caller or by a build before markers) counts as finished on the
+/// last two alone; one whose marker says anything else (interrupted,
+/// failed, a full disk) does not.
+pub fn is_finished(dir: &Path) -> bool {
+    let marker_ok = match tessera_report::done::read(dir) {
+        Ok(Some(d)) => d.is_finished(),
+        Ok(None) => true,
+        Err(_) => false,
+    };
+    marker_ok && dir.join(files::SUMMARY).is_file() && !tessera_runner::is_resumable(dir)
+}
+
+/// Make the run of `loaded` in `dir` (see the module docs); `reuse`: a
+/// finished run of the same resolved scenario is kept.
+pub fn make(loaded: Loaded, dir: &Path, reuse: bool, interrupt: &Interrupt) -> RunStatus {
+    if interrupt.is_requested() {
+        return RunStatus::Interrupted;
+    }
+    if is_finished(dir) {
+        let same =
+            std::fs::read_to_string(dir.join(files::RESOLVED)).is_ok_and(|t| t == loaded.resolved_ron());
+        if reuse && same {
+            return RunStatus::Reused;
+        }
+        if reuse {
+            tracing::warn!(dir = %dir.display(), "the run directory holds another scenario's run: running it again");
+        }
+    } else if tessera_runner::is_resumable(dir) {
+        let options = tessera_runner::ResumeOptions::default();
+        match marked(dir, RunStatus::Resumed, || {
+            tessera_runner::resume_with(dir, options, interrupt, |_| true)
+        }) {
+            Ok(status) => return status,
+            Err(e) if e.is_disk_full() => return RunStatus::Failed(e.to_string()),
+            Err(e) => {
+                tracing::warn!(dir = %dir.display(), "cannot resume ({e}): running it again");
+            }
+        }
+    }
+    marked(dir, RunStatus::Ran, || {
+        tessera_runner::run_with(loaded, dir, true, interrupt, |_| true)
+    })
+    .unwrap_or_else(|e| RunStatus::Failed(e.to_string()))
+}
+
+/// Run `f` (a run or a resume of `dir`), leave its done marker in `dir` and
+/// say what became of it (`ok`: what a success is called); an error that
+/// is neither an interruption nor a panic comes back as it is. A panic is a
+/// failed run, not the end of the campaign.
+fn marked(
+    dir: &Path,
+    ok: RunStatus,
+    f: impl FnOnce() -> Result<RunOutcome, RunError>,
+) -> Result<RunStatus, RunError> {
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).ok();
+    let ending = tessera_runner::ending::ending(result.as_ref());
+    if let Err(e) = tessera_runner::ending::mark(dir, ending) {
+        tracing::warn!(dir = %dir.display(), "cannot write the done marker: {e}");
+    }
+    match result {
+        None => Ok(RunStatus::Failed("the run panicked (a bug)".to_string())),
+        Some(Ok(o)) => Ok(match o.summary.failure {
+            Some(f) => RunStatus::Failed(f),
+            None => ok,
+        }),
+        Some(Err(RunError::Interrupted { .. })) => Ok(RunStatus::Interrupted),
+        Some(Err(e)) => Err(e),
+    }
+}
