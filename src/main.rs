@@ -109,7 +109,25 @@ fn init_tracing(verbose: u8) {
         .try_init();
 }
 
+/// Inside a Slurm allocation, the thread pools (rayon's `--jobs` default)
+/// use the CPUs Slurm gave the task (`SLURM_CPUS_PER_TASK`), not every core
+/// of the node; `RAYON_NUM_THREADS`, when set, wins.
+fn honour_slurm_cpus() {
+    if std::env::var_os("RAYON_NUM_THREADS").is_some() {
+        return;
+    }
+    if let Some(n) = std::env::var("SLURM_CPUS_PER_TASK")
+        .ok()
+        .and_then(|v| v.trim().parse::<usize>().ok())
+        .filter(|&n| n > 0)
+    {
+        // Before any thread exists: rayon reads it when its pool starts.
+        std::env::set_var("RAYON_NUM_THREADS", n.to_string());
+    }
+}
+
 fn main() -> ExitCode {
+    honour_slurm_cpus();
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {

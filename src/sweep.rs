@@ -47,7 +47,7 @@ pub struct SweepArgs {
 
 /// Plan (or read the plan of) a sweep, run it, write its results.
 pub fn run(args: &SweepArgs) -> ExitCode {
-    let (plan, dir) = match prepare(args) {
+    let (plan, dir, _lock) = match prepare(args) {
         Ok(p) => p,
         Err(code) => return code,
     };
@@ -173,7 +173,8 @@ fn run_slurm(plan: &Plan, dir: &Path, a: &crate::sweep_slurm::SlurmArgs) -> Exit
     }
 }
 
-fn prepare(args: &SweepArgs) -> Result<(Plan, PathBuf), ExitCode> {
+/// The plan, the sweep directory and its lock (held until the sweep ends).
+fn prepare(args: &SweepArgs) -> Result<(Plan, PathBuf, tessera_report::lock::DirLock), ExitCode> {
     let mut problems = Vec::new();
     if args.jobs == Some(0) {
         problems.push("--jobs must be ≥ 1".to_string());
@@ -185,19 +186,23 @@ fn prepare(args: &SweepArgs) -> Result<(Plan, PathBuf), ExitCode> {
         // Before anything is planned or written: no directory is created.
         return Err(crate::fail_all(&problems));
     }
+    let bad = |e: sweep::SweepError| fail(&e, e.is_bad_input());
     if let Some(dir) = &args.resume {
-        return match sweep::read_plan(dir) {
-            Ok(p) => Ok((p, dir.clone())),
-            Err(e) => Err(fail(&e, e.is_bad_input())),
-        };
+        // Not created: a missing directory is not a sweep to resume.
+        let plan = sweep::read_plan(dir).map_err(bad)?;
+        let lock = sweep::lock(dir).map_err(bad)?;
+        return Ok((plan, dir.clone(), lock));
     }
     let path = args.sweep.as_deref().unwrap_or(Path::new(""));
-    let plan =
-        sweep::plan(path, &tessera_plugins::builtin_registry()).map_err(|e| fail(&e, e.is_bad_input()))?;
+    let plan = sweep::plan(path, &tessera_plugins::builtin_registry()).map_err(bad)?;
     let dir = args
         .out
         .clone()
         .unwrap_or_else(|| Path::new("runs").join(&plan.name));
-    sweep::write_plan(&plan, &dir, args.force).map_err(|e| fail(&e, e.is_bad_input()))?;
-    Ok((plan, dir))
+    // Refused before the directory is created or locked (an earlier sweep
+    // in it without --force), then checked again under the lock.
+    sweep::check_dir(&dir, args.force).map_err(bad)?;
+    let lock = sweep::lock(&dir).map_err(bad)?;
+    sweep::write_plan(&plan, &dir, args.force).map_err(bad)?;
+    Ok((plan, dir, lock))
 }

@@ -426,3 +426,86 @@ fn a_slurm_dry_run_derives_the_time_limit_from_a_pilot_and_says_how() {
         "{script}"
     );
 }
+
+/// Inside a Slurm allocation the local executor runs as many runs at a time
+/// as the task has CPUs (`SLURM_CPUS_PER_TASK`), not one per core of the
+/// node; `--jobs` still wins.
+#[test]
+fn the_local_executor_honours_slurm_cpus_per_task() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = sweep_file(tmp.path(), "cpus", "List([10.0])", 1);
+    let run = |out: &str, extra: &[&str]| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_tessera"))
+            .arg("sweep")
+            .arg(&file)
+            .arg("--out")
+            .arg(tmp.path().join(out))
+            .args(extra)
+            .env("SLURM_CPUS_PER_TASK", "3")
+            .env_remove("RAYON_NUM_THREADS")
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    let err = run("a", &[]);
+    assert!(err.contains("= 2 runs, 3 at a time"), "{err}");
+    let err = run("b", &["--jobs", "1"]);
+    assert!(err.contains("= 2 runs, 1 at a time"), "{err}");
+}
+
+/// While a sweep runs, its directory is its own: a second sweep into it and
+/// a `--resume` of it are refused as in use (exit 2); the lock goes with the
+/// sweep.
+#[test]
+fn two_sweeps_of_one_directory_refuse_each_other() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("slow.ron");
+    // Two runs of a few seconds each, one at a time.
+    std::fs::write(
+        &file,
+        format!(
+            r#"Sweep(
+    name: "slow",
+    base: "{}",
+    set: {{ "stop.max_iterations": 400000, "output.sample_every": 10000 }},
+    vary: [(path: "monte_carlo.temperature", values: List([0.5, 2.0]))],
+)"#,
+            tiny()
+        ),
+    )
+    .unwrap();
+    let dir = tmp.path().join("out");
+    let mut first = std::process::Command::new(env!("CARGO_BIN_EXE_tessera"))
+        .args(["sweep", file.to_str().unwrap(), "--jobs", "1", "--out"])
+        .arg(&dir)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    while !dir.join("plan.json").is_file() {
+        assert!(t0.elapsed().as_secs() < 60, "the first sweep wrote no plan");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let d = dir.to_str().unwrap();
+    for args in [
+        vec![file.to_str().unwrap(), "--force", "--out", d],
+        vec!["--resume", d],
+    ] {
+        let o = sweep(&args);
+        let t = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {t}");
+        assert!(
+            t.contains("is in use: another tessera process is writing it"),
+            "{args:?}: {t}"
+        );
+    }
+    assert!(first.wait().unwrap().success());
+    assert!(
+        !dir.join(".tessera.lock").exists(),
+        "the lock goes with the sweep"
+    );
+    let o = sweep(&["--resume", d]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+}

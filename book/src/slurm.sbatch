@@ -3,6 +3,7 @@
 # Each task runs the command of its line in tasks.tsv (or `tessera resume` when its
 # run directory holds an unfinished run) and leaves done.json there when it ends.
 # Submit them all with `sbatch sweep.sbatch`, or some: `sbatch --array=3,5 sweep.sbatch`.
+# The time limit of each task: as given (--time).
 #SBATCH --job-name=tessera-test
 #SBATCH --array=0-4%2
 #SBATCH --cpus-per-task=1

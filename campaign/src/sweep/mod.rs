@@ -27,7 +27,7 @@ pub mod plan;
 pub mod results;
 pub mod sobol;
 
-pub use dir::{read_plan, write_plan};
+pub use dir::{check_dir, lock, read_plan, write_plan};
 pub use estimate::{estimate, Estimate};
 pub use file::{Design, Item, SweepFile, Values, Vary};
 pub use local::{run_local, LocalOptions, RunStatus, TaskOutcome};
