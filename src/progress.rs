@@ -200,15 +200,20 @@ impl RunsProgress {
             message: Mutex::new(String::new()),
         }
     }
-    /// `done` of `total` runs have finished (callable from any thread).
+    /// `done` of `total` runs have finished (callable from any thread); a
+    /// line when that is news and stderr is not a terminal.
     pub fn set(&self, done: usize, total: usize) {
+        self.update(done, total);
+        if !on_terminal() && self.logged.fetch_max(done, Ordering::Relaxed) < done {
+            eprintln!("{}", self.line());
+        }
+    }
+    /// [`RunsProgress::set`] without its line (the caller prints its own).
+    pub fn update(&self, done: usize, total: usize) {
         self.bar.set_length(total as u64);
         self.bar.set_position(done as u64);
         self.done.store(done, Ordering::Relaxed);
         self.total.store(total, Ordering::Relaxed);
-        if !on_terminal() && self.logged.fetch_max(done, Ordering::Relaxed) < done {
-            eprintln!("{}", self.line());
-        }
     }
     /// What is running, shown after the counts (`running: homeostasis 2/5`).
     pub fn set_message(&self, message: String) {

@@ -2,7 +2,7 @@
 //! is missing on the local executor, write the results.
 
 use crate::fail;
-use crate::progress::{progress_bar, RUNS};
+use crate::progress::{RunsProgress, RUNS};
 use clap::{Args, ValueEnum};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -63,28 +63,31 @@ pub fn run(args: &SweepArgs) -> ExitCode {
         total / plan.points.len().max(1),
         dir.display()
     );
-    let bar = progress_bar(total as u64, RUNS);
+    let progress = RunsProgress::new(RUNS);
+    progress.update(0, total);
     let lines = !std::io::stderr().is_terminal();
     let done = AtomicUsize::new(0);
     let options = LocalOptions {
         jobs,
         interrupt: crate::signals::interrupt(),
     };
-    let outcomes = sweep::run_local(&plan, &dir, &options, |task, o| {
-        let n = done.fetch_add(1, Ordering::Relaxed) + 1;
-        bar.inc(1);
-        if lines {
-            let what = match &o.status {
-                RunStatus::Reused => "reused (finished earlier)".to_string(),
-                RunStatus::Ran => format!("ran in {:.1} s", o.seconds),
-                RunStatus::Resumed => format!("resumed and finished in {:.1} s", o.seconds),
-                RunStatus::Interrupted => "interrupted (checkpoint written)".to_string(),
-                RunStatus::Failed(e) => format!("FAILED after {:.1} s: {e}", o.seconds),
-            };
-            eprintln!("[{n}/{total}] {}: {what}", task.run_dir.display());
-        }
+    // A line per finished run, and one about every 30 s between them.
+    let outcomes = progress.around(|| {
+        sweep::run_local(&plan, &dir, &options, |task, o| {
+            let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+            progress.update(n, total);
+            if lines {
+                let what = match &o.status {
+                    RunStatus::Reused => "reused (finished earlier)".to_string(),
+                    RunStatus::Ran => format!("ran in {:.1} s", o.seconds),
+                    RunStatus::Resumed => format!("resumed and finished in {:.1} s", o.seconds),
+                    RunStatus::Interrupted => "interrupted (checkpoint written)".to_string(),
+                    RunStatus::Failed(e) => format!("FAILED after {:.1} s: {e}", o.seconds),
+                };
+                eprintln!("[{n}/{total}] {}: {what}", task.run_dir.display());
+            }
+        })
     });
-    bar.finish_and_clear();
     let outcomes = match outcomes {
         Ok(o) => o,
         Err(e) => return fail(&e, e.is_bad_input()),

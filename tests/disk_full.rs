@@ -138,8 +138,16 @@ fn a_full_disk_stops_the_run_clearly_and_resume_finishes_it_identically() {
 
     // Room again: resume finishes it, byte for byte the uninterrupted run.
     fs.resize("64m");
-    let o = tessera(&["resume", &d]);
+    let o = Command::new(env!("CARGO_BIN_EXE_tessera"))
+        .args(["resume", &d])
+        .env("TESSERA_PROGRESS_SECONDS", "0.01")
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    // `resume` without a terminal prints plain progress lines too (about
+    // every 30 s by default, every 0.01 s here).
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("acceptances/s") && err.contains("ETA"), "{err}");
     let (a, b) = (files_of(&reference), files_of(&dir));
     let names = |f: &[(String, Vec<u8>)]| f.iter().map(|(n, _)| n.clone()).collect::<Vec<_>>();
     assert_eq!(names(&a), names(&b));

@@ -456,7 +456,8 @@ fn the_local_executor_honours_slurm_cpus_per_task() {
 
 /// While a sweep runs, its directory is its own: a second sweep into it and
 /// a `--resume` of it are refused as in use (exit 2); the lock goes with the
-/// sweep.
+/// sweep. Its log has a line about every 30 s (here 0.2 s) between the
+/// lines of finished runs.
 #[test]
 fn two_sweeps_of_one_directory_refuse_each_other() {
     let tmp = tempfile::tempdir().unwrap();
@@ -476,11 +477,12 @@ fn two_sweeps_of_one_directory_refuse_each_other() {
     )
     .unwrap();
     let dir = tmp.path().join("out");
-    let mut first = std::process::Command::new(env!("CARGO_BIN_EXE_tessera"))
+    let first = std::process::Command::new(env!("CARGO_BIN_EXE_tessera"))
         .args(["sweep", file.to_str().unwrap(), "--jobs", "1", "--out"])
         .arg(&dir)
+        .env("TESSERA_PROGRESS_SECONDS", "0.2")
         .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
     let t0 = std::time::Instant::now();
@@ -501,7 +503,16 @@ fn two_sweeps_of_one_directory_refuse_each_other() {
             "{args:?}: {t}"
         );
     }
-    assert!(first.wait().unwrap().success());
+    let out = first.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    // Not a terminal: a line per finished run, and one about every
+    // TESSERA_PROGRESS_SECONDS (30 s by default) while the runs go on.
+    assert_eq!(err.matches("] runs/").count(), 2, "{err}");
+    assert!(
+        err.contains(" 0/2 runs done"),
+        "a line before the first run ends:\n{err}"
+    );
     assert!(
         !dir.join(".tessera.lock").exists(),
         "the lock goes with the sweep"
