@@ -3,7 +3,7 @@
 mod binary;
 use binary::{tessera, text};
 use std::path::{Path, PathBuf};
-use std::process::Output;
+use std::process::{Command, Output};
 use tessera_core::state::TissueState;
 
 const FILES: &[&str] = &[
