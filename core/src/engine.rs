@@ -274,13 +274,17 @@ impl Engine {
             mechanics[r.id as usize] = t.mechanics;
         }
         let domain = setup.boundary.initial_domain();
-        let gens: Vec<(CellId, Vec2)> = setup.cells.iter().map(|(r, p)| (r.id, *p)).collect();
-        let tess = Tessellation::with_kind(kind, domain, &gens)?;
         let phantoms = setup
             .cells
             .iter()
             .filter(|(r, _)| setup.cell_types[r.cell_type as usize].phantom)
             .count();
+        let gens: Vec<(CellId, Vec2)> = setup.cells.iter().map(|(r, p)| (r.id, *p)).collect();
+        // The cell list has served (40 B a cell, 40 MB of the peak at 10⁶
+        // cells if it lived through the tessellation's construction).
+        drop(setup.cells);
+        let tess = Tessellation::with_kind(kind, domain, &gens)?;
+        drop(gens);
         let mut engine = Engine {
             phantoms,
             reference_area: tess.domain().area() / tess.len() as f64,

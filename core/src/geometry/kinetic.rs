@@ -131,6 +131,9 @@ impl KineticTessellation {
                 other: w[0].0,
             });
         }
+        // The copies go as soon as they have served (24 B a cell each,
+        // 24 MB of the peak at 10⁶ cells if they lived on).
+        drop(by_pos);
         let (lo, hi) = domain.bounding_box();
         let s = mesh::sentinels(lo, hi);
         if s.iter().any(|p| !(p.x.abs() < 1e50 && p.y.abs() < 1e50)) {
@@ -150,6 +153,7 @@ impl KineticTessellation {
         })?;
         let mut vid = vec![NIL; SENTINELS as usize];
         vid.extend(gens.iter().map(|g| g.0));
+        drop(gens);
         let mut t = KineticTessellation::from_parts(domain, mesh, vid, Vec::new());
         t.recompute_all_geometry();
         Ok(t)
@@ -199,10 +203,25 @@ impl KineticTessellation {
     }
 
     /// Computes every live cell's geometry outside any transaction.
+    ///
+    /// Each polygon is computed in a scratch buffer and copied into one
+    /// allocation of its exact size, not grown an edge at a time in its own
+    /// (which left the heap fragmented at 10⁶ cells); the values are the
+    /// same.
     fn recompute_all_geometry(&mut self) {
+        let mut scratch = CellGeometry::default();
         for v in SENTINELS..self.vid.len() as u32 {
-            if self.vid[v as usize] != NIL {
+            let vu = v as usize;
+            if self.vid[vu] != NIL {
+                std::mem::swap(&mut self.geom[vu], &mut scratch);
                 self.compute(v);
+                std::mem::swap(&mut self.geom[vu], &mut scratch);
+                let cell = &mut self.geom[vu];
+                cell.area = scratch.area;
+                cell.perimeter = scratch.perimeter;
+                cell.edges.clear();
+                cell.edges.reserve_exact(scratch.edges.len());
+                cell.edges.extend_from_slice(&scratch.edges);
             }
         }
     }
