@@ -21,6 +21,15 @@ pub struct ReproduceArgs {
     /// A few hundred acceptances per run, two rules: a smoke test (seconds).
     #[arg(long, hide = true, conflicts_with = "quick")]
     tiny: bool,
+    /// A calibration screen point: --quick's lengths, compressions of
+    /// 3 × 10⁴ Iter, the fate cycle not shortened (book, "Calibration").
+    #[arg(long, conflicts_with_all = ["quick", "tiny"])]
+    screen: bool,
+    /// Set PATH=VALUE in every scenario of the set that has it
+    /// (`monte_carlo.temperature=30`, `reference_area=Fixed`,
+    /// `fate.params.p=0.02`, `fate[perimeter].params.p0=mean_circle`); repeatable.
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    set: Vec<String>,
     /// Replicates (seeds 1, 2, …) per scenario [default: 3, with --quick 1]; the sweep's too if given [default 1].
     #[arg(long)]
     replicates: Option<u64>,
@@ -45,6 +54,8 @@ pub fn run(a: &ReproduceArgs) -> ExitCode {
     use tessera_campaign::reproduce::{self, Config, Mode};
     let mode = if a.tiny {
         Mode::Tiny
+    } else if a.screen {
+        Mode::Screen
     } else if a.quick {
         Mode::Quick
     } else {
@@ -62,6 +73,16 @@ pub fn run(a: &ReproduceArgs) -> ExitCode {
         cfg.replicates = r;
         cfg.sweep_replicates = r;
     }
+    let (edits, bad): (Vec<_>, Vec<_>) = a
+        .set
+        .iter()
+        .map(|s| reproduce::Edit::parse(s))
+        .partition(Result::is_ok);
+    if !bad.is_empty() {
+        let problems: Vec<String> = bad.into_iter().filter_map(Result::err).collect();
+        return fail_all(&problems);
+    }
+    cfg.edits = edits.into_iter().filter_map(Result::ok).collect();
     cfg.jobs = a.jobs;
     cfg.force = a.force || a.resume;
     cfg.reuse = a.reuse || a.resume;

@@ -388,6 +388,8 @@ fn run_twin(file: &Path, edit: &dyn Fn(&mut Scenario)) -> Result<Value, String> 
             rate: None,
             acceptances: None,
             sample_every: None,
+            cycle_scale: None,
+            edits: Vec::new(),
             out: out.clone(),
         };
         let fit = rheology::fit_run(&spec, rate, &FitOptions::default()).map_err(|e| e.to_string())?;

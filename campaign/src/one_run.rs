@@ -29,7 +29,12 @@ pub enum RunStatus {
     Failed(String),
 }
 
-/// Whether the run directory `dir` holds a finished run: its done marker
+/// The report file of a reproduction; a campaign sweep's point directory
+/// is finished when it holds one.
+pub const REPORT_JSON: &str = "report.json";
+
+/// Whether the run directory `dir` holds a finished run — or a campaign
+/// sweep point's finished reproduction, with its [`REPORT_JSON`]: its done marker
 /// says `finished` (as the Slurm executor reads it), its summary is written
 /// and nothing is left to resume. A directory without a marker (written by
 /// a library caller or by a build before markers) counts as finished on the
@@ -41,7 +46,8 @@ pub fn is_finished(dir: &Path) -> bool {
         Ok(None) => true,
         Err(_) => false,
     };
-    marker_ok && dir.join(files::SUMMARY).is_file() && !tessera_runner::is_resumable(dir)
+    (marker_ok && dir.join(files::SUMMARY).is_file() && !tessera_runner::is_resumable(dir))
+        || dir.join(REPORT_JSON).is_file()
 }
 
 /// Make the run of `loaded` in `dir` (see the module docs); `reuse`: a

@@ -2,12 +2,21 @@
 //! validation messages (`cell_types.epithelial.adhesion`,
 //! `monte_carlo.temperature`, `fate.params.p`, `energy[1].params.width`,
 //! `fate_cycle.cycle`) — for campaigns that vary parameters (sweeps).
+//! The readings that are choices take their names: `reference_area`
+//! (`TracksDomain`, `Fixed`), `fate_cycle.clock` (`Acceptances`,
+//! `Proposals`), `fate_cycle.draw` (`Sequential`, `Exclusive`) and
+//! `reference_means` (`FromInitial`, or `FromState(<path>)` with the path
+//! relative to the scenario's directory). `cell_types.*.<field>` sets the
+//! field of every cell type that is not a phantom (one adhesion for the two
+//! types of a sorting scenario).
 //!
 //! [`Scenario::set_path`] changes the parsed scenario only; whether the new
 //! value is valid (a plugin parameter that exists, a temperature > 0) is
 //! [`Scenario::resolve`]'s business, which reports it with the same path.
 
 use crate::model::{Initial, MeansSpec, PluginRef, Scenario, Scheme, TypeAssignment};
+use tessera_core::engine::ReferenceArea;
+use tessera_core::fate::{FateClock, FateDraw};
 use tessera_core::registry::ParamValue;
 
 /// What kind of value a settable path takes.
@@ -21,6 +30,8 @@ pub enum PathKind {
     Name,
     /// A plugin parameter: a number or, for a choice, a name.
     Param,
+    /// One of a scenario field's named options (`reference_area: Fixed`).
+    Choice,
 }
 
 /// Why a value cannot be set.
@@ -59,12 +70,53 @@ fn unknown(path: &str, what: &str, valid: &[&str]) -> SetError {
     SetError::NoSuchPath(format!("`{path}`: no {what} here; valid: {}", list.join(", ")))
 }
 
+/// The option of `valid` named by `v` (a scenario choice such as
+/// `reference_area`); anything else is an error that lists the names.
+fn choice<T: Copy>(v: &ParamValue, path: &str, valid: &[(&str, T)]) -> Result<T, SetError> {
+    let names: Vec<String> = valid.iter().map(|(n, _)| format!("`{n}`")).collect();
+    match v {
+        ParamValue::Name(n) => valid
+            .iter()
+            .find(|(m, _)| m == n)
+            .map(|(_, t)| *t)
+            .ok_or_else(|| {
+                SetError::BadValue(format!("`{path}`: no option `{n}`; valid: {}", names.join(", ")))
+            }),
+        ParamValue::Number(x) => Err(SetError::BadValue(format!(
+            "`{path}` takes a name, got the number {x}; valid: {}",
+            names.join(", ")
+        ))),
+    }
+}
+
+/// `reference_means` by name: `FromInitial` or `FromState(<path>)`.
+fn means(v: &ParamValue, path: &str) -> Result<MeansSpec, SetError> {
+    let bad = |got: String| {
+        SetError::BadValue(format!(
+            "`{path}` takes `FromInitial` or `FromState(<state file>)`, got {got}"
+        ))
+    };
+    match v {
+        ParamValue::Name(n) if n == "FromInitial" => Ok(MeansSpec::FromInitial),
+        ParamValue::Name(n) => match n.strip_prefix("FromState(").and_then(|r| r.strip_suffix(')')) {
+            Some(p) if !p.trim().is_empty() => Ok(MeansSpec::FromState {
+                path: p.trim().trim_matches('"').to_string(),
+            }),
+            _ => Err(bad(format!("`{n}`"))),
+        },
+        ParamValue::Number(x) => Err(bad(format!("the number {x}"))),
+    }
+}
+
 const SECTIONS: &[&str] = &[
     "seed",
     "cell_types.<name>.<field>",
+    "cell_types.*.<field>",
     "initial.<field>",
     "monte_carlo.<field>",
     "fate_cycle.<field>",
+    "reference_area",
+    "reference_means",
     "reference_means.<field>",
     "stop.<field>",
     "output.<field>",
@@ -122,6 +174,19 @@ impl Scenario {
             ["seed"] => {
                 self.seed = cnt(v)?;
                 Ok(PathKind::Count)
+            }
+            ["cell_types", "*", field] => {
+                let mut set = 0;
+                for name in self.cell_types.clone().keys() {
+                    if !self.cell_types[name].phantom {
+                        self.set_path(&format!("cell_types.{name}.{field}"), v)?;
+                        set += 1;
+                    }
+                }
+                if set == 0 {
+                    return Err(SetError::NoSuchPath(format!("`{path}`: the scenario has only phantom cell types")));
+                }
+                Ok(PathKind::Number)
             }
             ["cell_types", name, field] => {
                 let types: Vec<&str> = self.cell_types.keys().map(String::as_str).collect();
@@ -181,6 +246,25 @@ impl Scenario {
                 *slot = num(v)?;
                 Ok(PathKind::Number)
             }
+            ["fate_cycle", "clock"] => {
+                let all = FateClock::ALL.map(|c| (c.name(), c));
+                self.fate_cycle.clock = choice(v, path, &all)?;
+                Ok(PathKind::Choice)
+            }
+            ["fate_cycle", "draw"] => {
+                let all = FateDraw::ALL.map(|d| (d.name(), d));
+                self.fate_cycle.draw = choice(v, path, &all)?;
+                Ok(PathKind::Choice)
+            }
+            ["reference_area"] => {
+                let all = ReferenceArea::ALL.map(|r| (r.name(), r));
+                self.reference_area = choice(v, path, &all)?;
+                Ok(PathKind::Choice)
+            }
+            ["reference_means"] => {
+                self.reference_means = means(v, path)?;
+                Ok(PathKind::Choice)
+            }
             ["fate_cycle", field] => {
                 let c = &mut self.fate_cycle;
                 let whole = match *field {
@@ -206,6 +290,8 @@ impl Scenario {
                             "such fate-cycle field",
                             &[
                                 "cycle",
+                                "clock",
+                                "draw",
                                 "transition",
                                 "dying_pressure",
                                 "dividing_stiffness_factor",
@@ -375,5 +461,104 @@ mod tests {
             "{e}"
         );
         assert_eq!(s, scenario(), "a refused value changes nothing");
+    }
+
+    #[test]
+    fn sets_the_readings_by_name() {
+        let mut s = scenario();
+        let name = |n: &str| ParamValue::Name(n.to_string());
+        assert_eq!(s.set_path("reference_area", &name("Fixed")), Ok(PathKind::Choice));
+        assert_eq!(s.reference_area, ReferenceArea::Fixed);
+        assert_eq!(
+            s.set_path("fate_cycle.clock", &name("Proposals")),
+            Ok(PathKind::Choice)
+        );
+        assert_eq!(s.fate_cycle.clock, FateClock::Proposals);
+        assert_eq!(
+            s.set_path("fate_cycle.draw", &name("Exclusive")),
+            Ok(PathKind::Choice)
+        );
+        assert_eq!(s.fate_cycle.draw, FateDraw::Exclusive);
+        assert_eq!(
+            s.set_path("reference_means", &name("FromState(states/relaxed.state.json)")),
+            Ok(PathKind::Choice)
+        );
+        assert_eq!(
+            s.reference_means,
+            MeansSpec::FromState {
+                path: "states/relaxed.state.json".into()
+            }
+        );
+        assert_eq!(
+            s.set_path("reference_means", &name("FromInitial")),
+            Ok(PathKind::Choice)
+        );
+        assert_eq!(s.reference_means, MeansSpec::FromInitial);
+        // And back: every option of each choice round-trips.
+        assert_eq!(
+            s.set_path("reference_area", &name("TracksDomain")),
+            Ok(PathKind::Choice)
+        );
+        assert_eq!(s.reference_area, ReferenceArea::TracksDomain);
+    }
+
+    #[test]
+    fn bad_reading_names_list_the_valid_ones() {
+        let mut s = scenario();
+        let name = |n: &str| ParamValue::Name(n.to_string());
+        let e = s.set_path("reference_area", &name("Fxed")).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "`reference_area`: no option `Fxed`; valid: `TracksDomain`, `Fixed`"
+        );
+        let e = s
+            .set_path("fate_cycle.clock", &ParamValue::Number(1.0))
+            .unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("takes a name, got the number 1; valid: `Acceptances`, `Proposals`"),
+            "{e}"
+        );
+        let e = s.set_path("fate_cycle.draw", &name("Both")).unwrap_err();
+        assert!(e.to_string().contains("valid: `Sequential`, `Exclusive`"), "{e}");
+        let e = s.set_path("reference_means", &name("FromState()")).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("`FromInitial` or `FromState(<state file>)`"),
+            "{e}"
+        );
+        let e = s.set_path("fate_cycle.clok", &name("Proposals")).unwrap_err();
+        assert!(e.to_string().contains("`clock`, `draw`"), "{e}");
+        assert_eq!(s, scenario(), "a refused value changes nothing");
+    }
+
+    #[test]
+    fn a_star_sets_every_type_but_phantoms() {
+        let text = MIN.replace(
+            r#"{ "a": (stiffness: 1.0, adhesion: 1.0, pressure: 1.0) }"#,
+            r#"{ "a": (stiffness: 1.0, adhesion: 1.0, pressure: 1.0), "b": (stiffness: 0.5, adhesion: 1.0, pressure: 1.0), "p": (stiffness: 0.0, adhesion: 0.0, pressure: -1.0, phantom: true) }"#,
+        );
+        let mut s = crate::parse_str(&text, Path::new("t.ron")).unwrap();
+        assert_eq!(
+            s.set_path("cell_types.*.adhesion", &ParamValue::Number(30.0)),
+            Ok(PathKind::Number)
+        );
+        assert_eq!(
+            (
+                s.cell_types["a"].adhesion,
+                s.cell_types["b"].adhesion,
+                s.cell_types["p"].adhesion
+            ),
+            (30.0, 30.0, 0.0)
+        );
+        assert_eq!(s.cell_types["b"].stiffness, 0.5, "other fields stay");
+        let e = s
+            .set_path("cell_types.*.adhesoin", &ParamValue::Number(1.0))
+            .unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("valid: `stiffness`, `adhesion`, `pressure`"),
+            "{e}"
+        );
     }
 }

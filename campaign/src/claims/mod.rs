@@ -157,16 +157,22 @@ pub fn markdown(claims: &[Claim]) -> String {
     s
 }
 
-/// The claims' ids, stages, the paper's words and the criteria, as the
-/// book's Reproduction page lists them (no numbers).
-pub fn criteria_markdown() -> String {
+/// Every claim with its id, stage, the paper's words and criterion, judged
+/// on no evidence (all not measured).
+pub fn criteria() -> Vec<Claim> {
     let none = |_: &str, _: &str, _: &str| Vec::new();
-    let claims = evaluate(&Evidence {
+    evaluate(&Evidence {
         rules: &[],
         values: &none,
         table3: &[],
         sweep: &[],
-    });
+    })
+}
+
+/// The claims' ids, stages, the paper's words and the criteria, as the
+/// book's Reproduction page lists them (no numbers).
+pub fn criteria_markdown() -> String {
+    let claims = criteria();
     let mut s = String::from("| id | stage | the paper | criterion |\n|---|---|---|---|\n");
     for c in claims {
         let _ = writeln!(s, "| {} | {} | {} | {} |", c.id, c.stage, c.paper, c.criterion);

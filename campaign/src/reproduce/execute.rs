@@ -85,9 +85,11 @@ fn run_plain(cfg: &Config, job: &Job, scenario: &Path, f: f64) -> Result<BTreeMa
     let base = scenario.parent().unwrap_or(Path::new("."));
     let registry = tessera_plugins::builtin_registry();
     let loaded = tessera_scenario::load_str_edited(&text, scenario, base, &registry, |sc| {
+        // Refused values were reported by the plan, before any run.
+        let _ = super::edits::apply(sc, &cfg.edits, &registry);
         sc.seed = job.seed;
         sc.output.pictures = false;
-        super::plan::reduce(sc, f);
+        super::plan::reduce_for(sc, cfg.mode, f);
     })
     .map_err(|e| e.to_string())?;
     match crate::one_run::make(loaded, &dir, cfg.reuse, &cfg.interrupt) {

@@ -28,6 +28,7 @@
 
 mod channel;
 mod compression;
+pub mod edits;
 mod execute;
 mod homeostasis;
 mod initial;
@@ -38,6 +39,7 @@ mod tables;
 mod verdict;
 
 pub use channel::PAPER_TABLE4;
+pub use edits::Edit;
 pub use initial::{KURTOSIS_TOLERANCE, MEAN_TOLERANCE, PAPER_INITIAL};
 pub use plan::reduce;
 pub use verdict::{Comparison, Verdict};
@@ -136,6 +138,11 @@ pub enum Mode {
     /// Two rules (area, none), one sweep rate, a few hundred acceptances per
     /// run: a smoke test of the pipeline (seconds, also in a debug build).
     Tiny,
+    /// A calibration screen point (issue 22): `Quick`'s lengths, but the
+    /// Table 3 compressions 3 × 10⁴ Iter (long enough to saturate) and the
+    /// fate cycle *not* shortened, so that the one schedule a search sets
+    /// holds in every experiment.
+    Screen,
 }
 
 impl Mode {
@@ -154,7 +161,16 @@ impl Mode {
             (Mode::Tiny, Stage::Table3) => 0.004,
             (Mode::Tiny, Stage::Sweep) => 0.04,
             (Mode::Tiny, _) => 0.003,
+            (Mode::Screen, Stage::Table3) => 0.6,
+            (Mode::Screen, s) => Mode::Quick.fraction(s),
         }
+    }
+
+    /// Whether the reduction shortens the fate cycle with the run (so that
+    /// a reduced run sees as many cycles as the full one). `Screen` keeps the
+    /// scenarios' cycle: the schedule is one of the searched parameters.
+    pub fn scales_fate_cycle(self) -> bool {
+        !matches!(self, Mode::Screen)
     }
 
     /// The rules run (paper column order).
@@ -169,7 +185,7 @@ impl Mode {
     pub fn rates(self) -> Vec<f64> {
         match self {
             Mode::Full => rheology::SWEEP_RATES.to_vec(),
-            Mode::Quick => vec![0.5, 2.0, 10.0, 40.0],
+            Mode::Quick | Mode::Screen => vec![0.5, 2.0, 10.0, 40.0],
             Mode::Tiny => vec![2.0],
         }
     }
@@ -201,6 +217,9 @@ pub struct Config {
     /// written ([`ReproduceError::Interrupted`]). Running the same
     /// reproduction again with `force` and `reuse` finishes it.
     pub interrupt: tessera_runner::Interrupt,
+    /// Edits applied to every scenario of the set where they apply
+    /// ([`edits`]): one parameter set and one reading for every experiment.
+    pub edits: Vec<Edit>,
 }
 
 impl Config {
@@ -216,6 +235,7 @@ impl Config {
             force: false,
             reuse: false,
             interrupt: tessera_runner::Interrupt::default(),
+            edits: Vec::new(),
         }
     }
 }
@@ -288,6 +308,10 @@ pub struct Report {
     pub sweep_replicates: u64,
     /// The fraction of the shipped run lengths per stage.
     pub fractions: BTreeMap<String, f64>,
+    /// The edits applied to every scenario that has the path (`--set`;
+    /// absent when there are none).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub edits: Vec<Edit>,
     /// Runs, in plan order.
     pub runs: Vec<RunRecord>,
     /// Table 3, ours beside the paper's.
@@ -336,6 +360,22 @@ pub struct Outcome {
     pub wall_time: std::time::Duration,
 }
 
+/// The report's file name in the output directory.
+pub use crate::one_run::REPORT_JSON;
+
+/// Every problem of `cfg` that [`reproduce`] would refuse it for, without
+/// running anything or touching `cfg.out`: each scenario of the set read and
+/// resolved with `cfg.edits`, and the edits checked over the whole set.
+pub fn check(cfg: &Config) -> Vec<String> {
+    if !cfg.scenarios.is_dir() {
+        return vec![format!(
+            "--scenarios: {} is not a directory",
+            cfg.scenarios.display()
+        )];
+    }
+    plan::plan(cfg).err().unwrap_or_default()
+}
+
 /// Run the whole set and write the report into `cfg.out`: `report.md`,
 /// `report.json` (deterministic: same configuration, same bytes),
 /// `timing.json` (wall times) and the figures (`*.svg`).
@@ -356,7 +396,7 @@ pub fn reproduce(cfg: &Config, progress: impl Fn(&Progress) + Sync) -> Result<Ou
     } else {
         match plan::plan(cfg) {
             Ok(planned) => jobs = planned,
-            Err(errors) => problems.extend(errors.iter().map(|e| e.to_string())),
+            Err(errors) => problems.extend(errors),
         }
     }
     if !problems.is_empty() {
@@ -481,6 +521,7 @@ fn build_report(cfg: &Config, finished: &[Finished]) -> Report {
             .iter()
             .map(|&s| (s.key().to_string(), cfg.mode.fraction(s)))
             .collect(),
+        edits: cfg.edits.clone(),
         runs,
         table3,
         sweep,

@@ -3,6 +3,7 @@
 //! and resolved once before the first run; and the reduction of a shipped
 //! scenario for the quick modes ([`reduce`]).
 
+use super::edits::{self, Edit};
 use super::{Config, Stage};
 use crate::rheology::{self, RunSpec, RULES};
 use std::path::{Path, PathBuf};
@@ -32,6 +33,15 @@ fn scale(v: u64, f: f64, min: u64) -> u64 {
 /// Shorten a shipped scenario by `f` (no-op at 1): run length, fate cycle,
 /// sampling and MSD windows.
 pub fn reduce(sc: &mut Scenario, f: f64) {
+    reduce_keeping_cycle(sc, f);
+    if f < 1.0 {
+        sc.fate_cycle.cycle = scale(sc.fate_cycle.cycle, f, 1);
+    }
+}
+
+/// [`reduce`] without the fate cycle (the calibration screen's reduction,
+/// [`super::Mode::Screen`]).
+pub fn reduce_keeping_cycle(sc: &mut Scenario, f: f64) {
     if f >= 1.0 {
         return;
     }
@@ -40,7 +50,6 @@ pub fn reduce(sc: &mut Scenario, f: f64) {
         None => sc.stop.max_iterations = scale(sc.stop.max_iterations, f, 100),
     }
     sc.output.sample_every = scale(sc.output.sample_every, f, 1);
-    sc.fate_cycle.cycle = scale(sc.fate_cycle.cycle, f, 1);
     for o in sc.observers.iter_mut().filter(|o| o.name == "msd") {
         let wl = o.params.number("window_length").unwrap_or(125_000.0);
         let wl = (wl * f).round().max(2.0);
@@ -57,14 +66,26 @@ pub(crate) fn read_scenario(path: &Path) -> Result<(String, Scenario), ScenarioE
     Ok((text, sc))
 }
 
+/// Reduce `sc` as `mode` reduces the runs of `stage`.
+pub(crate) fn reduce_for(sc: &mut Scenario, mode: super::Mode, f: f64) {
+    if mode.scales_fate_cycle() {
+        reduce(sc, f);
+    } else {
+        reduce_keeping_cycle(sc, f);
+    }
+}
+
 /// Reads a scenario once, parses it, and resolves it against the built-in
-/// plugins (so that a bad plugin parameter is found before any run);
-/// returns it as parsed.
-fn checked_scenario(path: &Path) -> Result<Scenario, ScenarioError> {
+/// plugins with the reproduction's edits (so that a bad plugin parameter or
+/// value is found before any run); returns it as parsed, without the edits.
+fn checked_scenario(path: &Path, edits: &[Edit]) -> Result<Scenario, ScenarioError> {
     let (text, sc) = read_scenario(path)?;
     let base = path.parent().unwrap_or(Path::new("."));
     let registry = tessera_plugins::builtin_registry();
-    scenario::load_str(&text, path, base, &scenario::Overrides::default(), &registry)?;
+    scenario::load_str_edited(&text, path, base, &registry, |s| {
+        // Refused values are reported by `edits::check` over the whole set.
+        let _ = edits::apply(s, edits, &registry);
+    })?;
     Ok(sc)
 }
 
@@ -87,24 +108,51 @@ fn rule_of_scenario(p: &Path) -> String {
 /// The jobs of the whole set; or every scenario that cannot be loaded (each
 /// is read, parsed and resolved against the built-in plugins once, so that
 /// all problems are found before the first run).
-pub(crate) fn plan(cfg: &Config) -> Result<Vec<Job>, Vec<ScenarioError>> {
+pub(crate) fn plan(cfg: &Config) -> Result<Vec<Job>, Vec<String>> {
+    plan_jobs(cfg).map_err(|e| e.into_iter().map(|e| e.to_string()).collect())
+}
+
+/// A problem of the set: a scenario's, or one of the edits'.
+enum PlanError {
+    Scenario(ScenarioError),
+    Edit(String),
+}
+
+impl std::fmt::Display for PlanError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            PlanError::Scenario(e) => e.fmt(f),
+            PlanError::Edit(m) => f.write_str(m),
+        }
+    }
+}
+
+impl From<ScenarioError> for PlanError {
+    fn from(e: ScenarioError) -> PlanError {
+        PlanError::Scenario(e)
+    }
+}
+
+fn plan_jobs(cfg: &Config) -> Result<Vec<Job>, Vec<PlanError>> {
     let mode = cfg.mode;
     let rules = mode.rules();
     let mut jobs = Vec::new();
     let mut errors = Vec::new();
     let seeds = 1..=cfg.replicates;
+    let mut all: Vec<Scenario> = Vec::new();
     let mut plain = |stage: Stage, file: String, rule: &str| {
         let path = cfg.scenarios.join(format!("{file}.ron"));
-        let sc = match checked_scenario(&path) {
+        let sc = match checked_scenario(&path, &cfg.edits) {
             Ok(sc) => sc,
             Err(e) => {
-                errors.push(e);
+                errors.push(e.into());
                 return;
             }
         };
+        all.push(sc.clone());
         let f = mode.fraction(stage);
         let mut reduced = sc.clone();
-        reduce(&mut reduced, f);
+        reduce_for(&mut reduced, mode, f);
         let acc = reduced
             .stop
             .max_acceptances
@@ -133,7 +181,7 @@ pub(crate) fn plan(cfg: &Config) -> Result<Vec<Job>, Vec<ScenarioError>> {
     let base = match read_scenario(&rheology::compression_scenario(&cfg.scenarios, "area", false)) {
         Ok((_, base)) => base,
         Err(e) => {
-            errors.push(e);
+            errors.push(e.into());
             return Err(errors);
         }
     };
@@ -152,16 +200,49 @@ pub(crate) fn plan(cfg: &Config) -> Result<Vec<Job>, Vec<ScenarioError>> {
         }
     }
     let sweep_out = cfg.out.join(Stage::Sweep.key());
-    let sweep = rheology::sweep_specs(
+    let mut sweep = rheology::sweep_specs(
         &cfg.scenarios,
         &sweep_out,
         &mode.rates(),
         cfg.sweep_replicates,
         mode.fraction(Stage::Sweep),
     );
+    // The same edits in every run; the reduced modes but `Screen` shorten
+    // the compressions' fate cycle with them (else a quick compression of
+    // 2 500 Iter would see no cycle of 5 000).
+    let cycle_scale = |f: f64| (f < 1.0 && mode.scales_fate_cycle()).then_some(f);
+    let sweep_fraction = mode.fraction(Stage::Sweep);
+    for (list, f) in [(&mut specs, f), (&mut sweep, sweep_fraction)] {
+        for s in list.iter_mut() {
+            s.edits = cfg.edits.clone();
+            s.cycle_scale = cycle_scale(f);
+        }
+    }
     let mine = |s: &RunSpec| rules.contains(&rule_of_scenario(&s.scenario).as_str());
     let compression: Vec<RunSpec> = specs.iter().chain(&sweep).filter(|s| mine(s)).cloned().collect();
-    errors.extend(rheology::check_specs(&compression));
+    if !cfg.edits.is_empty() {
+        let mut seen: Vec<&Path> = Vec::new();
+        for s in &compression {
+            if !seen.contains(&s.scenario.as_path()) {
+                seen.push(&s.scenario);
+                if let Ok((_, sc)) = read_scenario(&s.scenario) {
+                    all.push(sc);
+                }
+            }
+        }
+        let refs: Vec<&Scenario> = all.iter().collect();
+        let registry = tessera_plugins::builtin_registry();
+        let problems = edits::check(&refs, &cfg.edits, &registry);
+        if !problems.is_empty() {
+            // The edits' problems, once each (every scenario would repeat them).
+            return Err(problems.into_iter().map(PlanError::Edit).collect());
+        }
+    }
+    errors.extend(
+        rheology::check_specs(&compression)
+            .into_iter()
+            .map(PlanError::from),
+    );
     if !errors.is_empty() {
         return Err(errors);
     }
@@ -207,5 +288,62 @@ mod tests {
         let mut full = scenario::parse_str(&text, Path::new("h.ron")).unwrap();
         reduce(&mut full, 1.0);
         assert_eq!(full.stop.max_acceptances, Some(500_000));
+    }
+
+    fn jobs(mode: super::super::Mode, edits: &[&str]) -> Vec<Job> {
+        let scenarios = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios");
+        let mut cfg = Config::new(scenarios, "/nonexistent", mode);
+        cfg.edits = edits.iter().map(|e| Edit::parse(e).unwrap()).collect();
+        plan(&cfg).unwrap_or_else(|e| panic!("{e:#?}"))
+    }
+
+    fn compression_specs(jobs: &[Job]) -> Vec<&RunSpec> {
+        jobs.iter()
+            .filter_map(|j| match &j.work {
+                Work::Compression(s) => Some(s),
+                Work::Plain { .. } => None,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn quick_compressions_shorten_their_fate_cycle_and_the_screen_keeps_it() {
+        use super::super::Mode;
+        let quick = jobs(Mode::Quick, &[]);
+        let specs = compression_specs(&quick);
+        assert!(!specs.is_empty());
+        // 5 000 × 0.05 = 250 Iter: ten cycles in a 2 500-Iter compression, as in the full run.
+        assert!(specs.iter().all(|s| s.cycle_scale == Some(0.05)), "{specs:#?}");
+        let screen = jobs(Mode::Screen, &["fate_cycle.cycle=1000", "reference_area=Fixed"]);
+        let specs = compression_specs(&screen);
+        assert!(specs.iter().all(|s| s.cycle_scale.is_none()));
+        assert!(specs.iter().all(|s| s.edits.len() == 2));
+        let table3: Vec<_> = specs.iter().filter(|s| s.rate.is_none()).collect();
+        assert!(
+            table3.iter().all(|s| s.acceptances == Some(30_000)),
+            "3 × 10⁴ Iter"
+        );
+        let loaded = super::super::super::rheology::check_specs(
+            &specs.iter().map(|s| (*s).clone()).collect::<Vec<_>>(),
+        );
+        assert!(loaded.is_empty(), "{loaded:?}");
+        let full = jobs(Mode::Full, &[]);
+        assert!(compression_specs(&full).iter().all(|s| s.cycle_scale.is_none()));
+    }
+
+    #[test]
+    fn the_screen_reduction_keeps_the_cycle() {
+        let text = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../scenarios/homeostasis_area.ron"
+        ))
+        .unwrap();
+        let mut sc = scenario::parse_str(&text, Path::new("h.ron")).unwrap();
+        sc.fate_cycle.cycle = 1000;
+        reduce_for(&mut sc, super::super::Mode::Screen, 0.03);
+        assert_eq!(sc.fate_cycle.cycle, 1000);
+        assert_eq!(sc.stop.max_acceptances, Some(15_000));
+        reduce_for(&mut sc, super::super::Mode::Quick, 0.5);
+        assert_eq!(sc.fate_cycle.cycle, 500);
     }
 }

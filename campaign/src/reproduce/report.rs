@@ -98,14 +98,29 @@ fn report_markdown(cfg: &Config, report: &Report, figures: &[(Stage, String)], w
     );
     if cfg.mode != Mode::Full {
         let f: Vec<String> = report.fractions.iter().map(|(k, v)| format!("{k} {v}")).collect();
+        let cycle = if cfg.mode.scales_fate_cycle() {
+            "The fate cycle is shortened with every run, compressions included, so a reduced run sees as many \
+             fate cycles as the full one. Reduced runs are smoke tests of the pipeline; their comparisons say \
+             little about the model."
+        } else {
+            "The fate cycle is not shortened: every experiment runs the one schedule its scenarios (and the \
+             edits below) set — the calibration screen (book, \"Calibration\")."
+        };
         let _ = writeln!(
             s,
-            "Reduced run lengths (fraction of the shipped scenario's acceptances, fate cycle, sampling and MSD \
-             window): {}. Rules: {}; sweep rates: {:?} nm/Iter. Compression runs keep the shipped 5 000-Iter \
-             fate cycle. Reduced runs are smoke tests of the pipeline; their comparisons say little about the model.\n",
+            "Reduced run lengths (fraction of the shipped scenario's acceptances, sampling and MSD \
+             window): {}. Rules: {}; sweep rates: {:?} nm/Iter. {cycle}\n",
             f.join(", "),
             rules.join(", "),
             cfg.mode.rates()
+        );
+    }
+    if !cfg.edits.is_empty() {
+        let e: Vec<String> = cfg.edits.iter().map(|e| format!("`{}`", e.arg())).collect();
+        let _ = writeln!(
+            s,
+            "Edits applied to every scenario of the set that has the path: {}.\n",
+            e.join(", ")
         );
     }
     let counts = |v: Verdict| report.comparisons.iter().filter(|c| c.verdict == v).count();
@@ -227,7 +242,7 @@ pub(crate) fn write_report(
     for (_, name, svg) in &files {
         put(name, svg)?;
     }
-    put("report.json", &json)?;
+    put(super::REPORT_JSON, &json)?;
     put("timing.json", &timing)?;
     put("report.md", &md)?;
     Ok(written)

@@ -90,6 +90,13 @@ pub struct RunSpec {
     pub acceptances: Option<u64>,
     /// Time-series row spacing replacing `output.sample_every`, if any.
     pub sample_every: Option<u64>,
+    /// Multiplies `fate_cycle.cycle` (a reduced run's), if any.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cycle_scale: Option<f64>,
+    /// Edits of the whole reproduction, applied first
+    /// ([`crate::reproduce::edits`]).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub edits: Vec<crate::reproduce::Edit>,
     /// Output directory.
     pub out: PathBuf,
 }
@@ -126,6 +133,12 @@ fn load(spec: &RunSpec) -> Result<scenario::Loaded, ScenarioError> {
     let base = spec.scenario.parent().unwrap_or(Path::new("."));
     let registry = tessera_plugins::builtin_registry();
     scenario::load_str_edited(&text, &spec.scenario, base, &registry, |sc| {
+        // A value a scenario refuses was reported before any run (the
+        // reproduction checks its edits over the whole set).
+        let _ = crate::reproduce::edits::apply(sc, &spec.edits, &registry);
+        if let Some(f) = spec.cycle_scale {
+            sc.fate_cycle.cycle = ((sc.fate_cycle.cycle as f64 * f).round() as u64).max(1);
+        }
         sc.seed = spec.seed;
         if let Some(r) = spec.rate {
             sc.boundary.params.set_number("rate", r);

@@ -32,6 +32,8 @@ pub fn sweep_specs(scenarios: &Path, out: &Path, rates: &[f64], replicates: u64,
                     acceptances: Some(acc),
                     // ~3 proposals per acceptance under compression: ~300 rows.
                     sample_every: Some((acc / 100).max(10)),
+                    cycle_scale: None,
+                    edits: Vec::new(),
                     out: out.join("runs").join(format!("{rule}_rate{rate}_s{seed}")),
                 });
             }

@@ -72,6 +72,8 @@ pub fn table3_specs(scenarios: &Path, out: &Path, replicates: u64, acceptances: 
                     rate: None,
                     acceptances,
                     sample_every: None,
+                    cycle_scale: None,
+                    edits: Vec::new(),
                 });
             }
         }

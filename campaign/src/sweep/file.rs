@@ -16,8 +16,14 @@ pub struct SweepFile {
     /// Free text.
     #[serde(default)]
     pub description: String,
-    /// The base scenario, relative to the sweep file's directory.
+    /// The base scenario, relative to the sweep file's directory (not with `campaign`).
+    #[serde(default)]
     pub base: String,
+    /// A campaign instead of a base scenario: every point is a whole
+    /// reproduction of the paper with the point's values in every scenario
+    /// ([`super::campaign`]).
+    #[serde(default)]
+    pub campaign: Option<Campaign>,
     /// Values set in every point's scenario before the varied ones, by field
     /// path: `{"stop.max_acceptances": 20000}` (shorter runs of a shipped scenario).
     #[serde(default)]
@@ -37,6 +43,50 @@ pub struct SweepFile {
     /// `stats.accepted`, `observers.<observer>.<key>`.
     #[serde(default)]
     pub collect: Vec<String>,
+}
+
+/// The campaign a sweep's points run.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Campaign {
+    /// `tessera reproduce` with the point's edits.
+    Reproduce {
+        /// How much of the paper's set (default `Screen`).
+        #[serde(default)]
+        mode: CampaignMode,
+        /// Replicates (seeds 1, 2, …) of every stage, judged together by
+        /// the claims (default 1).
+        #[serde(default = "one")]
+        replicates: u64,
+        /// The shipped scenarios' directory, relative to the sweep file
+        /// (default `../scenarios`).
+        #[serde(default = "scenarios_dir")]
+        scenarios: String,
+    },
+}
+
+fn one() -> u64 {
+    1
+}
+
+fn scenarios_dir() -> String {
+    "../scenarios".into()
+}
+
+/// A reproduction's mode (`tessera reproduce`, `--quick`, `--screen`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum CampaignMode {
+    /// The shipped scenarios, full length.
+    Full,
+    /// Every stage shorter, fate cycles shortened with the runs.
+    Quick,
+    /// The calibration screen: `Quick`'s lengths, compressions of 3 × 10⁴
+    /// Iter, the fate cycle as set.
+    #[default]
+    Screen,
+    /// Two rules and a few hundred acceptances per run: a smoke test of
+    /// the pipeline (seconds).
+    Tiny,
 }
 
 /// One varied parameter.
@@ -122,9 +172,14 @@ pub enum Design {
         /// Seed of the draw.
         seed: u64,
     },
-    /// The first `points` points of the Sobol sequence over the ranges.
+    /// The first `points` points of the Sobol sequence over the ranges;
+    /// with a `seed`, digitally shifted by a random shift drawn with it (a
+    /// scrambled design that keeps the sequence's balance).
     Sobol {
         /// Number of points, ≥ 1 (a power of two balances it best).
         points: u64,
+        /// Seed of the random digital shift (none: the plain sequence).
+        #[serde(default)]
+        seed: Option<u64>,
     },
 }

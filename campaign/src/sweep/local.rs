@@ -84,6 +84,9 @@ fn run_task(plan: &Plan, dir: &Path, task: &Task, opts: &LocalOptions) -> RunSta
     else {
         return RunStatus::Failed(format!("the plan has no point {}", task.point));
     };
+    if plan.campaign {
+        return super::campaign::run_point(text, &rd, &opts.interrupt);
+    }
     let scenario_path = dir.join(point_file(&task.point));
     let base_dir = scenario_path.parent().unwrap_or(dir);
     let overrides = Overrides {

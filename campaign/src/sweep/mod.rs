@@ -18,6 +18,7 @@
 //! <dir>/charts/<value>.svg    one chart per collected value
 //! ```
 
+pub mod campaign;
 pub mod design;
 pub mod dir;
 pub mod estimate;
@@ -29,7 +30,7 @@ pub mod sobol;
 
 pub use dir::{check_dir, lock, read_plan, write_plan};
 pub use estimate::{estimate, Estimate};
-pub use file::{Design, Item, SweepFile, Values, Vary};
+pub use file::{Campaign, CampaignMode, Design, Item, SweepFile, Values, Vary};
 pub use local::{run_local, LocalOptions, RunStatus, TaskOutcome};
 pub use plan::{plan, Plan, Point, Task};
 pub use results::{write_results, Results};

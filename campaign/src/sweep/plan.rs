@@ -4,8 +4,8 @@
 //! seed). Every problem is collected before anything is written.
 
 use super::design::{grid, latin_hypercube, map_unit, spaced};
-use super::file::{Design, Item, SweepFile, Values};
-use super::sobol::{sobol, MAX_DIMENSIONS};
+use super::file::{self, Design, Item, SweepFile, Values};
+use super::sobol::{shifted, sobol, MAX_DIMENSIONS};
 use super::{Located, SweepError};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
@@ -77,6 +77,10 @@ pub struct Plan {
     pub collect: Vec<String>,
     /// Whether the points form a full grid (then charts can be heat maps).
     pub grid: bool,
+    /// Whether each point is a reproduction of the paper (a campaign sweep,
+    /// [`super::campaign`]) rather than one scenario.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub campaign: bool,
     /// The points, in design order.
     pub points: Vec<Point>,
     /// The runs, point by point, seed by seed.
@@ -96,14 +100,14 @@ pub fn run_dir(id: &str, seed: u64) -> PathBuf {
     Path::new("runs").join(format!("{id}-s{seed}"))
 }
 
-struct Checker<'a> {
+pub(super) struct Checker<'a> {
     sweep_path: &'a Path,
     locator: Locator,
     problems: Vec<Located>,
 }
 
 impl Checker<'_> {
-    fn push(&mut self, field: &str, message: impl Into<String>) {
+    pub(super) fn push(&mut self, field: &str, message: impl Into<String>) {
         let problem = Problem {
             field: field.to_string(),
             position: self.locator.find(field),
@@ -136,6 +140,16 @@ pub fn plan(path: &Path, registry: &Registry) -> Result<Plan, SweepError> {
         problems: Vec::new(),
     };
     let dir = path.parent().unwrap_or(Path::new("."));
+    if let Some(c) = &sweep.campaign {
+        return plan_campaign(&sweep, c, dir, ck);
+    }
+    if sweep.base.is_empty() {
+        ck.push(
+            "base",
+            "give the base scenario (`base: \"../scenarios/….ron\"`) or a `campaign`",
+        );
+        return Err(invalid(ck.problems));
+    }
     let base_path = dir.join(&sweep.base);
     let base = read_base(&base_path, registry, &mut ck);
     let seeds = check_seeds(&sweep, base.as_ref().map(|b| b.1.resolved.seed), &mut ck);
@@ -230,10 +244,189 @@ pub fn plan(path: &Path, registry: &Registry) -> Result<Plan, SweepError> {
         parameters: sweep.vary.iter().map(|v| v.path.clone()).collect(),
         collect: sweep.collect.clone(),
         grid: matches!(sweep.design, Design::Grid),
+        campaign: false,
         points,
         tasks,
         scenarios,
     })
+}
+
+/// A campaign sweep: the varied values checked against the whole set of
+/// the reproduction's scenarios (the `set` values with the first point, and
+/// each parameter's extreme values), then one reproduction per point.
+fn plan_campaign(
+    sweep: &SweepFile,
+    c: &file::Campaign,
+    dir: &Path,
+    mut ck: Checker<'_>,
+) -> Result<Plan, SweepError> {
+    use super::campaign;
+    if !sweep.base.is_empty() {
+        ck.push(
+            "base",
+            "a campaign sweep has no base scenario: its points run the whole set",
+        );
+    }
+    if sweep.replicates.is_some_and(|r| r != 1) || sweep.seeds.is_some() {
+        ck.push(
+            if sweep.seeds.is_some() { "seeds" } else { "replicates" },
+            "a campaign point runs its replicates inside one reproduction, judged together: write `campaign: Reproduce(replicates: n)`",
+        );
+    }
+    let (mode, replicates, scenarios) = campaign::settings(c, dir);
+    if replicates == 0 {
+        ck.push("campaign", "zero replicates: a reproduction needs at least one");
+    }
+    for (i, v) in sweep.collect.iter().enumerate() {
+        if let Some(m) = campaign::bad_collect(v) {
+            ck.push(&format!("collect[{i}]"), m);
+        }
+    }
+    // Kinds of the paths (counts are rounded in sampled designs): from a
+    // scenario of the set that has the path.
+    let probe = tessera_scenario::parse_str(
+        &std::fs::read_to_string(scenarios.join("compression_perimeter.ron")).unwrap_or_default(),
+        Path::new("compression_perimeter.ron"),
+    )
+    .ok();
+    let Some(columns) = check_vary(sweep, None, &mut ck) else {
+        return Err(invalid(ck.problems));
+    };
+    let kinds: Vec<PathKind> = sweep
+        .vary
+        .iter()
+        .zip(columns.first().cloned().unwrap_or_default())
+        .map(|(v, x)| {
+            let path = v
+                .path
+                .split_once("].")
+                .map_or(v.path.clone(), |(_, rest)| format!("fate.{rest}"));
+            let x: ParamValue = match x {
+                Item::Number(_) => ParamValue::Number(1.0),
+                name => (&name).into(),
+            };
+            probe
+                .clone()
+                .and_then(|mut p| p.set_path(&path, &x).ok())
+                .unwrap_or(PathKind::Number)
+        })
+        .collect();
+    let columns: Vec<Vec<Item>> = columns
+        .into_iter()
+        .map(|values| {
+            values
+                .into_iter()
+                .zip(&kinds)
+                .map(|(x, k)| match x {
+                    Item::Number(v) if *k == PathKind::Count => Item::Number(v.round()),
+                    other => other,
+                })
+                .collect()
+        })
+        .collect();
+    // The set with the first point, then each parameter at its extremes.
+    let first = columns.first().cloned().unwrap_or_default();
+    let mut trials = vec![first.clone()];
+    for j in 0..first.len() {
+        for pick in [
+            columns.iter().min_by(|a, b| cmp_item(&a[j], &b[j])),
+            columns.iter().max_by(|a, b| cmp_item(&a[j], &b[j])),
+        ]
+        .into_iter()
+        .flatten()
+        {
+            let mut t = first.clone();
+            t[j] = pick[j].clone();
+            if !trials.contains(&t) {
+                trials.push(t);
+            }
+        }
+    }
+    // Each problem at the parameter it names (once per parameter), or at
+    // `set` / `vary` with the point it was found at.
+    let mut reported = BTreeSet::new();
+    for t in &trials {
+        for m in campaign::problems(mode, replicates, &scenarios, campaign::point_edits(sweep, t)) {
+            let names = |p: &str| m.contains(&format!("`{p}="));
+            if let Some(j) = sweep.vary.iter().position(|v| names(&v.path)) {
+                let field = if m.contains("applies to no scenario") || m.contains("no rule") {
+                    format!("vary[{j}].path")
+                } else {
+                    format!("vary[{j}].values")
+                };
+                if reported.insert(field.clone()) {
+                    ck.push(&field, m);
+                }
+            } else if let Some(k) = sweep.set.keys().find(|k| names(k)) {
+                if reported.insert(k.clone()) {
+                    ck.push(&format!("set.{k}"), m);
+                }
+            } else if reported.insert(m.clone()) {
+                ck.push("vary", format!("{m} (at {})", describe(sweep, t)));
+            }
+        }
+    }
+    if !ck.problems.is_empty() {
+        return Err(invalid(ck.problems));
+    }
+    Ok(campaign_plan(sweep, c, dir, columns))
+}
+
+/// The plan of a campaign sweep from its checked points.
+fn campaign_plan(sweep: &SweepFile, c: &file::Campaign, sweep_dir: &Path, columns: Vec<Vec<Item>>) -> Plan {
+    use super::campaign::{point_edits, settings, CampaignPoint};
+    let (mode, replicates, scenarios) = settings(c, sweep_dir);
+    let mut points = Vec::new();
+    let mut texts = Vec::new();
+    let mut tasks = Vec::new();
+    for values in columns {
+        let point = CampaignPoint {
+            mode,
+            replicates,
+            scenarios: scenarios.display().to_string(),
+            set: point_edits(sweep, &values)
+                .into_iter()
+                .map(|e| (e.path, e.value))
+                .collect(),
+        };
+        let body = ron::ser::to_string_pretty(&point, ron::ser::PrettyConfig::default()).unwrap_or_default();
+        let id = format!("{:016x}", tessera_core::checkpoint::fnv1a(body.as_bytes()));
+        if points.iter().any(|p: &Point| p.id == id) {
+            continue;
+        }
+        let rd = run_dir(&id, 1);
+        tasks.push(Task {
+            index: tasks.len(),
+            point: id.clone(),
+            seed: 1,
+            run_dir: rd.clone(),
+            args: point.args(&rd),
+        });
+        texts.push(format!(
+            "// Point {id} of the sweep `{}`: a reproduction of the paper with these edits.\n\
+             // Rerun it with `tessera {}`.\n{body}\n",
+            sweep.name,
+            point.args(Path::new("DIR")).join(" ")
+        ));
+        points.push(Point { id, values });
+    }
+    Plan {
+        name: sweep.name.clone(),
+        parameters: sweep.vary.iter().map(|v| v.path.clone()).collect(),
+        collect: sweep.collect.clone(),
+        grid: matches!(sweep.design, Design::Grid),
+        campaign: true,
+        points,
+        tasks,
+        scenarios: texts,
+    }
+}
+
+fn cmp_item(a: &Item, b: &Item) -> std::cmp::Ordering {
+    match (a, b) {
+        (Item::Number(x), Item::Number(y)) => x.total_cmp(y),
+        (x, y) => x.to_string().cmp(&y.to_string()),
+    }
 }
 
 fn invalid(mut problems: Vec<Located>) -> SweepError {
@@ -354,7 +547,7 @@ fn check_vary(sweep: &SweepFile, base: Option<&Scenario>, ck: &mut Checker<'_>) 
     let mut paths = BTreeSet::new();
     // Grid: each parameter's list; sampled: each parameter's range.
     let mut lists: Vec<Vec<Item>> = Vec::new();
-    let mut ranges: Vec<(f64, f64, bool, PathKind)> = Vec::new();
+    let mut ranges: Vec<Dim> = Vec::new();
     for (i, v) in sweep.vary.iter().enumerate() {
         let (fp, fv) = (format!("vary[{i}].path"), format!("vary[{i}].values"));
         if !paths.insert(v.path.as_str()) {
@@ -365,12 +558,8 @@ fn check_vary(sweep: &SweepFile, base: Option<&Scenario>, ck: &mut Checker<'_>) 
                 if items.is_empty() {
                     ck.push(&fv, "an empty list: give at least one value");
                 }
-                if sampled {
-                    ck.push(
-                        &fv,
-                        "a sampled design draws values from ranges: write `Linear(from: .., to: ..)` or `Log(from: .., to: ..)`",
-                    );
-                }
+                // In a sampled design a list is a categorical dimension: the
+                // unit interval split into equal parts, one per item.
                 items.clone()
             }
             Values::Linear { from, to, count } | Values::Log { from, to, count } => {
@@ -441,9 +630,9 @@ fn check_vary(sweep: &SweepFile, base: Option<&Scenario>, ck: &mut Checker<'_>) 
             }
         }
         match &v.values {
-            Values::Linear { from, to, .. } => ranges.push((*from, *to, false, kind)),
-            Values::Log { from, to, .. } => ranges.push((*from, *to, true, kind)),
-            Values::List(_) => {}
+            Values::Linear { from, to, .. } => ranges.push(Dim::Range(*from, *to, false, kind)),
+            Values::Log { from, to, .. } => ranges.push(Dim::Range(*from, *to, true, kind)),
+            Values::List(items) => ranges.push(Dim::Items(items.clone())),
         }
         lists.push(list);
     }
@@ -471,7 +660,7 @@ fn check_vary(sweep: &SweepFile, base: Option<&Scenario>, ck: &mut Checker<'_>) 
                 })
                 .collect()
         }
-        Design::LatinHypercube { points, .. } | Design::Sobol { points } => {
+        Design::LatinHypercube { points, .. } | Design::Sobol { points, .. } => {
             let dims = sweep.vary.len();
             if points == 0 {
                 ck.push("design", "zero points: a sampled design needs `points` ≥ 1");
@@ -489,15 +678,22 @@ fn check_vary(sweep: &SweepFile, base: Option<&Scenario>, ck: &mut Checker<'_>) 
             }
             let unit = match sweep.design {
                 Design::LatinHypercube { seed, .. } => latin_hypercube(points as usize, dims, seed),
+                Design::Sobol { seed: Some(seed), .. } => shifted(points as usize, dims, seed),
                 _ => sobol(points as usize, dims),
             };
             unit.into_iter()
                 .map(|u| {
                     u.iter()
                         .zip(&ranges)
-                        .map(|(&u, &(from, to, log, kind))| {
-                            let x = map_unit(from, to, u, log);
-                            Item::Number(if kind == PathKind::Count { x.round() } else { x })
+                        .map(|(&u, dim)| match dim {
+                            Dim::Range(from, to, log, kind) => {
+                                let x = map_unit(*from, *to, u, *log);
+                                Item::Number(if *kind == PathKind::Count { x.round() } else { x })
+                            }
+                            Dim::Items(items) => {
+                                let k = ((u * items.len() as f64) as usize).min(items.len() - 1);
+                                items[k].clone()
+                            }
                         })
                         .collect()
                 })
@@ -505,6 +701,14 @@ fn check_vary(sweep: &SweepFile, base: Option<&Scenario>, ck: &mut Checker<'_>) 
         }
     };
     (ck.problems.len() == before).then_some(points)
+}
+
+/// One dimension of a sampled design: a range, or a list of categories.
+enum Dim {
+    /// `from`, `to`, log, the path's kind.
+    Range(f64, f64, bool, PathKind),
+    /// Equal shares of the unit interval.
+    Items(Vec<Item>),
 }
 
 /// Each collected value must be a number `summary.json` holds.
@@ -637,6 +841,9 @@ fn absolutize(s: &mut Scenario, base_dir: &Path) {
         *p = std::fs::canonicalize(&full).unwrap_or(full).display().to_string();
     };
     if let Initial::FromState { path, .. } = &mut s.initial {
+        abs(path);
+    }
+    if let tessera_scenario::MeansSpec::FromState { path } = &mut s.reference_means {
         abs(path);
     }
     let plugins: Vec<&mut PluginRef> = std::iter::once(&mut s.boundary)

@@ -88,8 +88,13 @@ pub fn collect(plan: &Plan, dir: &Path) -> Results {
         .iter()
         .map(|t| {
             let rd = dir.join(&t.run_dir);
+            let file = if plan.campaign {
+                crate::reproduce::REPORT_JSON
+            } else {
+                files::SUMMARY
+            };
             let summary: Option<serde_json::Value> = is_finished(&rd)
-                .then(|| std::fs::read_to_string(rd.join(files::SUMMARY)).ok())
+                .then(|| std::fs::read_to_string(rd.join(file)).ok())
                 .flatten()
                 .and_then(|s| serde_json::from_str(&s).ok());
             let (status, stop_reason, values) = match &summary {
@@ -104,7 +109,17 @@ pub fn collect(plan: &Plan, dir: &Path) -> Results {
                     } else {
                         "done"
                     };
-                    let values = plan.collect.iter().map(|c| lookup(s, c)).collect();
+                    let values = plan
+                        .collect
+                        .iter()
+                        .map(|c| {
+                            if plan.campaign {
+                                super::campaign::lookup(s, c)
+                            } else {
+                                lookup(s, c)
+                            }
+                        })
+                        .collect();
                     (status, reason, values)
                 }
                 None => {

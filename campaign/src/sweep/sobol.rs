@@ -1,6 +1,9 @@
 //! The Sobol low-discrepancy sequence (Joe & Kuo's direction numbers,
 //! `new-joe-kuo-6.21201`, first dimensions), unscrambled, in Gray-code order,
-//! starting from the origin like `scipy.stats.qmc.Sobol(scramble=False)`.
+//! starting from the origin like `scipy.stats.qmc.Sobol(scramble=False)`;
+//! [`shifted`] adds a seeded random digital shift (each coordinate's bits
+//! XOR-ed with one random word per dimension), which keeps every net
+//! property of the sequence.
 //!
 //! ```math
 //! x_{n,j} = (g_1 v_{1,j}) ⊕ (g_2 v_{2,j}) ⊕ … ,   g = n ⊕ (n >> 1) (Gray code)
@@ -8,12 +11,12 @@
 //! ```
 
 /// Dimensions this table supports.
-pub const MAX_DIMENSIONS: usize = 12;
+pub const MAX_DIMENSIONS: usize = 16;
 
 /// Bits of each coordinate.
 const BITS: usize = 32;
 
-/// `(s, a, m_1 … m_s)` of dimensions 2 … 12 (dimension 1 is van der Corput's).
+/// `(s, a, m_1 … m_s)` of dimensions 2 … 16 (dimension 1 is van der Corput's).
 const JOE_KUO: [(u32, u32, &[u32]); MAX_DIMENSIONS - 1] = [
     (1, 0, &[1]),
     (2, 1, &[1, 3]),
@@ -26,6 +29,10 @@ const JOE_KUO: [(u32, u32, &[u32]); MAX_DIMENSIONS - 1] = [
     (5, 7, &[1, 1, 7, 11, 19]),
     (5, 11, &[1, 1, 5, 1, 1]),
     (5, 13, &[1, 1, 1, 3, 11]),
+    (5, 14, &[1, 3, 5, 5, 31]),
+    (6, 1, &[1, 3, 3, 9, 7, 49]),
+    (6, 13, &[1, 1, 1, 15, 21, 21]),
+    (6, 16, &[1, 3, 1, 13, 27, 49]),
 ];
 
 /// The direction numbers `v_{k,j} · 2^32` of dimension `j` (0-based).
@@ -75,6 +82,24 @@ pub fn sobol(n: usize, dims: usize) -> Vec<Vec<f64>> {
     out
 }
 
+/// [`sobol`] with a random digital shift drawn with `seed`: point `i`,
+/// coordinate `j` is `x_{i,j} ⊕ s_j` with one uniform 32-bit word `s_j` per
+/// dimension.
+pub fn shifted(n: usize, dims: usize, seed: u64) -> Vec<Vec<f64>> {
+    use rand::{RngExt, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let shift: Vec<u32> = (0..dims).map(|_| rng.random()).collect();
+    sobol(n, dims)
+        .into_iter()
+        .map(|p| {
+            p.iter()
+                .zip(&shift)
+                .map(|(&x, &s)| f64::from(((x * 4_294_967_296.0) as u32) ^ s) / 4_294_967_296.0)
+                .collect()
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -96,6 +121,49 @@ mod tests {
         let got = sobol(8, 3);
         for (g, e) in got.iter().zip(&expected) {
             assert_eq!(g.as_slice(), e.as_slice());
+        }
+    }
+
+    #[test]
+    fn the_last_dimensions_are_the_published_ones() {
+        // Dimensions 13 to 16 of scipy.stats.qmc.Sobol(d=16, scramble=False)
+        // (scipy 1.17.1), points 1 to 15.
+        let expected = [
+            [0.5, 0.5, 0.5, 0.5],
+            [0.25, 0.25, 0.75, 0.25],
+            [0.75, 0.75, 0.25, 0.75],
+            [0.375, 0.625, 0.375, 0.875],
+            [0.875, 0.125, 0.875, 0.375],
+            [0.125, 0.875, 0.625, 0.625],
+            [0.625, 0.375, 0.125, 0.125],
+            [0.9375, 0.9375, 0.8125, 0.9375],
+            [0.4375, 0.4375, 0.3125, 0.4375],
+            [0.6875, 0.6875, 0.0625, 0.6875],
+            [0.1875, 0.1875, 0.5625, 0.1875],
+            [0.5625, 0.3125, 0.6875, 0.0625],
+            [0.0625, 0.8125, 0.1875, 0.5625],
+            [0.8125, 0.0625, 0.4375, 0.3125],
+            [0.3125, 0.5625, 0.9375, 0.8125],
+        ];
+        let got = sobol(16, MAX_DIMENSIONS);
+        for (g, e) in got[1..].iter().zip(&expected) {
+            assert_eq!(&g[12..16], e.as_slice());
+        }
+    }
+
+    #[test]
+    fn a_shift_is_seeded_and_keeps_the_nets() {
+        let a = shifted(64, 3, 7);
+        assert_eq!(a, shifted(64, 3, 7));
+        assert_ne!(a, shifted(64, 3, 8));
+        assert_ne!(a, sobol(64, 3));
+        for j in 0..3 {
+            let mut seen = [false; 64];
+            for p in &a {
+                let k = (p[j] * 64.0) as usize;
+                assert!(!seen[k], "dimension {j}: two points in cell {k}");
+                seen[k] = true;
+            }
         }
     }
 
