@@ -164,7 +164,7 @@ fn reproduce_set_refuses_bad_paths_and_values_before_anything_runs() {
     );
     assert!(t.contains("valid: `TracksDomain`, `Fixed`"), "{t}");
     assert!(
-        t.contains("no rule `perimetr`; valid: `area`, `perimeter`"),
+        t.contains("no rule `perimetr`; valid: `none`, `random`, `area`, `perimeter`, `shape`"),
         "{t}"
     );
     assert!(!out.exists(), "nothing was written");

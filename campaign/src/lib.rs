@@ -27,6 +27,7 @@
 
 pub mod bench;
 pub mod claims;
+pub mod edits;
 pub mod one_run;
 pub mod reproduce;
 pub mod rheology;

@@ -28,7 +28,7 @@
 
 mod channel;
 mod compression;
-pub mod edits;
+pub use crate::edits;
 mod execute;
 mod homeostasis;
 mod initial;
@@ -38,8 +38,8 @@ mod sorting;
 mod tables;
 mod verdict;
 
+pub use crate::edits::Edit;
 pub use channel::PAPER_TABLE4;
-pub use edits::Edit;
 pub use initial::{KURTOSIS_TOLERANCE, MEAN_TOLERANCE, PAPER_INITIAL};
 pub use plan::reduce;
 pub use verdict::{Comparison, Verdict};

@@ -94,9 +94,9 @@ pub struct RunSpec {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub cycle_scale: Option<f64>,
     /// Edits of the whole reproduction, applied first
-    /// ([`crate::reproduce::edits`]).
+    /// ([`crate::edits`]).
     #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub edits: Vec<crate::reproduce::Edit>,
+    pub edits: Vec<crate::edits::Edit>,
     /// Output directory.
     pub out: PathBuf,
 }
@@ -135,7 +135,7 @@ fn load(spec: &RunSpec) -> Result<scenario::Loaded, ScenarioError> {
     scenario::load_str_edited(&text, &spec.scenario, base, &registry, |sc| {
         // A value a scenario refuses was reported before any run (the
         // reproduction checks its edits over the whole set).
-        let _ = crate::reproduce::edits::apply(sc, &spec.edits, &registry);
+        let _ = crate::edits::apply(sc, &spec.edits, &registry);
         if let Some(f) = spec.cycle_scale {
             sc.fate_cycle.cycle = ((sc.fate_cycle.cycle as f64 * f).round() as u64).max(1);
         }

@@ -1,6 +1,6 @@
 //! A sweep over a campaign: each point is a whole reproduction of the paper
 //! (`tessera reproduce`, usually [`Mode::Screen`]) with the point's values
-//! applied to every scenario of the set ([`crate::reproduce::edits`]), scored
+//! applied to every scenario of the set ([`crate::edits`]), scored
 //! by the paper's claims. The sweep file names `campaign: Reproduce(...)`
 //! instead of a `base` scenario (`sweeps/calibration_screen.ron`); the
 //! collected values are read from each point's `report.json`:

@@ -11,6 +11,9 @@
 //! `fate[perimeter].params.p0`, `fate[shape].params.death_form`. A path that
 //! no scenario of the set has, or a value a scenario refuses, is an error
 //! that says what is valid.
+//!
+//! A leaf of the crate: it imports none of its modules (the reproduction and
+//! the rheology campaigns both use it).
 
 use serde::Serialize;
 use tessera_core::registry::{ParamValue, Registry};
@@ -62,12 +65,11 @@ fn target(sc: &Scenario, edit: &Edit, registry: &Registry) -> Result<Option<Stri
         let Some((rule, tail)) = rest.split_once(']') else {
             return Err(format!("`{}`: write `fate[<rule>].params.<name>`", edit.path));
         };
-        let rules = crate::rheology::RULES;
-        if !rules.contains(&rule) {
+        if let Err(tessera_core::registry::RegistryError::Unknown { valid, .. }) = registry.fate(rule) {
             return Err(format!(
                 "`{}`: no rule `{rule}`; valid: `{}`",
                 edit.path,
-                rules.join("`, `")
+                valid.join("`, `")
             ));
         }
         if sc.fate.name != rule {
@@ -230,7 +232,9 @@ mod tests {
         );
         assert_eq!(problems.len(), 5, "{problems:#?}");
         assert!(problems[0].contains("applies to no scenario") && problems[0].contains("`temperature`"));
-        assert!(problems[1].contains("no rule `perimetr`; valid: `area`, `perimeter`"));
+        assert!(
+            problems[1].contains("no rule `perimetr`; valid: `none`, `random`, `area`, `perimeter`, `shape`")
+        );
         assert!(problems[2].contains("valid: `TracksDomain`, `Fixed`"));
         assert!(problems[3].contains("`fate.params.q=1` applies to no scenario"));
         assert!(problems[4].contains("set twice"));
