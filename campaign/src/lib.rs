@@ -11,6 +11,9 @@
 //! collected through done markers); every campaign makes its run
 //! directories in this process through one executor ([`one_run`]: reused,
 //! resumed or run, a done marker left, stopped by SIGTERM with a checkpoint).
+//! [`edits`] applies one `path = value` to every scenario of a reproduction
+//! that has the path (`tessera reproduce --set`, the campaign sweeps of the
+//! calibration, whose points are whole reproductions: [`sweep::campaign`]).
 //!
 //! **May depend on:** every library crate below it — `tessera-core`,
 //! `tessera-plugins`, `tessera-fit`, `tessera-loader`, `tessera-scenario`,
