@@ -278,7 +278,7 @@ fn the_checkers_catch_what_they_should() {
 /// come from long runs (`tessera bench accuracy`, `tessera rheology sweep`,
 /// a full `tessera reproduce`) not yet redone with the current chart code.
 /// Each must still be an old chart; redraw it and take it off the list.
-const OLD_CHARTS: [&str; 15] = [
+const OLD_CHARTS: [&str; 12] = [
     "accuracy_alpha.svg",
     "accuracy_energy.svg",
     "accuracy_shape_mean.svg",
@@ -291,9 +291,6 @@ const OLD_CHARTS: [&str; 15] = [
     "reproduction/full/sweep_mu.svg",
     "reproduction/full/sweep_tau.svg",
     "reproduction/full/table3_vs_paper.svg",
-    "sweep_eta.svg",
-    "sweep_mu.svg",
-    "sweep_tau.svg",
 ];
 
 #[test]
