@@ -920,46 +920,54 @@ fn a_run_stopped_by_a_plugin_resumes_with_the_fixed_library() {
 }
 
 /// `tessera new-plugin` writes a crate outside the tree that builds against
-/// this checkout, passes its own tests, and runs with its scenario.
+/// this checkout, passes its own tests, and runs with its scenario, for each
+/// kind of model (fate rule, energy term, observer).
 #[test]
 fn new_plugin_scaffold_builds_and_runs_outside_the_tree() {
     let libs = libs();
     let dir = tempfile::tempdir().unwrap();
-    let krate = dir.path().join("my_rule");
-    let o = tessera(&["new-plugin", "my_rule", "--dir", &path_of(&krate)]);
-    assert!(o.status.success(), "{}", text(&o));
-    // The same dependency versions as this checkout, and its target directory, so
-    // nothing is downloaded or compiled twice.
-    std::fs::copy(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.lock"),
-        krate.join("Cargo.lock"),
-    )
-    .unwrap();
-    let cargo = |args: &[&str]| {
-        let o = Command::new(env!("CARGO"))
-            .args(args)
-            .arg("--target-dir")
-            .arg(&libs.target_dir)
+    for (kind, name, field) in [
+        ("fate", "my_rule", "fate"),
+        ("energy", "my_energy", "energy[3]"),
+        ("observer", "my_observer", "observers[1]"),
+    ] {
+        let krate = dir.path().join(name);
+        let o = tessera(&["new-plugin", name, "--kind", kind, "--dir", &path_of(&krate)]);
+        assert!(o.status.success(), "{kind}: {}", text(&o));
+        // The same dependency versions as this checkout, and its target directory, so
+        // nothing is downloaded or compiled twice.
+        std::fs::copy(
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.lock"),
+            krate.join("Cargo.lock"),
+        )
+        .unwrap();
+        let cargo = |args: &[&str]| {
+            let o = Command::new(env!("CARGO"))
+                .args(args)
+                .arg("--target-dir")
+                .arg(&libs.target_dir)
+                .current_dir(&krate)
+                .output()
+                .unwrap();
+            assert!(o.status.success(), "{kind}: cargo {args:?}: {}", text(&o));
+        };
+        cargo(&["build", "--quiet", "--lib"]);
+        cargo(&["test", "--quiet"]);
+        let built = libs.target_dir.join(format!("debug/lib{name}.so"));
+        std::fs::create_dir_all(krate.join("target/release")).unwrap();
+        std::fs::copy(&built, krate.join(format!("target/release/lib{name}.so"))).unwrap();
+        let o = Command::new(env!("CARGO_BIN_EXE_tessera"))
+            .args(["run", "scenario.ron", "--out", "runs/one", "--iterations", "3000"])
             .current_dir(&krate)
+            .env("RUST_LOG", "off")
             .output()
             .unwrap();
-        assert!(o.status.success(), "cargo {args:?}: {}", text(&o));
-    };
-    cargo(&["build", "--quiet", "--lib"]);
-    cargo(&["test", "--quiet"]);
-    let built = libs.target_dir.join("debug/libmy_rule.so");
-    std::fs::create_dir_all(krate.join("target/release")).unwrap();
-    std::fs::copy(&built, krate.join("target/release/libmy_rule.so")).unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_tessera"))
-        .args(["run", "scenario.ron", "--out", "runs/one", "--iterations", "3000"])
-        .current_dir(&krate)
-        .env("RUST_LOG", "off")
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", text(&o));
-    let s: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(krate.join("runs/one/summary.json")).unwrap()).unwrap();
-    assert_eq!(s["plugins"][0]["name"], "my_rule");
+        assert!(o.status.success(), "{kind}: {}", text(&o));
+        let s: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(krate.join("runs/one/summary.json")).unwrap()).unwrap();
+        assert_eq!(s["plugins"][0]["name"], name, "{kind}: {s}");
+        assert_eq!(s["plugins"][0]["field"], field, "{kind}: {s}");
+    }
 }
 
 /// `tessera-abi` is depended on from outside this workspace, so a copy of it

@@ -282,10 +282,12 @@ fn reference_means_from_a_state_file() {
             shape: expected.shape,
         }
     );
+    // The resolved scenario names the file absolutely, so it reruns anywhere.
+    let absolute = std::fs::canonicalize(tmp.path().join("a.state.json")).unwrap();
     assert_eq!(
         l.resolved.reference_means,
         MeansSpec::FromState {
-            path: "a.state.json".into()
+            path: absolute.display().to_string()
         }
     );
     // The slow reference: the state file's own numbers.
