@@ -201,18 +201,7 @@ fn validate_reports_problems_with_exit_code_2() {
 #[test]
 fn validate_refuses_what_run_would_refuse() {
     let tmp = tempfile::tempdir().unwrap();
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
-    let mut state: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(root.join("states/relaxed.state.json")).unwrap()).unwrap();
-    let (x, y) = (state["cells"][0]["x"].clone(), state["cells"][0]["y"].clone());
-    state["cells"][1]["x"] = x;
-    state["cells"][1]["y"] = y;
-    std::fs::write(tmp.path().join("twin.state.json"), state.to_string()).unwrap();
-    let scenario = std::fs::read_to_string(root.join("homeostasis_none.ron"))
-        .unwrap()
-        .replace("states/relaxed.state.json", "twin.state.json");
-    let p = tmp.path().join("twin.ron");
-    std::fs::write(&p, scenario).unwrap();
+    let p = binary::coincident_twin_scenario(tmp.path());
     let o = tessera(&["validate", &p.display().to_string()]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));

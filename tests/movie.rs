@@ -16,10 +16,10 @@ fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
-#[test]
-fn a_run_with_frames_becomes_a_gif_and_bad_input_is_refused() {
-    let tmp = tempfile::tempdir().unwrap();
-    let run = tmp.path().join("run");
+/// `tests/data/turnover.ron` run into `dir/run` with a frame every 300
+/// acceptances (frames 0, 300, …, 3000); returns the run directory.
+fn run_with_frames(dir: &Path) -> std::path::PathBuf {
+    let run = dir.join("run");
     let o = tessera(&[
         "run",
         "tests/data/turnover.ron",
@@ -29,6 +29,13 @@ fn a_run_with_frames_becomes_a_gif_and_bad_input_is_refused() {
         s(&run),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    run
+}
+
+#[test]
+fn a_run_with_frames_becomes_a_gif_and_bad_input_is_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = run_with_frames(tmp.path());
 
     let gif_path = tmp.path().join("m.gif");
     let o = tessera(&[
@@ -164,16 +171,7 @@ fn ensure_ffmpeg() {
 fn with_ffmpeg_an_mp4_is_written_beside_the_gif() {
     ensure_ffmpeg();
     let tmp = tempfile::tempdir().unwrap();
-    let run = tmp.path().join("run");
-    let o = tessera(&[
-        "run",
-        "tests/data/turnover.ron",
-        "--frames",
-        "300",
-        "--out",
-        s(&run),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let run = run_with_frames(tmp.path());
     let gif_path = tmp.path().join("m.gif");
     let o = tessera(&["movie", s(&run), "--out", s(&gif_path), "--fps", "4"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

@@ -307,17 +307,7 @@ fn resume_finishes_what_is_missing_and_nothing_else() {
 #[test]
 fn a_sweep_of_runs_that_could_not_start_is_refused_before_anything_runs() {
     let tmp = tempfile::tempdir().unwrap();
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
-    let mut state: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(root.join("states/relaxed.state.json")).unwrap()).unwrap();
-    let (x, y) = (state["cells"][0]["x"].clone(), state["cells"][0]["y"].clone());
-    state["cells"][1]["x"] = x;
-    state["cells"][1]["y"] = y;
-    std::fs::write(tmp.path().join("twin.state.json"), state.to_string()).unwrap();
-    let base = std::fs::read_to_string(root.join("homeostasis_none.ron"))
-        .unwrap()
-        .replace("states/relaxed.state.json", "twin.state.json");
-    std::fs::write(tmp.path().join("twin.ron"), base).unwrap();
+    binary::coincident_twin_scenario(tmp.path());
     let file = tmp.path().join("doomed.ron");
     std::fs::write(
         &file,

@@ -21,3 +21,24 @@ pub fn text(o: &Output) -> String {
         String::from_utf8_lossy(&o.stderr)
     )
 }
+
+/// Writes `dir/twin.ron`: `scenarios/homeostasis_none.ron` starting from a
+/// copy of the relaxed state whose cell 1 sits on cell 0's generator. It
+/// parses and resolves, but no run of it can start. Returns its path.
+// Not every test file that declares `mod binary;` uses it.
+#[allow(dead_code)]
+pub fn coincident_twin_scenario(dir: &std::path::Path) -> std::path::PathBuf {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let mut state: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(root.join("states/relaxed.state.json")).unwrap()).unwrap();
+    let (x, y) = (state["cells"][0]["x"].clone(), state["cells"][0]["y"].clone());
+    state["cells"][1]["x"] = x;
+    state["cells"][1]["y"] = y;
+    std::fs::write(dir.join("twin.state.json"), state.to_string()).unwrap();
+    let scenario = std::fs::read_to_string(root.join("homeostasis_none.ron"))
+        .unwrap()
+        .replace("states/relaxed.state.json", "twin.state.json");
+    let p = dir.join("twin.ron");
+    std::fs::write(&p, scenario).unwrap();
+    p
+}
