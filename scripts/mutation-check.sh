@@ -3,7 +3,7 @@
 #
 # For every line `file | text | replacement` of a mutation list (default
 # scripts/mutations.txt): replace the first occurrence of `text` in `file`
-# (one line), run `cargo test --test snapshots`, record which snapshots
+# (one line), run `cargo test --test suite snapshots::`, record which snapshots
 # failed, and restore the file with `git checkout -- file`. Prints a
 # Markdown table: mutation, file:line, failed snapshots ("NOT CAUGHT" if the
 # test passed, "build error" if the mutant does not compile).
@@ -42,7 +42,7 @@ while IFS= read -r entry || [ -n "$entry" ]; do
   fi
   current=$file
   OLD=$old NEW=$new LINE=$line perl -i -pe 's/\Q$ENV{OLD}\E/$ENV{NEW}/ if $. == $ENV{LINE}' "$file"
-  log=$(INSTA_UPDATE=no cargo test --quiet --test snapshots 2>&1)
+  log=$(INSTA_UPDATE=no cargo test --quiet --test suite snapshots:: 2>&1)
   status=$?
   restore
   if [ $status -eq 0 ]; then

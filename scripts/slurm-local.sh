@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # A one-node Slurm cluster on this machine, for the tests of the Slurm
-# executor (tests/slurm.rs) and for trying `tessera sweep --executor slurm`
+# executor (tests/suite/slurm.rs) and for trying `tessera sweep --executor slurm`
 # without a cluster.
 #
 #   scripts/slurm-local.sh up     install (apt-get) when missing, write the

@@ -1,6 +1,6 @@
 //! The documentation of every scenario field outside plugin parameters:
 //! path, default, unit and meaning. `tessera plugins` prints it and the
-//! book's scenario reference is generated from it (`tests/reference.rs`),
+//! book's scenario reference is generated from it (`tests/suite/reference.rs`),
 //! which also checks it against the scenario structs: every field they
 //! serialise has an entry, every entry is a field, and every default is the
 //! value the parser fills in.

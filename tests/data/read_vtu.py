@@ -1,7 +1,7 @@
 """Read one Tessera frame (VTU, ASCII) with Python's standard library only
 and print its cells as JSON, with each cell's area recomputed from the
 points and the connectivity (shoelace formula). An independent reader for
-tests/frames.rs: it knows the VTK XML format, not Tessera's code."""
+tests/suite/frames.rs: it knows the VTK XML format, not Tessera's code."""
 import json
 import sys
 import xml.etree.ElementTree as ET

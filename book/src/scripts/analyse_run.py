@@ -6,7 +6,7 @@ RUN_DIR is a run made with frames, e.g.
     tessera run tests/data/turnover.ron --frames 100 --out runs/turnover
 Needs pandas, matplotlib and meshio (pip install pandas matplotlib meshio).
 Prints what it computed as JSON; the test that runs this page checks the
-numbers against Tessera's own (tests/python_page.rs).
+numbers against Tessera's own (tests/suite/python_page.rs).
 """
 import json
 import sys

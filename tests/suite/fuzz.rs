@@ -6,7 +6,7 @@
 //! Budget: 192 cases per property per `cargo test` (proptest's default
 //! seed handling; a failure prints the minimal input, which then belongs in
 //! `tests/regression.rs`). Raise it with `PROPTEST_CASES=50000 cargo test
-//! --release --test fuzz`: on 2026-12-13 that ran 50 000 cases per property
+//! --release --test suite fuzz::`: on 2026-12-13 that ran 50 000 cases per property
 //! in 28.6 s and found no failing input, so `tests/regression.rs` does not
 //! exist yet.
 

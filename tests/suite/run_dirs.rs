@@ -1,5 +1,4 @@
-//! Helpers shared by the integration tests that compare run directories
-//! (each test file that needs them declares `mod run_dirs;`).
+//! Helpers shared by the integration tests that compare run directories.
 
 use std::path::Path;
 

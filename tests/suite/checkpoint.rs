@@ -12,7 +12,7 @@
 //!    sweep picks).
 //! 3. Bad checkpoints are errors, never panics.
 
-mod run_dirs;
+use crate::run_dirs;
 use run_dirs::files_of;
 use std::collections::BTreeSet;
 use std::convert::Infallible;

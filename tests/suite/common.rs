@@ -1,5 +1,4 @@
-//! Helpers shared by integration tests (each test file that needs them
-//! declares `mod common;`).
+//! Helpers shared by the integration tests: engine set-ups.
 
 use tessera_core::engine::Engine;
 use tessera_core::fate::{FateConfig, FateSetup, ReferenceMeans};

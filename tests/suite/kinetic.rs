@@ -9,7 +9,7 @@ use tessera_core::engine::{Engine, MonteCarloConfig, MoveScheme, PickOrder};
 use tessera_core::fate::FateConfig;
 use tessera_core::geometry::{CellId, Neighbor, Tessellation, TessellationKind, Vec2};
 
-mod common;
+use crate::common;
 
 const MECH: Mechanics = Mechanics {
     stiffness: 1.0,

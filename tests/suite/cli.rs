@@ -1,6 +1,6 @@
 //! End-to-end tests of the `tessera` binary.
 
-mod binary;
+use crate::binary;
 use binary::{tessera, text};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -151,7 +151,7 @@ fn validate_accepts_every_shipped_scenario() {
             continue;
         }
         // Scenarios that load a plugin library need it built first:
-        // tests/dylib.rs builds it and validates them.
+        // tests/suite/dylib.rs builds it and validates them.
         if std::fs::read_to_string(&p).unwrap().contains("plugin(") {
             continue;
         }

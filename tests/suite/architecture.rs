@@ -716,3 +716,30 @@ fn no_file_is_too_long() {
         problems.join("\n")
     );
 }
+
+/// Every test module that builds `clock_fate` with cargo holds the build
+/// lock (`cargo_build.rs`): the tests share one binary and run in parallel,
+/// and each variant is built to the same file name.
+#[test]
+fn plugin_builds_in_tests_hold_the_build_lock() {
+    let suite = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/suite");
+    let mut unlocked = Vec::new();
+    let mut builders = 0;
+    for entry in std::fs::read_dir(&suite).unwrap() {
+        let path = entry.unwrap().path();
+        let text = std::fs::read_to_string(&path).unwrap();
+        let builds_plugin = text.contains("Command::new(env!(\"CARGO\"))") && text.contains("\"clock_fate\"");
+        if builds_plugin {
+            builders += 1;
+            if !text.contains("cargo_build::lock()") {
+                unlocked.push(path.display().to_string());
+            }
+        }
+    }
+    // dylib.rs and snapshots.rs build it today: a check that finds none is broken.
+    assert!(builders >= 2, "found {builders} modules that build clock_fate");
+    assert!(
+        unlocked.is_empty(),
+        "build clock_fate without cargo_build::lock(): {unlocked:?}"
+    );
+}

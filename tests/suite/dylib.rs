@@ -27,7 +27,7 @@ struct Libs {
 fn libs() -> &'static Libs {
     static LIBS: OnceLock<Libs> = OnceLock::new();
     LIBS.get_or_init(|| {
-        // The test executable is <target>/<profile>/deps/dylib-<hash>.
+        // The test executable is <target>/<profile>/deps/suite-<hash>.
         let exe = std::env::current_exe().unwrap();
         let profile_dir = exe.parent().unwrap().parent().unwrap().to_path_buf();
         let target_dir = std::env::var_os("CARGO_TARGET_DIR")
@@ -37,6 +37,8 @@ fn libs() -> &'static Libs {
         let out = profile_dir.join("tessera-test-plugins");
         std::fs::create_dir_all(&out).unwrap();
         let so = |name: &str| out.join(format!("lib{name}.so"));
+        // Another test may build clock_fate with other features: build and copy alone.
+        let _build = crate::cargo_build::lock();
         // The default build last, so that <profile>/libclock_fate.so is the real plugin afterwards.
         // The frozen version-1 plugin is its own workspace (same target directory, so the
         // registry crates are shared); its package is `clock_fate_v1`, so its file has its own name.
@@ -922,8 +924,21 @@ fn a_run_stopped_by_a_plugin_resumes_with_the_fixed_library() {
 /// `tessera new-plugin` writes a crate outside the tree that builds against
 /// this checkout, passes its own tests, and runs with its scenario, for each
 /// kind of model (fate rule, energy term, observer).
+/// Cargo options for a crate outside this workspace that is built in this
+/// workspace's target directory: its registry dependencies get the
+/// optimisation this workspace gives them (`[profile.dev.package."*"]` in
+/// the root `Cargo.toml`), so they are the same artifacts, compiled once,
+/// and not again at the outside crate's own default. A user's build
+/// compiles them at its own profile; nothing in the crate depends on it.
+const SHARED_DEPENDENCIES: [&str; 2] = ["--config", "profile.dev.package.\"*\".opt-level=2"];
+
 #[test]
 fn new_plugin_scaffold_builds_and_runs_outside_the_tree() {
+    let manifest = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml")).unwrap();
+    assert!(
+        manifest.contains("[profile.dev.package.\"*\"]\nopt-level = 2\n"),
+        "SHARED_DEPENDENCIES no longer matches the root Cargo.toml's [profile.dev.package.\"*\"]"
+    );
     let libs = libs();
     let dir = tempfile::tempdir().unwrap();
     for (kind, name, field) in [
@@ -944,6 +959,7 @@ fn new_plugin_scaffold_builds_and_runs_outside_the_tree() {
         let cargo = |args: &[&str]| {
             let o = Command::new(env!("CARGO"))
                 .args(args)
+                .args(SHARED_DEPENDENCIES)
                 .arg("--target-dir")
                 .arg(&libs.target_dir)
                 .current_dir(&krate)
@@ -1003,6 +1019,7 @@ fn the_interface_crate_packages_and_builds_on_its_own() {
     ] {
         let o = Command::new(env!("CARGO"))
             .args(args)
+            .args(SHARED_DEPENDENCIES)
             .arg("--target-dir")
             .arg(&libs.target_dir)
             .current_dir(&copy)

@@ -1,5 +1,4 @@
-//! Running the `tessera` binary from integration tests (each test file that
-//! needs it declares `mod binary;`).
+//! Running the `tessera` binary from the integration tests.
 
 use std::process::{Command, Output};
 

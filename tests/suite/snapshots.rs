@@ -167,7 +167,7 @@ fn scale_plugin(r: &mut PluginRef, info: Option<&PluginInfo>) -> Result<(), Stri
                 None if KEPT.contains(&(r.name.as_str(), spec.name)) => {}
                 None if SCALED_UNITS.contains(&spec.unit) => {
                     return Err(format!(
-                        "parameter `{}` of plugin `{}` has unit {}, but tests/snapshots.rs does not say how \
+                        "parameter `{}` of plugin `{}` has unit {}, but tests/suite/snapshots.rs does not say how \
                          its twin scales it: add it to LENGTHS, DURATIONS, RATES or KEPT there",
                         spec.name, r.name, spec.unit
                     ))
@@ -234,7 +234,7 @@ fn small_state(path: &Path, out: &Path) -> Result<(), String> {
 fn plugin_library() -> Result<&'static Path, String> {
     static LIB: OnceLock<Result<PathBuf, String>> = OnceLock::new();
     LIB.get_or_init(|| {
-        // The test executable is <target>/<profile>/deps/snapshots-<hash>.
+        // The test executable is <target>/<profile>/deps/suite-<hash>.
         let exe = std::env::current_exe().map_err(|e| e.to_string())?;
         let profile = exe
             .ancestors()
@@ -242,6 +242,8 @@ fn plugin_library() -> Result<&'static Path, String> {
             .ok_or("no profile directory")?
             .to_path_buf();
         let target = profile.parent().ok_or("no target directory")?;
+        // Another test may build clock_fate with other features: build and copy alone.
+        let _build = crate::cargo_build::lock();
         let mut cmd = Command::new(env!("CARGO"));
         cmd.args(["build", "--quiet", "-p", "clock_fate", "--target-dir"])
             .arg(target)
@@ -256,7 +258,7 @@ fn plugin_library() -> Result<&'static Path, String> {
                 String::from_utf8_lossy(&o.stderr)
             ));
         }
-        // Copy at once: other tests rebuild the library with test features.
+        // Copy before the lock is released: other tests rebuild the library with test features.
         let dir = profile.join("tessera-snapshot-plugins");
         std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
         let lib = dir.join("libclock_fate.so");
@@ -509,11 +511,14 @@ fn every_scenario_twin_matches_its_snapshot() {
         };
         let known = snapshots.join(format!("snapshots__{name}.snap")).is_file();
         let mut settings = insta::Settings::clone_current();
-        settings.set_description(format!("twin of scenarios/{name}.ron (tests/snapshots.rs)"));
+        settings.set_description(format!("twin of scenarios/{name}.ron (tests/suite/snapshots.rs)"));
         settings.set_omit_expression(true);
-        settings.set_prepend_module_to_snapshot(true);
+        // The files keep the names they had when this module was a test binary of its own.
+        settings.set_snapshot_path(&snapshots);
+        settings.set_prepend_module_to_snapshot(false);
+        let file_name = format!("snapshots__{name}");
         let ok = catch_unwind(AssertUnwindSafe(|| {
-            settings.bind(|| insta::assert_json_snapshot!(name.as_str(), value));
+            settings.bind(|| insta::assert_json_snapshot!(file_name.as_str(), value));
         }))
         .is_ok();
         if !ok {
@@ -521,9 +526,9 @@ fn every_scenario_twin_matches_its_snapshot() {
             if !known {
                 messages.push(format!(
                     "{name}: new scenario without a reviewed snapshot: run `cargo insta test --review --test \
-                     snapshots` (or `INSTA_UPDATE=always cargo test --test snapshots`), check the new \
+                     suite -- snapshots::` (or `INSTA_UPDATE=always cargo test --test suite snapshots::`), check the new \
                      tests/snapshots/snapshots__{name}.snap and commit it; if its plugins have run-scale \
-                     parameters, add them to the tables at the top of tests/snapshots.rs"
+                     parameters, add them to the tables at the top of tests/suite/snapshots.rs"
                 ));
             }
         }

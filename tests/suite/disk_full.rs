@@ -6,8 +6,8 @@
 //! and once there is room `tessera resume` finishes it byte-identical to an
 //! uninterrupted run.
 
-mod binary;
-mod run_dirs;
+use crate::binary;
+use crate::run_dirs;
 use binary::{tessera, text};
 use run_dirs::files_of;
 use std::path::{Path, PathBuf};

@@ -311,7 +311,7 @@ fn boltzmann(kind: TessellationKind, order: PickOrder) {
 }
 
 /// Measures the quadrature error quoted in `stationary_distribution_is_boltzmann`
-/// (run with `cargo test --release --test engine -- --ignored --nocapture`).
+/// (run with `cargo test --release --test suite engine:: -- --ignored --nocapture`).
 #[test]
 #[ignore]
 fn quadrature_grid_convergence() {

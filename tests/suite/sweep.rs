@@ -2,7 +2,7 @@
 //! depend on the number of workers, points that rerun alone, growing a sweep
 //! and `--resume` (which finishes what is missing and nothing else).
 
-mod binary;
+use crate::binary;
 use binary::{tessera, text};
 use std::path::{Path, PathBuf};
 use std::process::Output;

@@ -305,7 +305,7 @@ fn divisions_of_tiny_cells_make_near_duplicate_generators_safely() {
 
 /// Long-run drift of the incremental energy: 10^7 single-cell proposals on
 /// 1000 cells. Takes ~1 min in release:
-/// `cargo test --release --test stability -- --ignored --nocapture`.
+/// `cargo test --release --test suite stability:: -- --ignored --nocapture`.
 #[test]
 #[ignore]
 fn drift_after_ten_million_proposals() {

@@ -24,7 +24,7 @@ fn engine(n: usize, side: f64, seed: u64) -> Engine {
     tessera_plugins::random_box_engine(n, side, MECH, mc, seed).unwrap()
 }
 
-mod common;
+use crate::common;
 use common::attach_random_fate as attach;
 
 fn check_consistent(e: &Engine) {

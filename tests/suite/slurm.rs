@@ -19,7 +19,7 @@
 //! 5. `tessera sweep --executor slurm` equals the local executor;
 //! 6. with `slurmctld` stopped, asking `squeue` is an error, not "done".
 
-mod run_dirs;
+use crate::run_dirs;
 use run_dirs::files_of;
 use std::path::{Path, PathBuf};
 use std::process::Command;
