@@ -926,19 +926,30 @@ fn a_run_stopped_by_a_plugin_resumes_with_the_fixed_library() {
 /// kind of model (fate rule, energy term, observer).
 /// Cargo options for a crate outside this workspace that is built in this
 /// workspace's target directory: its registry dependencies get the
-/// optimisation this workspace gives them (`[profile.dev.package."*"]` in
-/// the root `Cargo.toml`), so they are the same artifacts, compiled once,
-/// and not again at the outside crate's own default. A user's build
-/// compiles them at its own profile; nothing in the crate depends on it.
-const SHARED_DEPENDENCIES: [&str; 2] = ["--config", "profile.dev.package.\"*\".opt-level=2"];
+/// optimisation this workspace gives them (`[profile.dev.package."*"]` and
+/// `[profile.dev.package.syn]` in the root `Cargo.toml`), so they are the
+/// same artifacts, compiled once, and not again at the outside crate's own
+/// default. A user's build compiles them at its own profile; nothing in the
+/// crate depends on it.
+const SHARED_DEPENDENCIES: [&str; 4] = [
+    "--config",
+    "profile.dev.package.\"*\".opt-level=2",
+    "--config",
+    "profile.dev.package.syn.opt-level=0",
+];
 
 #[test]
 fn new_plugin_scaffold_builds_and_runs_outside_the_tree() {
     let manifest = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml")).unwrap();
-    assert!(
-        manifest.contains("[profile.dev.package.\"*\"]\nopt-level = 2\n"),
-        "SHARED_DEPENDENCIES no longer matches the root Cargo.toml's [profile.dev.package.\"*\"]"
-    );
+    for table in [
+        "[profile.dev.package.\"*\"]\nopt-level = 2\n",
+        "[profile.dev.package.syn]\nopt-level = 0\n",
+    ] {
+        assert!(
+            manifest.contains(table),
+            "SHARED_DEPENDENCIES no longer matches the root Cargo.toml's {table}"
+        );
+    }
     let libs = libs();
     let dir = tempfile::tempdir().unwrap();
     for (kind, name, field) in [
