@@ -2,6 +2,7 @@
 //! over every run, the running stages as its message.
 
 use crate::progress::{RunsProgress, RUNS};
+use crate::sweep::Executor;
 use crate::{fail, fail_all};
 use clap::Args;
 use std::path::PathBuf;
@@ -47,6 +48,13 @@ pub struct ReproduceArgs {
     /// checkpoints (--force --reuse).
     #[arg(long, conflicts_with_all = ["force", "reuse"])]
     resume: bool,
+    /// Where the runs go: this machine, or a Slurm job array (one run per
+    /// task; the fits and the report are then made here from the runs the
+    /// cluster finished).
+    #[arg(long, value_enum, default_value_t = Executor::Local)]
+    executor: Executor,
+    #[command(flatten)]
+    slurm: crate::sweep_slurm::SlurmArgs,
 }
 
 /// `tessera reproduce`: one progress bar over every run, the running stages as its message.
@@ -87,6 +95,12 @@ pub fn run(a: &ReproduceArgs) -> ExitCode {
     cfg.force = a.force || a.resume;
     cfg.reuse = a.reuse || a.resume;
     cfg.interrupt = crate::signals::interrupt();
+    if a.executor == Executor::Slurm {
+        if let Err(code) = on_slurm(&mut cfg, &a.slurm) {
+            return code;
+        }
+    }
+    let out = cfg.out.clone();
     eprintln!("reproducing the paper ({mode:?}) into {}", out.display());
     let progress = RunsProgress::new(RUNS);
     let result = progress.around(|| {
@@ -125,4 +139,41 @@ pub fn run(a: &ReproduceArgs) -> ExitCode {
         }
         Err(e) => fail(&e, e.is_bad_input()),
     }
+}
+
+/// `--executor slurm`: every problem first (nothing created), then the runs
+/// as a job array ([`crate::sweep_slurm::run_campaign`]); when they have all
+/// finished, `cfg` reuses them (its report is made here, running nothing).
+fn on_slurm(
+    cfg: &mut tessera_campaign::reproduce::Config,
+    a: &crate::sweep_slurm::SlurmArgs,
+) -> Result<(), ExitCode> {
+    use tessera_campaign::reproduce;
+    let problems = crate::sweep_slurm::check(a);
+    if !problems.is_empty() {
+        return Err(fail_all(&problems));
+    }
+    // The tasks run elsewhere: the run directories are named absolutely.
+    cfg.out = crate::sweep_slurm::absolute(&cfg.out)?;
+    let runs = match reproduce::planned_runs(cfg) {
+        Ok(r) => r,
+        Err(reproduce::ReproduceError::Config(problems)) => return Err(fail_all(&problems)),
+        Err(e) => return Err(fail(&e, e.is_bad_input())),
+    };
+    if let Err(e) = tessera_report::check_out_dir(&cfg.out, cfg.force) {
+        return Err(fail(&e, e.is_bad_input()));
+    }
+    if let Err(e) = tessera_report::out_dir::create_dir(&cfg.out) {
+        return Err(fail(&e, e.is_bad_input()));
+    }
+    eprintln!(
+        "reproducing the paper ({:?}) on Slurm: {} runs into {}",
+        cfg.mode,
+        runs.len(),
+        cfg.out.display()
+    );
+    crate::sweep_slurm::run_campaign("reproduce", &cfg.out, &runs, a, &crate::signals::resume_command())?;
+    cfg.force = true;
+    cfg.reuse = true;
+    Ok(())
 }

@@ -1,6 +1,7 @@
 //! `tessera rheology table|sweep` (`tessera_campaign::rheology`).
 
 use crate::progress::{RunsProgress, RUNS};
+use crate::sweep::Executor;
 use crate::{fail, fail_all};
 use clap::{Args, Subcommand};
 use std::path::{Path, PathBuf};
@@ -44,6 +45,13 @@ pub struct Common {
     /// checkpoints (--force --reuse).
     #[arg(long, conflicts_with_all = ["force", "reuse"])]
     resume: bool,
+    /// Where the runs go: this machine, or a Slurm job array (one run per
+    /// task; the fits and the tables are then made here from the runs the
+    /// cluster finished).
+    #[arg(long, value_enum, default_value_t = Executor::Local)]
+    executor: Executor,
+    #[command(flatten)]
+    slurm: crate::sweep_slurm::SlurmArgs,
 }
 
 impl Common {
@@ -51,7 +59,15 @@ impl Common {
         self.force || self.resume
     }
     fn reuse(&self) -> bool {
-        self.reuse || self.resume
+        self.reuse || self.resume || self.executor == Executor::Slurm
+    }
+
+    /// The output directory: absolute on Slurm (the tasks run elsewhere).
+    fn out(&self, out: &Path) -> Result<PathBuf, ExitCode> {
+        match self.executor {
+            Executor::Local => Ok(out.to_path_buf()),
+            Executor::Slurm => crate::sweep_slurm::absolute(out),
+        }
     }
 }
 
@@ -94,6 +110,9 @@ fn problems(c: &Common, rates: &[f64], specs: &[RunSpec]) -> Vec<String> {
     if c.jobs == Some(0) {
         p.push("--jobs must be at least 1".to_string());
     }
+    if c.executor == Executor::Slurm {
+        p.extend(crate::sweep_slurm::check(&c.slurm));
+    }
     for r in rates.iter().filter(|r| !is_rate(**r)) {
         p.push(format!(
             "--rates: {r} is not a strain rate (expected a finite number > 0, nm/Iter)"
@@ -116,8 +135,9 @@ fn is_rate(r: f64) -> bool {
 }
 
 /// Checks everything ([`problems`]), then the output directory, creates it
-/// and sizes the thread pool.
-fn prepare(c: &Common, rates: &[f64], specs: &[RunSpec], out: &Path) -> Result<(), ExitCode> {
+/// and sizes the thread pool; on Slurm, runs every spec as a task of the job
+/// `name` (`Err(0)` after a dry run, `Err(1)` when runs did not finish).
+fn prepare(name: &str, c: &Common, rates: &[f64], specs: &[RunSpec], out: &Path) -> Result<(), ExitCode> {
     let problems = problems(c, rates, specs);
     if !problems.is_empty() {
         return Err(fail_all(&problems));
@@ -132,6 +152,14 @@ fn prepare(c: &Common, rates: &[f64], specs: &[RunSpec], out: &Path) -> Result<(
     if let Some(j) = c.jobs {
         // Only fails if a global pool exists already, which it does not here.
         let _ = rayon::ThreadPoolBuilder::new().num_threads(j).build_global();
+    }
+    if c.executor == Executor::Slurm {
+        // Every run as a task; once all have finished, the local path
+        // (with reuse) only fits them.
+        let runs = rheology::planned_runs(specs)
+            .map_err(|errors| fail_all(&errors.iter().map(|e| e.to_string()).collect::<Vec<_>>()))?;
+        eprintln!("{} compression runs on Slurm into {}", runs.len(), out.display());
+        crate::sweep_slurm::run_campaign(name, out, &runs, &c.slurm, &crate::signals::resume_command())?;
     }
     Ok(())
 }
@@ -170,8 +198,12 @@ fn execute(specs: &[RunSpec], reuse: bool) -> Result<Vec<RunFit>, ExitCode> {
 fn table(a: TableArgs) -> ExitCode {
     let replicates = a.common.replicates.unwrap_or(if a.common.quick { 1 } else { 3 });
     let acceptances = a.common.quick.then_some(5000);
-    let specs = rheology::table3_specs(&a.common.scenarios, &a.out, replicates, acceptances);
-    if let Err(code) = prepare(&a.common, &[], &specs, &a.out) {
+    let out = match a.common.out(&a.out) {
+        Ok(o) => o,
+        Err(code) => return code,
+    };
+    let specs = rheology::table3_specs(&a.common.scenarios, &out, replicates, acceptances);
+    if let Err(code) = prepare("rheology-table", &a.common, &[], &specs, &out) {
         return code;
     }
     let started = std::time::Instant::now();
@@ -179,7 +211,7 @@ fn table(a: TableArgs) -> ExitCode {
         "{} compression runs ({} replicate(s) × 10 scenarios) into {}",
         specs.len(),
         replicates,
-        a.out.display()
+        out.display()
     );
     let fits = match execute(&specs, a.common.reuse()) {
         Ok(f) => f,
@@ -190,7 +222,7 @@ fn table(a: TableArgs) -> ExitCode {
         return ExitCode::from(1);
     }
     let md = match rheology::write_table3(
-        &a.out,
+        &out,
         &fits,
         &a.common.scenarios,
         replicates,
@@ -201,7 +233,7 @@ fn table(a: TableArgs) -> ExitCode {
         Err(e) => return fail(&e, false),
     };
     print!("{md}");
-    println!("\nwritten: {}/table3.md, table3.json", a.out.display());
+    println!("\nwritten: {}/table3.md, table3.json", out.display());
     if fits.len() < specs.len() {
         return ExitCode::from(1);
     }
@@ -220,8 +252,12 @@ fn sweep(a: SweepArgs) -> ExitCode {
     let scale = if a.common.quick { 0.1 } else { 1.0 };
     // Only valid rates make specs (a bad one is reported by `prepare`).
     let valid: Vec<f64> = rates.iter().copied().filter(|&r| is_rate(r)).collect();
-    let specs = rheology::sweep_specs(&a.common.scenarios, &a.out, &valid, replicates, scale);
-    if let Err(code) = prepare(&a.common, &rates, &specs, &a.out) {
+    let out = match a.common.out(&a.out) {
+        Ok(o) => o,
+        Err(code) => return code,
+    };
+    let specs = rheology::sweep_specs(&a.common.scenarios, &out, &valid, replicates, scale);
+    if let Err(code) = prepare("rheology-sweep", &a.common, &rates, &specs, &out) {
         return code;
     }
     let started = std::time::Instant::now();
@@ -229,7 +265,7 @@ fn sweep(a: SweepArgs) -> ExitCode {
         "{} compression runs ({} rates × 5 rules) into {}",
         specs.len(),
         rates.len(),
-        a.out.display()
+        out.display()
     );
     let fits = match execute(&specs, a.common.reuse()) {
         Ok(f) => f,
@@ -239,7 +275,7 @@ fn sweep(a: SweepArgs) -> ExitCode {
         eprintln!("error: every run failed");
         return ExitCode::from(1);
     }
-    let csv = match rheology::write_sweep(&a.out, &fits, &rates) {
+    let csv = match rheology::write_sweep(&out, &fits, &rates) {
         Ok(csv) => csv,
         Err(e) => return fail(&e, false),
     };
@@ -247,7 +283,7 @@ fn sweep(a: SweepArgs) -> ExitCode {
     println!(
         "\nwall time {:.0} s; written: {}/sweep.csv, sweep.json, sweep_mu.svg, sweep_eta.svg, sweep_tau.svg",
         started.elapsed().as_secs_f64(),
-        a.out.display()
+        out.display()
     );
     if fits.len() < specs.len() {
         return ExitCode::from(1);

@@ -16,8 +16,14 @@
 //!    limit, Slurm's smallest: SIGTERM, then SIGKILL after `KillWait`)
 //!    checkpoints (state `TIMEOUT`, marker `interrupted`); resubmitted, it
 //!    finishes byte-identical to the same run made here uninterrupted;
-//! 5. `tessera sweep --executor slurm` equals the local executor;
-//! 6. with `slurmctld` stopped, asking `squeue` is an error, not "done".
+//! 5. `tessera sweep --executor slurm` (six points) equals the local executor;
+//! 6. `tessera rheology sweep` and `tessera reproduce` through Slurm give the
+//!    local executor's `sweep.csv`, `report.json` and run directories (5 and
+//!    6 run while the timed task of 4 waits for its limit);
+//! 7. with `slurmctld` stopped while `tessera sweep --executor slurm` follows
+//!    its array, the sweep exits 1 with a clear error; with the controller
+//!    back, `--resume` finishes it with the local `results.csv`;
+//! 8. with `slurmctld` stopped, asking `squeue` is an error, not "done".
 
 use crate::run_dirs;
 use run_dirs::files_of;
@@ -241,8 +247,11 @@ fn a_job_array_survives_cancellation_and_kills_and_resubmission_finishes_it_iden
         }
     }
 
-    timed.finish_identically(&root);
+    // The sweep and the campaigns run while the timed task waits for its limit.
     sweep_through_slurm_equals_local(&root);
+    campaigns_through_slurm_equal_local(&root);
+    timed.finish_identically(&root);
+    controller_lost_during_a_sweep(&root, Path::new(&conf));
 
     // The controller gone: squeue fails, and that is an error, not "done".
     let pid = std::fs::read_to_string(Path::new(&conf).join("slurmctld.pid")).unwrap();
@@ -405,6 +414,24 @@ impl TimedTask {
     }
 }
 
+/// The six-point sweep file of [`sweep_through_slurm_equals_local`] (a 3 × 2
+/// grid of short runs of `tests/data/tiny.ron`).
+fn grid_file(root: &Path) -> PathBuf {
+    root.join("grid.ron")
+}
+
+/// `tessera sweep ARGS`: its exit code and everything it printed.
+fn tessera(args: &[&str]) -> (Option<i32>, String) {
+    let o = Command::new(TESSERA).args(args).output().unwrap();
+    let text = format!(
+        "{:?}\n{}\n{}",
+        o.status.code(),
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    (o.status.code(), text)
+}
+
 /// `tessera sweep --executor slurm` gives the local executor's results.csv
 /// and run directories byte for byte, done markers included; a
 /// resume of a finished sweep submits nothing; `--dry-run` writes only the
@@ -413,7 +440,7 @@ fn sweep_through_slurm_equals_local(root: &Path) {
     let tiny = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/tiny.ron");
     // An unnamed struct: the sweep file's own name (`Sweep(`) is the
     // planner's business.
-    let file = root.join("grid.ron");
+    let file = grid_file(root);
     std::fs::write(
         &file,
         format!(
@@ -422,7 +449,7 @@ fn sweep_through_slurm_equals_local(root: &Path) {
     base: "{}",
     set: {{ "stop.max_iterations": 600 }},
     vary: [
-        (path: "cell_types.epithelial.adhesion", values: List([10.0, 20.0])),
+        (path: "cell_types.epithelial.adhesion", values: List([10.0, 20.0, 30.0])),
         (path: "monte_carlo.temperature", values: Log(from: 0.5, to: 2.0, count: 2)),
     ],
     replicates: 1,
@@ -432,16 +459,7 @@ fn sweep_through_slurm_equals_local(root: &Path) {
         ),
     )
     .unwrap();
-    let sweep = |args: &[&str]| {
-        let o = Command::new(TESSERA).arg("sweep").args(args).output().unwrap();
-        let text = format!(
-            "{:?}\n{}\n{}",
-            o.status.code(),
-            String::from_utf8_lossy(&o.stdout),
-            String::from_utf8_lossy(&o.stderr)
-        );
-        (o.status.code(), text)
-    };
+    let sweep = |args: &[&str]| tessera(&[&["sweep"], args].concat());
     let f = file.display().to_string();
     let (local, slurm) = (root.join("grid-local"), root.join("grid-slurm"));
     let (code, text) = sweep(&[&f, "--out", &local.display().to_string(), "--jobs", "2"]);
@@ -462,7 +480,7 @@ fn sweep_through_slurm_equals_local(root: &Path) {
     assert!(text.contains("submitted job"), "{text}");
     let csv = |d: &Path| std::fs::read_to_string(d.join("results.csv")).unwrap();
     assert_eq!(csv(&local), csv(&slurm), "results.csv: local and Slurm differ");
-    assert_eq!(csv(&local).lines().count(), 5, "a header and four runs");
+    assert_eq!(csv(&local).lines().count(), 7, "a header and six runs");
     for e in std::fs::read_dir(local.join("runs")).unwrap().flatten() {
         let other = slurm.join("runs").join(e.file_name());
         // The done marker too: the local executor writes the one `tessera
@@ -516,4 +534,250 @@ fn sweep_through_slurm_equals_local(root: &Path) {
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("sbatch") && err.contains("PATH"), "{err}");
     assert!(!none.exists(), "no directory is created");
+}
+
+/// Every file under `dir` (recursively; relative name, bytes), sorted.
+fn tree_of(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                let name = p.strip_prefix(dir).unwrap().display().to_string();
+                out.push((name, std::fs::read(&p).unwrap()));
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// Every run directory under `runs` of the local campaign equals the Slurm
+/// campaign's, file for file (done markers included).
+fn same_runs(local: &Path, slurm: &Path, what: &str) {
+    let (a, b) = (tree_of(local), tree_of(slurm));
+    let names = |f: &[(String, Vec<u8>)]| f.iter().map(|(n, _)| n.clone()).collect::<Vec<_>>();
+    assert_eq!(
+        names(&a),
+        names(&b),
+        "{what}: the run directories hold other files"
+    );
+    for ((n, x), (_, y)) in a.iter().zip(&b) {
+        assert!(x == y, "{what}: {n} differs between the local executor and Slurm");
+    }
+    assert!(!a.is_empty(), "{what}: no runs in {}", local.display());
+}
+
+/// `tessera rheology sweep` and `tessera reproduce` with `--executor slurm`:
+/// every run a task (`tessera run` of its resolved scenario), the fits and
+/// the report made here from them, with the local executor's bytes —
+/// `sweep.csv`, `report.json` and every run directory. A dry run writes the
+/// script, the table and the tasks' scenarios and runs nothing; a
+/// `--resume` of the finished campaign submits nothing.
+fn campaigns_through_slurm_equal_local(root: &Path) {
+    let scenarios = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let sc = scenarios.display().to_string();
+    // The smallest rheology sweep: one rate, one replicate, the five rules
+    // (5 runs of 250 acceptances).
+    let rheology = |out: &Path, slurm: bool| {
+        let o = out.display().to_string();
+        let mut args = vec![
+            "rheology",
+            "sweep",
+            "--quick",
+            "--rates",
+            "40",
+            "--scenarios",
+            &sc,
+            "--out",
+            &o,
+        ];
+        if slurm {
+            args.extend(["--executor", "slurm", "--time", "5", "--poll", "0.5"]);
+        } else {
+            args.extend(["--jobs", "2"]);
+        }
+        tessera(&args)
+    };
+    let (local, slurm) = (root.join("rheology-local"), root.join("rheology-slurm"));
+    let (code, text) = rheology(&local, false);
+    assert_eq!(code, Some(0), "{text}");
+    let (code, text) = rheology(&slurm, true);
+    assert_eq!(code, Some(0), "{text}");
+    assert!(
+        text.contains("submitted job") && text.contains("all 5 runs finished on the cluster"),
+        "{text}"
+    );
+    let read = |d: &Path, f: &str| std::fs::read_to_string(d.join(f)).unwrap();
+    assert_eq!(
+        read(&local, "sweep.csv"),
+        read(&slurm, "sweep.csv"),
+        "sweep.csv: local and Slurm differ"
+    );
+    assert_eq!(
+        read(&local, "sweep.csv").lines().count(),
+        6,
+        "a header and five rules"
+    );
+    same_runs(&local.join("runs"), &slurm.join("runs"), "rheology sweep");
+    for i in 0..5 {
+        assert!(
+            slurm.join(format!("tasks/{i}.ron")).is_file(),
+            "task {i}: its resolved scenario"
+        );
+    }
+
+    // The tiny reproduction (two rules, every stage: 15 runs).
+    let reproduce = |out: &Path, extra: &[&str]| {
+        let o = out.display().to_string();
+        tessera(&[&["reproduce", "--tiny", "--scenarios", &sc, "--out", &o], extra].concat())
+    };
+    let (local, slurm) = (root.join("reproduce-local"), root.join("reproduce-slurm"));
+    let (code, text) = reproduce(&local, &["--jobs", "2"]);
+    assert_eq!(code, Some(0), "{text}");
+    // A dry run: the script, the table and the scenarios; no run, no report.
+    let dry = root.join("reproduce-dry");
+    let (code, text) = reproduce(&dry, &["--executor", "slurm", "--dry-run"]);
+    assert_eq!(code, Some(0), "{text}");
+    let script = read(&dry, "sweep.sbatch");
+    assert!(
+        script.contains("#SBATCH --array=0-14\n")
+            && script.contains("acceptances (the budget of its costliest run"),
+        "15 tasks and a time limit from a pilot of the costliest run:\n{script}"
+    );
+    assert_eq!(
+        read(&dry, "tasks.tsv").lines().count(),
+        16,
+        "a header and 15 tasks"
+    );
+    assert!(
+        !dry.join("report.json").exists() && !dry.join("initial").exists(),
+        "{text}"
+    );
+    let slurm_args = ["--executor", "slurm", "--time", "5", "--poll", "0.5"];
+    let (code, text) = reproduce(&slurm, &slurm_args);
+    assert_eq!(code, Some(0), "{text}");
+    assert!(text.contains("all 15 runs finished on the cluster"), "{text}");
+    assert_eq!(
+        read(&local, "report.json"),
+        read(&slurm, "report.json"),
+        "report.json: local and Slurm differ"
+    );
+    for stage in [
+        "initial",
+        "homeostasis",
+        "table3",
+        "sweep",
+        "channel",
+        "demixing",
+        "mixing",
+    ] {
+        same_runs(&local.join(stage), &slurm.join(stage), stage);
+    }
+    // Finished: a resume submits nothing and writes the same report.
+    let (code, text) = reproduce(&slurm, &[&slurm_args[..], &["--resume"]].concat());
+    assert_eq!(code, Some(0), "{text}");
+    assert!(!text.contains("submitted job"), "{text}");
+    assert_eq!(read(&local, "report.json"), read(&slurm, "report.json"));
+}
+
+/// With `slurmctld` stopped while `tessera sweep --executor slurm` follows
+/// its array, the sweep stops with exit code 1 and says what happened and
+/// how to go on; its runs are not lost: with the controller back, `--resume`
+/// follows the array it submitted (not submitting its tasks twice) and
+/// writes the local executor's `results.csv`, byte for byte.
+fn controller_lost_during_a_sweep(root: &Path, conf: &Path) {
+    use std::io::{BufRead, BufReader};
+    let dir = root.join("grid-lost");
+    let d = dir.display().to_string();
+    let f = grid_file(root).display().to_string();
+    // One task at a time: the array lasts several seconds (a dispatch each).
+    let mut child = Command::new(TESSERA)
+        .args([
+            "sweep",
+            &f,
+            "--out",
+            &d,
+            "--executor",
+            "slurm",
+            "--throttle",
+            "1",
+            "--poll",
+            "0.5",
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stderr = BufReader::new(child.stderr.take().unwrap());
+    let mut text = String::new();
+    while !text.contains("submitted job") {
+        let mut line = String::new();
+        assert!(
+            stderr.read_line(&mut line).unwrap() > 0,
+            "the sweep ended first:\n{text}"
+        );
+        text.push_str(&line);
+    }
+    let pid_file = conf.join("slurmctld.pid");
+    let pid = std::fs::read_to_string(&pid_file).unwrap();
+    let st = Command::new("kill").arg(pid.trim()).status().unwrap();
+    assert!(st.success(), "kill slurmctld");
+    let mut rest = String::new();
+    std::io::Read::read_to_string(&mut stderr, &mut rest).unwrap();
+    text.push_str(&rest);
+    let code = child.wait().unwrap().code();
+    assert_eq!(code, Some(1), "{text}");
+    assert!(
+        text.contains("error: `squeue") && text.contains("the runs go on on the cluster"),
+        "a clear error:\n{text}"
+    );
+    assert!(
+        text.contains(&format!("`tessera sweep --resume {d} --executor slurm`")),
+        "how to go on:\n{text}"
+    );
+    assert!(
+        !dir.join("results.csv").exists(),
+        "no results from an unfinished array"
+    );
+    // The controller back, with the state it saved (no -c).
+    wait_until("slurmctld stops", Duration::from_secs(30), || {
+        !Command::new("kill")
+            .args(["-0", pid.trim()])
+            .stderr(std::process::Stdio::null())
+            .status()
+            .unwrap()
+            .success()
+    });
+    let st = Command::new("slurmctld").status().unwrap();
+    assert!(st.success(), "slurmctld restarts");
+    wait_until("squeue answers again", Duration::from_secs(30), || {
+        Command::new("squeue")
+            .arg("--noheader")
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .status()
+            .unwrap()
+            .success()
+    });
+    let (code, text) = tessera(&["sweep", "--resume", &d, "--executor", "slurm", "--poll", "0.5"]);
+    assert_eq!(code, Some(0), "{text}");
+    assert!(
+        text.contains("(submitted earlier) still has"),
+        "it follows the array:\n{text}"
+    );
+    let csv = |d: &Path| std::fs::read_to_string(d.join("results.csv")).unwrap();
+    assert_eq!(
+        csv(&root.join("grid-local")),
+        csv(&dir),
+        "results.csv after the controller came back and --resume"
+    );
+    same_runs(
+        &root.join("grid-local/runs"),
+        &dir.join("runs"),
+        "the sweep resumed",
+    );
 }

@@ -13,6 +13,7 @@ use tessera_fit::FitOptions;
 use tessera_report::csv::Table;
 use tessera_report::files;
 use tessera_report::summary::observer_summaries;
+use tessera_scenario::Loaded;
 
 fn flatten_summary(dir: &Path, values: &mut BTreeMap<String, f64>) -> Result<(), String> {
     let text = std::fs::read_to_string(dir.join(files::SUMMARY))
@@ -79,19 +80,33 @@ fn trace_values(ts: &Table, values: &mut BTreeMap<String, f64>) {
     }
 }
 
-fn run_plain(cfg: &Config, job: &Job, scenario: &Path, f: f64) -> Result<BTreeMap<String, f64>, String> {
-    let dir = cfg.out.join(&job.dir);
+/// The resolved scenario of an ordinary job: the shipped scenario with the
+/// reproduction's edits, the job's seed and the mode's reduction.
+pub(crate) fn load_plain(cfg: &Config, job: &Job, scenario: &Path, f: f64) -> Result<Loaded, String> {
     let (text, _) = read_scenario(scenario).map_err(|e| e.to_string())?;
     let base = scenario.parent().unwrap_or(Path::new("."));
     let registry = tessera_plugins::builtin_registry();
-    let loaded = tessera_scenario::load_str_edited(&text, scenario, base, &registry, |sc| {
+    tessera_scenario::load_str_edited(&text, scenario, base, &registry, |sc| {
         // Refused values were reported by the plan, before any run.
         let _ = super::edits::apply(sc, &cfg.edits, &registry);
         sc.seed = job.seed;
         sc.output.pictures = false;
         super::plan::reduce_for(sc, cfg.mode, f);
     })
-    .map_err(|e| e.to_string())?;
+    .map_err(|e| e.to_string())
+}
+
+/// The resolved scenario of `job`, as [`execute`] runs it.
+pub(crate) fn load_job(cfg: &Config, job: &Job) -> Result<Loaded, String> {
+    match &job.work {
+        Work::Plain { scenario, fraction } => load_plain(cfg, job, scenario, *fraction),
+        Work::Compression(spec) => rheology::load_spec(spec).map_err(|e| e.to_string()),
+    }
+}
+
+fn run_plain(cfg: &Config, job: &Job, scenario: &Path, f: f64) -> Result<BTreeMap<String, f64>, String> {
+    let dir = cfg.out.join(&job.dir);
+    let loaded = load_plain(cfg, job, scenario, f)?;
     match crate::one_run::make(loaded, &dir, cfg.reuse, &cfg.interrupt) {
         RunStatus::Failed(e) => return Err(e),
         RunStatus::Interrupted => return Err(INTERRUPTED.to_string()),

@@ -380,28 +380,7 @@ pub fn check(cfg: &Config) -> Vec<String> {
 /// `report.json` (deterministic: same configuration, same bytes),
 /// `timing.json` (wall times) and the figures (`*.svg`).
 pub fn reproduce(cfg: &Config, progress: impl Fn(&Progress) + Sync) -> Result<Outcome, ReproduceError> {
-    let mut problems = Vec::new();
-    if cfg.replicates == 0 || cfg.sweep_replicates == 0 {
-        problems.push("replicates must be at least 1".to_string());
-    }
-    if cfg.jobs == Some(0) {
-        problems.push("--jobs must be at least 1".to_string());
-    }
-    let mut jobs = Vec::new();
-    if !cfg.scenarios.is_dir() {
-        problems.push(format!(
-            "--scenarios: {} is not a directory",
-            cfg.scenarios.display()
-        ));
-    } else {
-        match plan::plan(cfg) {
-            Ok(planned) => jobs = planned,
-            Err(errors) => problems.extend(errors),
-        }
-    }
-    if !problems.is_empty() {
-        return Err(ReproduceError::Config(problems));
-    }
+    let jobs = checked_jobs(cfg)?;
     check_out_dir(&cfg.out, cfg.force)?;
     create_dir(&cfg.out)?;
     let started = Instant::now();
@@ -478,6 +457,58 @@ pub fn reproduce(cfg: &Config, progress: impl Fn(&Progress) + Sync) -> Result<Ou
         files,
         wall_time,
     })
+}
+
+/// The jobs of `cfg`, or every problem of its configuration and scenarios.
+fn checked_jobs(cfg: &Config) -> Result<Vec<plan::Job>, ReproduceError> {
+    let mut problems = Vec::new();
+    if cfg.replicates == 0 || cfg.sweep_replicates == 0 {
+        problems.push("replicates must be at least 1".to_string());
+    }
+    if cfg.jobs == Some(0) {
+        problems.push("--jobs must be at least 1".to_string());
+    }
+    let mut jobs = Vec::new();
+    if !cfg.scenarios.is_dir() {
+        problems.push(format!(
+            "--scenarios: {} is not a directory",
+            cfg.scenarios.display()
+        ));
+    } else {
+        match plan::plan(cfg) {
+            Ok(planned) => jobs = planned,
+            Err(errors) => problems.extend(errors),
+        }
+    }
+    if !problems.is_empty() {
+        return Err(ReproduceError::Config(problems));
+    }
+    Ok(jobs)
+}
+
+/// The runs of `cfg` for a batch system ([`crate::slurm::campaign_tasks`]):
+/// each job's resolved scenario — the one [`reproduce`] runs — and its run
+/// directory under `cfg.out`; or every problem [`reproduce`] would refuse
+/// `cfg` for. Nothing is run or written.
+pub fn planned_runs(cfg: &Config) -> Result<Vec<crate::slurm::PlannedRun>, ReproduceError> {
+    let jobs = checked_jobs(cfg)?;
+    let mut runs = Vec::with_capacity(jobs.len());
+    let mut problems = Vec::new();
+    for job in &jobs {
+        match execute::load_job(cfg, job) {
+            Ok(loaded) => runs.push(crate::slurm::PlannedRun {
+                dir: cfg.out.join(&job.dir),
+                loaded,
+                cost: job.cost,
+            }),
+            Err(e) => problems.push(format!("{}: {e}", job.dir)),
+        }
+    }
+    if problems.is_empty() {
+        Ok(runs)
+    } else {
+        Err(ReproduceError::Config(problems))
+    }
 }
 
 fn build_report(cfg: &Config, finished: &[Finished]) -> Report {

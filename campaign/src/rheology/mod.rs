@@ -128,7 +128,10 @@ pub struct RunFit {
     pub fits: Vec<ModelFit>,
 }
 
-fn load(spec: &RunSpec) -> Result<scenario::Loaded, ScenarioError> {
+/// The resolved scenario of `spec`, as [`run_and_fit`] runs it: the scenario
+/// with the edits, the scaled fate cycle, the seed, the rate, the length and
+/// the sampling of the spec.
+pub fn load_spec(spec: &RunSpec) -> Result<scenario::Loaded, ScenarioError> {
     let text = scenario::read_text(&spec.scenario)?;
     let base = spec.scenario.parent().unwrap_or(Path::new("."));
     let registry = tessera_plugins::builtin_registry();
@@ -164,7 +167,7 @@ pub fn check_specs(specs: &[RunSpec]) -> Vec<ScenarioError> {
             continue;
         }
         seen.push(&spec.scenario);
-        if let Err(e) = load(spec) {
+        if let Err(e) = load_spec(spec) {
             errors.push(e);
         }
     }
@@ -228,7 +231,7 @@ pub fn run_and_fit(
     interrupt: &Interrupt,
     opts: &FitOptions,
 ) -> Result<RunFit, RheologyError> {
-    let loaded = load(spec)?;
+    let loaded = load_spec(spec)?;
     let name = loaded.resolved.name.clone();
     let rate = loaded.resolved.boundary.params.number("rate").unwrap_or(f64::NAN);
     match crate::one_run::make(loaded, &spec.out, reuse, interrupt) {
@@ -242,6 +245,31 @@ pub fn run_and_fit(
             seed: spec.seed,
         }),
         RunStatus::Ran | RunStatus::Resumed | RunStatus::Reused => fit_run(spec, rate, opts),
+    }
+}
+
+/// The runs of `specs` for a batch system ([`crate::slurm::campaign_tasks`]):
+/// each one's resolved scenario and run directory; or every problem.
+pub fn planned_runs(specs: &[RunSpec]) -> Result<Vec<crate::slurm::PlannedRun>, Vec<ScenarioError>> {
+    let mut runs = Vec::with_capacity(specs.len());
+    let mut errors = Vec::new();
+    for spec in specs {
+        match load_spec(spec) {
+            Ok(loaded) => runs.push(crate::slurm::PlannedRun {
+                dir: spec.out.clone(),
+                cost: loaded
+                    .run_config
+                    .max_acceptances
+                    .unwrap_or(loaded.run_config.max_iterations) as f64,
+                loaded,
+            }),
+            Err(e) => errors.push(e),
+        }
+    }
+    if errors.is_empty() {
+        Ok(runs)
+    } else {
+        Err(errors)
     }
 }
 

@@ -28,12 +28,18 @@
 //! cancelled one is finished by a resubmission of the unfinished tasks.
 //!
 //! The files: `script.rs` writes the two files, `queue.rs` talks to
-//! `sbatch` and `squeue` and reads the markers.
+//! `sbatch` and `squeue` and reads the markers, `resolved.rs` makes the task
+//! table of a campaign whose runs were planned in this process (`reproduce`,
+//! `rheology`: each run's resolved scenario, run by `tessera run`).
 
 mod queue;
+mod resolved;
 mod script;
 
-pub use queue::{collect, follow, queued, submit, unfinished, Submitted, TaskState};
+pub use queue::{
+    collect, earlier_job, follow, queued, record_job, submit, unfinished, Submitted, TaskState, JOB_FILE,
+};
+pub use resolved::{campaign_tasks, reusable, PlannedRun, TASK_SCENARIOS};
 pub use script::{time_limit, time_limit_reason, write, SBATCH, TASKS};
 
 use std::path::PathBuf;

@@ -1,6 +1,6 @@
 //! Talking to Slurm (`sbatch`, `squeue`) and reading the tasks' done markers.
 
-use super::script::{array_option, task_dir, SBATCH};
+use super::script::{array_list, array_option, task_dir, LOGS, SBATCH};
 use super::{SlurmError, SlurmOptions, Task};
 use std::collections::BTreeSet;
 use std::path::Path;
@@ -156,6 +156,39 @@ pub fn collect(campaign: &Path, tasks: &[Task]) -> Result<Vec<(u32, TaskState)>,
     Ok(out)
 }
 
+/// The file in the campaign directory that names the array submitted last
+/// (`<job id> <indices>`, for example `41 0-3,5`), so that a `--resume` while
+/// it is still queued or running follows it instead of submitting its tasks
+/// a second time.
+pub const JOB_FILE: &str = "slurm/job";
+
+/// Remember `job` as the campaign's last submission ([`JOB_FILE`]).
+pub fn record_job(campaign: &Path, job: &Submitted) -> Result<(), SlurmError> {
+    let indices: BTreeSet<u32> = job.indices.iter().copied().collect();
+    let text = format!("{} {}\n", job.job_id, array_list(&indices));
+    tessera_report::out_dir::create_dir(&campaign.join(LOGS))?;
+    tessera_report::out_dir::write_atomic(&campaign.join(JOB_FILE), text.as_bytes())?;
+    Ok(())
+}
+
+/// The campaign's last submission ([`record_job`]), if it left a readable record.
+pub fn earlier_job(campaign: &Path) -> Option<Submitted> {
+    let text = std::fs::read_to_string(campaign.join(JOB_FILE)).ok()?;
+    let mut words = text.split_whitespace();
+    let job_id = words.next()?.to_string();
+    if job_id.is_empty() || !job_id.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    let mut indices = Vec::new();
+    for part in words.next().unwrap_or("").split(',').filter(|p| !p.is_empty()) {
+        match part.split_once('-') {
+            Some((a, b)) => indices.extend(a.parse::<u32>().ok()?..=b.parse::<u32>().ok()?),
+            None => indices.push(part.parse().ok()?),
+        }
+    }
+    Some(Submitted { job_id, indices })
+}
+
 /// The indices of the tasks that have not finished (what `--resume` submits).
 pub fn unfinished(campaign: &Path, tasks: &[Task]) -> Result<Vec<u32>, SlurmError> {
     Ok(collect(campaign, tasks)?
@@ -163,4 +196,29 @@ pub fn unfinished(campaign: &Path, tasks: &[Task]) -> Result<Vec<u32>, SlurmErro
         .filter(|(_, s)| s.is_unfinished())
         .map(|(i, _)| i)
         .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_last_submission_is_read_back() {
+        let dir = std::env::temp_dir().join(format!("tessera-slurm-job-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        assert_eq!(earlier_job(&dir), None, "none recorded");
+        let job = Submitted {
+            job_id: "41".to_string(),
+            indices: vec![0, 1, 2, 3, 5, 9],
+        };
+        record_job(&dir, &job).unwrap();
+        assert_eq!(
+            std::fs::read_to_string(dir.join(JOB_FILE)).unwrap(),
+            "41 0-3,5,9\n"
+        );
+        assert_eq!(earlier_job(&dir), Some(job));
+        std::fs::write(dir.join(JOB_FILE), "x 0-3\n").unwrap();
+        assert_eq!(earlier_job(&dir), None, "not a job id");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

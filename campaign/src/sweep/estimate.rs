@@ -57,6 +57,62 @@ impl Estimate {
     }
 }
 
+/// Estimate the wall time of one planned run of a campaign (`reproduce`,
+/// `rheology`: the costliest), the resolved scenario `scenario`, by a pilot of its first [`PILOT_ITERATIONS`]
+/// proposals (at most [`PILOT_SECONDS`]) in `<dir>/.pilot`, removed
+/// afterwards: its acceptance budget × the pilot's wall time per acceptance
+/// when it has one (a campaign's runs stop on `max_acceptances`), capped by
+/// its proposal budget × the time per proposal. `what` names the run in the
+/// explanation. The estimate and how it was derived, in one line.
+pub fn estimate_run(scenario: &Path, what: &str, dir: &Path) -> Result<(Duration, String), SweepError> {
+    let registry = tessera_plugins::builtin_registry();
+    let mut loaded = tessera_scenario::load_with(scenario, &Overrides::default(), &registry)
+        .map_err(|e| SweepError::Directory(e.to_string()))?;
+    let budget = loaded.run_config.max_iterations;
+    let acceptances = loaded.run_config.max_acceptances;
+    loaded.run_config.max_iterations = PILOT_ITERATIONS.min(budget);
+    loaded.run_config.max_acceptances = None;
+    loaded.run_config.convergence = None;
+    loaded.resolved.output.pictures = false;
+    loaded.resolved.output.frames = None;
+    let pilot = dir.join(".pilot");
+    let started = Instant::now();
+    let outcome = tessera_runner::run(loaded, &pilot, true, |_| {
+        started.elapsed().as_secs_f64() < PILOT_SECONDS
+    });
+    let _ = std::fs::remove_dir_all(&pilot);
+    let outcome = outcome
+        .map_err(|e| SweepError::Directory(format!("the pilot run for the time estimate failed: {e}")))?;
+    let seconds = outcome.wall_time.as_secs_f64();
+    let made = outcome.iterations_this_call.max(1);
+    let per_proposal = seconds / made as f64;
+    let by_proposals = per_proposal * budget as f64;
+    let accepted = outcome.summary.acceptances;
+    let (time, how) = match acceptances {
+        Some(a) if accepted > 0 => {
+            let per_acceptance = seconds / accepted as f64;
+            let t = (per_acceptance * a as f64).min(by_proposals);
+            (
+                t,
+                format!(
+                    "{a} acceptances (the budget of {what}) × {:.3} µs per acceptance (a pilot of {made} \
+                     proposals, {accepted} accepted, on the submitting machine) = {t:.0} s",
+                    per_acceptance * 1e6
+                ),
+            )
+        }
+        _ => (
+            by_proposals,
+            format!(
+                "{budget} proposals (the budget of {what}) × {:.3} µs per proposal (a pilot of {made} \
+                 proposals on the submitting machine) = {by_proposals:.0} s",
+                per_proposal * 1e6
+            ),
+        ),
+    };
+    Ok((Duration::from_secs_f64(time), how))
+}
+
 /// Estimate the wall time of the sweep's longest run by a pilot of its point
 /// (see the module docs); the pilot runs in `<dir>/.pilot`, removed
 /// afterwards.

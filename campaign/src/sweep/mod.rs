@@ -29,7 +29,7 @@ pub mod results;
 pub mod sobol;
 
 pub use dir::{check_dir, lock, read_plan, write_plan};
-pub use estimate::{estimate, Estimate};
+pub use estimate::{estimate, estimate_run, Estimate};
 pub use file::{Campaign, CampaignMode, Design, Item, SweepFile, Values, Vary};
 pub use local::{run_local, LocalOptions, RunStatus, TaskOutcome};
 pub use plan::{plan, Plan, Point, Task};

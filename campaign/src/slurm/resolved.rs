@@ -1,0 +1,69 @@
+//! The task table of runs planned in this process: a campaign (`reproduce`,
+//! `rheology`) plans its runs as it does for the local executor, each one a
+//! resolved scenario ([`tessera_scenario::Loaded`]: the edits, the seed and
+//! the reductions applied) and its run directory ([`PlannedRun`]). Each
+//! resolved scenario is written to `tasks/<index>.ron` in the campaign
+//! directory, and its task is `tessera run tasks/<index>.ron --out DIR
+//! --force`: the run the local executor would make, byte for byte (a
+//! resolved scenario resolves to itself, and a run's bytes do not depend on
+//! the thread count). Once the array has ended, the campaign runs its local
+//! path with reuse: every run a task finished is [`reusable`], so only the
+//! fits and the report are made on the submitting machine.
+
+use super::{SlurmError, Task};
+use crate::one_run::is_finished;
+use std::path::{Path, PathBuf};
+use tessera_report::files;
+use tessera_report::out_dir::{create_dir, write_atomic};
+use tessera_scenario::Loaded;
+
+/// Where the tasks' resolved scenarios go in the campaign directory.
+pub const TASK_SCENARIOS: &str = "tasks";
+
+/// One run of a campaign, planned in this process.
+#[derive(Debug)]
+pub struct PlannedRun {
+    /// The run directory (absolute).
+    pub dir: PathBuf,
+    /// The resolved scenario the local executor would run in it.
+    pub loaded: Loaded,
+    /// Its relative cost (only chooses which run the time estimate's pilot runs).
+    pub cost: f64,
+}
+
+/// Whether `run`'s directory holds its finished run (so that the campaign's
+/// local path reuses it instead of running it): finished, of the same
+/// resolved scenario.
+pub fn reusable(run: &PlannedRun) -> bool {
+    is_finished(&run.dir)
+        && std::fs::read_to_string(run.dir.join(files::RESOLVED))
+            .is_ok_and(|t| t == run.loaded.resolved_ron())
+}
+
+/// Write each run's resolved scenario to `<campaign>/tasks/<index>.ron` and
+/// return the task table (index = position in `runs`) whose commands run
+/// them with `tessera` (absolute path).
+pub fn campaign_tasks(campaign: &Path, runs: &[PlannedRun], tessera: &Path) -> Result<Vec<Task>, SlurmError> {
+    let dir = campaign.join(TASK_SCENARIOS);
+    create_dir(&dir)?;
+    let mut tasks = Vec::with_capacity(runs.len());
+    for (i, run) in runs.iter().enumerate() {
+        let file = dir.join(format!("{i}.ron"));
+        write_atomic(&file, run.loaded.resolved_ron().as_bytes())?;
+        tasks.push(Task {
+            index: i as u32,
+            dir: run.dir.clone(),
+            command: vec![
+                tessera.display().to_string(),
+                "run".to_string(),
+                file.display().to_string(),
+                "--out".to_string(),
+                run.dir.display().to_string(),
+                // The directory is the campaign's own: a run that never got
+                // as far as being resumable starts again in it.
+                "--force".to_string(),
+            ],
+        });
+    }
+    Ok(tasks)
+}
