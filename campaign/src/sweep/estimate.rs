@@ -57,6 +57,20 @@ impl Estimate {
     }
 }
 
+/// Run `loaded` as a pilot (no pictures, no frames, at most
+/// [`PILOT_SECONDS`]) in `<dir>/.pilot`, removed afterwards.
+fn pilot(mut loaded: tessera_scenario::Loaded, dir: &Path) -> Result<tessera_runner::RunOutcome, SweepError> {
+    loaded.resolved.output.pictures = false;
+    loaded.resolved.output.frames = None;
+    let pilot = dir.join(".pilot");
+    let started = Instant::now();
+    let outcome = tessera_runner::run(loaded, &pilot, true, |_| {
+        started.elapsed().as_secs_f64() < PILOT_SECONDS
+    });
+    let _ = std::fs::remove_dir_all(&pilot);
+    outcome.map_err(|e| SweepError::Directory(format!("the pilot run for the time estimate failed: {e}")))
+}
+
 /// Estimate the wall time of one planned run of a campaign (`reproduce`,
 /// `rheology`: the costliest), the resolved scenario `scenario`, by a pilot of its first [`PILOT_ITERATIONS`]
 /// proposals (at most [`PILOT_SECONDS`]) in `<dir>/.pilot`, removed
@@ -73,16 +87,7 @@ pub fn estimate_run(scenario: &Path, what: &str, dir: &Path) -> Result<(Duration
     loaded.run_config.max_iterations = PILOT_ITERATIONS.min(budget);
     loaded.run_config.max_acceptances = None;
     loaded.run_config.convergence = None;
-    loaded.resolved.output.pictures = false;
-    loaded.resolved.output.frames = None;
-    let pilot = dir.join(".pilot");
-    let started = Instant::now();
-    let outcome = tessera_runner::run(loaded, &pilot, true, |_| {
-        started.elapsed().as_secs_f64() < PILOT_SECONDS
-    });
-    let _ = std::fs::remove_dir_all(&pilot);
-    let outcome = outcome
-        .map_err(|e| SweepError::Directory(format!("the pilot run for the time estimate failed: {e}")))?;
+    let outcome = pilot(loaded, dir)?;
     let seconds = outcome.wall_time.as_secs_f64();
     let made = outcome.iterations_this_call.max(1);
     let per_proposal = seconds / made as f64;
@@ -136,7 +141,7 @@ pub fn estimate(plan: &Plan, dir: &Path) -> Result<Estimate, SweepError> {
         ..Overrides::default()
     };
     let registry = tessera_plugins::builtin_registry();
-    let mut loaded = tessera_scenario::load_str(
+    let loaded = tessera_scenario::load_str(
         &plan.scenarios[i],
         &scenario_path,
         base_dir,
@@ -144,16 +149,7 @@ pub fn estimate(plan: &Plan, dir: &Path) -> Result<Estimate, SweepError> {
         &registry,
     )
     .map_err(|e| SweepError::Directory(e.to_string()))?;
-    loaded.resolved.output.pictures = false;
-    loaded.resolved.output.frames = None;
-    let pilot = dir.join(".pilot");
-    let started = Instant::now();
-    let outcome = tessera_runner::run(loaded, &pilot, true, |_| {
-        started.elapsed().as_secs_f64() < PILOT_SECONDS
-    });
-    let _ = std::fs::remove_dir_all(&pilot);
-    let outcome = outcome
-        .map_err(|e| SweepError::Directory(format!("the pilot run for the time estimate failed: {e}")))?;
+    let outcome = pilot(loaded, dir)?;
     let made = outcome.iterations_this_call.max(1);
     let seconds_per_proposal = outcome.wall_time.as_secs_f64() / made as f64;
     Ok(Estimate {
