@@ -274,25 +274,6 @@ fn the_checkers_catch_what_they_should() {
     assert!(is_external("https://x") && is_external("#top") && !is_external("a.md"));
 }
 
-/// Book charts still drawn by the old hand-written renderer: their data
-/// come from long runs (`tessera bench accuracy`, `tessera rheology sweep`,
-/// a full `tessera reproduce`) not yet redone with the current chart code.
-/// Each must still be an old chart; redraw it and take it off the list.
-const OLD_CHARTS: [&str; 12] = [
-    "accuracy_alpha.svg",
-    "accuracy_energy.svg",
-    "accuracy_shape_mean.svg",
-    "accuracy_shape_sd.svg",
-    "reproduction/full/channel_lead_distance.svg",
-    "reproduction/full/demixing_segregation.svg",
-    "reproduction/full/homeostasis_population.svg",
-    "reproduction/full/mixing_interface.svg",
-    "reproduction/full/sweep_eta.svg",
-    "reproduction/full/sweep_mu.svg",
-    "reproduction/full/sweep_tau.svg",
-    "reproduction/full/table3_vs_paper.svg",
-];
-
 #[test]
 fn every_book_chart_passes_the_chart_inspection() {
     // A chart is an SVG with axes: the current renderer's `<g id="axes">`
@@ -325,12 +306,8 @@ fn every_book_chart_passes_the_chart_inspection() {
             continue;
         }
         charts += 1;
-        if OLD_CHARTS.contains(&rel.as_str()) {
-            if new {
-                problems.push(format!("{rel} is redrawn: take it off OLD_CHARTS"));
-            }
-            continue;
-        }
+        // Every book chart is drawn by the current renderer, which the
+        // inspection below understands; the old one drew legends over data.
         if old {
             problems.push(format!("{rel} is drawn by the old renderer: redraw it"));
             continue;

@@ -18,6 +18,7 @@
 
 pub mod accuracy;
 pub mod quantities;
+mod thread_clock;
 
 use std::time::Instant;
 use tessera_core::cell::Mechanics;

@@ -31,7 +31,8 @@
 //!
 //! Each method's error is the RMS deviation of its replicates' time averages
 //! (α: of its replicates' fitted α) from a long reference run, against the
-//! mean wall time of a replicate.
+//! mean CPU time of a replicate (its thread's own clock: other work on the
+//! machine does not count, as it would in wall time).
 //!
 //! **The reference method** is the paper's: collective moves of 1 % of the
 //! cells with a 0.5 µm mean step. For the three static observables any method
@@ -51,11 +52,11 @@ mod report;
 pub use observables::{LagMsd, Observables};
 pub use report::{charts, table, write_report, CHARTS};
 
+use crate::bench::thread_clock::ThreadClock;
 use observables::measure;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 use tessera_core::engine::{Engine, EngineError, PickOrder};
 use tessera_core::geometry::TessellationKind;
 use tessera_core::observer::Observer;
@@ -281,8 +282,9 @@ pub struct Point {
     pub sweeps: u64,
     /// Cell-move attempts per replicate.
     pub moves: u64,
-    /// Mean wall time of a replicate (s).
-    pub wall_s: f64,
+    /// Mean CPU time of a replicate (s): the thread clock of the thread
+    /// that ran it, so other jobs on the machine do not count.
+    pub cpu_s: f64,
     /// RMS deviation from the reference of (shape mean, shape sd, energy per cell, α).
     pub rms: [f64; 4],
     /// Standard error of each RMS (sd of |deviation| / √replicates).
@@ -379,9 +381,9 @@ fn run_with(
         convergence: None,
         sample_every: 100,
     };
-    let t = Instant::now();
+    let t = ThreadClock::start();
     let _ = run(&mut e, observers, &cfg, &mut Discard);
-    Ok(t.elapsed().as_secs_f64())
+    Ok(t.seconds())
 }
 
 fn all_observers() -> Vec<Box<dyn Observer>> {
@@ -443,7 +445,7 @@ fn point(
         family: method.family,
         sweeps,
         moves: sweeps * n as u64,
-        wall_s: group.iter().map(|r| r.1).sum::<f64>() / group.len().max(1) as f64,
+        cpu_s: group.iter().map(|r| r.1).sum::<f64>() / group.len().max(1) as f64,
         rms,
         se,
         alpha_bias,
@@ -456,7 +458,7 @@ fn point(
     }
 }
 
-/// Run everything (in parallel over replicates; wall times are per replicate).
+/// Run everything (in parallel over replicates; CPU times are per replicate).
 pub fn measure_all<F: Fn(usize, usize) + Sync>(
     a: &AccuracyOptions,
     progress: F,

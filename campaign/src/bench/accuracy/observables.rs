@@ -3,9 +3,9 @@
 //! lags ([`LagMsd`]), sampled once per sweep ([`measure`]).
 
 use super::{AccuracyError, Method, Template};
+use crate::bench::thread_clock::ThreadClock;
 use serde::Serialize;
 use std::collections::VecDeque;
-use std::time::Instant;
 use tessera_core::engine::Engine;
 use tessera_core::geometry::{CellId, Vec2};
 use tessera_plugins::observer::msd::fit_power_law;
@@ -140,7 +140,8 @@ fn shapes_and_energy(e: &Engine) -> (f64, f64, f64) {
 }
 
 /// Run `sweeps` sweeps; time averages of the observables (sampled once per
-/// sweep), the MSD's α over `lags` sweeps, and the wall time (s).
+/// sweep), the MSD's α over `lags` sweeps, and the CPU time (s) of the
+/// thread that ran them.
 pub(crate) fn measure(
     tpl: &Template,
     method: &Method,
@@ -152,7 +153,7 @@ pub(crate) fn measure(
     let every = tpl.proposals_per_sweep(method);
     let mut msd = LagMsd::new(lags.to_vec());
     let (mut sum, mut count) = ([0.0; 3], 0.0);
-    let t = Instant::now();
+    let t = ThreadClock::start();
     msd.push(positions(&e));
     for _ in 0..sweeps {
         for _ in 0..every {
@@ -165,7 +166,7 @@ pub(crate) fn measure(
         count += 1.0;
         msd.push(positions(&e));
     }
-    let dt = t.elapsed().as_secs_f64();
+    let dt = t.seconds();
     let curve = msd.curve();
     let avg = Observables {
         shape_mean: sum[0] / count,

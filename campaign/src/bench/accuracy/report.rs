@@ -1,5 +1,5 @@
 //! The report of the accuracy benchmark: the Markdown table, the four
-//! charts of wall time against error, and the files they go into.
+//! charts of CPU time against error, and the files they go into.
 
 use super::{methods, AccuracyOptions, Report};
 use tessera_core::engine::PickOrder;
@@ -15,7 +15,7 @@ pub const CHARTS: [(&str, &str, &str); 4] = [
     ("accuracy_alpha.svg", "α of the MSD", "1"),
 ];
 
-/// The four charts: (file, SVG), wall time against RMS error, one series
+/// The four charts: (file, SVG), CPU time against RMS error, one series
 /// per method (its own colour and marker; solid: the move schemes and the
 /// kinetic engine, thick; dashed: the full rebuild and the kinetic engine
 /// with sweep picks).
@@ -31,7 +31,7 @@ pub fn charts(r: &Report) -> Vec<(&'static str, String)> {
                         .points
                         .iter()
                         .filter(|p| p.method == m.label && p.rms[i] > 0.0 && p.rms[i].is_finite())
-                        .map(|p| (p.wall_s, p.rms[i]))
+                        .map(|p| (p.cpu_s, p.rms[i]))
                         .collect();
                     // Each method its own colour and marker; the kinetic
                     // engine thick, the full rebuild and the kinetic engine
@@ -61,7 +61,7 @@ pub fn charts(r: &Report) -> Vec<(&'static str, String)> {
                     r.budgets.reference,
                     r.reference_method
                 ),
-                "wall time per replicate (s)",
+                "CPU time per replicate (s, its thread's clock)",
                 format!("RMS error of the {what} ({unit})"),
                 series,
             );
@@ -101,7 +101,7 @@ pub fn table(r: &Report) -> String {
         r.budgets.window,
     );
     s.push_str(
-        "| method | sweeps | wall s | RMS err shape mean | RMS err shape sd | RMS err energy/cell (ε) | RMS err α | α − α_ref | MSD/ref at 1, W sweeps |\n",
+        "| method | sweeps | CPU s | RMS err shape mean | RMS err shape sd | RMS err energy/cell (ε) | RMS err α | α − α_ref | MSD/ref at 1, W sweeps |\n",
     );
     s.push_str("|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for p in &r.points {
@@ -109,7 +109,7 @@ pub fn table(r: &Report) -> String {
             "| {} | {} | {} | {} | {} | {} | {} | {} | {}, {} |\n",
             p.method,
             p.sweeps,
-            fmt_sig(p.wall_s, 3),
+            fmt_sig(p.cpu_s, 3),
             pm(p.rms[0], p.se[0], 2),
             pm(p.rms[1], p.se[1], 2),
             pm(p.rms[2], p.se[2], 2),
@@ -120,7 +120,7 @@ pub fn table(r: &Report) -> String {
         ));
     }
     s.push_str(&format!(
-        "\nObservers: {} proposals of the reference method with none took {} s, with all five built-in observers {} s ({}×).\n",
+        "\nObservers: {} proposals of the reference method with none took {} s of CPU, with all five built-in observers {} s ({}×).\n",
         r.observers_proposals,
         fmt_sig(r.observers_cost.0, 3),
         fmt_sig(r.observers_cost.1, 3),
