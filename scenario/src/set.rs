@@ -4,7 +4,9 @@
 //! `fate_cycle.cycle`) — for campaigns that vary parameters (sweeps).
 //! The readings that are choices take their names: `reference_area`
 //! (`TracksDomain`, `Fixed`), `fate_cycle.clock` (`Acceptances`,
-//! `Proposals`), `fate_cycle.draw` (`Sequential`, `Exclusive`) and
+//! `Proposals`), `fate_cycle.draw` (`Sequential`, `Exclusive`), the
+//! engine's `monte_carlo.tessellation` (`spade`, `kinetic`) and
+//! `monte_carlo.pick` (`uniform`, `sweep`), and
 //! `reference_means` (`FromInitial`, or `FromState(<path>)` with the path
 //! relative to the scenario's directory). `cell_types.*.<field>` sets the
 //! field of every cell type that is not a phantom (one adhesion for the two
@@ -15,8 +17,9 @@
 //! [`Scenario::resolve`]'s business, which reports it with the same path.
 
 use crate::model::{Initial, MeansSpec, PluginRef, Scenario, Scheme, TypeAssignment};
-use tessera_core::engine::ReferenceArea;
+use tessera_core::engine::{PickOrder, ReferenceArea};
 use tessera_core::fate::{FateClock, FateDraw};
+use tessera_core::geometry::TessellationKind;
 use tessera_core::registry::ParamValue;
 
 /// What kind of value a settable path takes.
@@ -225,6 +228,16 @@ impl Scenario {
                 }
                 _ => Err(SetError::NoSuchPath(format!("`{path}`: the scenario does not re-type its initial cells"))),
             },
+            ["monte_carlo", "tessellation"] => {
+                let all = TessellationKind::ALL.map(|k| (k.name(), k));
+                self.monte_carlo.tessellation = choice(v, path, &all)?;
+                Ok(PathKind::Choice)
+            }
+            ["monte_carlo", "pick"] => {
+                let all = PickOrder::ALL.map(|k| (k.name(), k));
+                self.monte_carlo.pick = choice(v, path, &all)?;
+                Ok(PathKind::Choice)
+            }
             ["monte_carlo", field] => {
                 let mc = &mut self.monte_carlo;
                 let slot = match *field {
@@ -239,7 +252,14 @@ impl Scenario {
                         return Err(unknown(
                             path,
                             "such Monte Carlo field",
-                            &["temperature", "mean_step", "minutes_per_acceptance", "fraction"],
+                            &[
+                                "temperature",
+                                "mean_step",
+                                "minutes_per_acceptance",
+                                "fraction",
+                                "tessellation",
+                                "pick",
+                            ],
                         ))
                     }
                 };
@@ -494,6 +514,16 @@ mod tests {
             Ok(PathKind::Choice)
         );
         assert_eq!(s.reference_means, MeansSpec::FromInitial);
+        assert_eq!(
+            s.set_path("monte_carlo.tessellation", &name("kinetic")),
+            Ok(PathKind::Choice)
+        );
+        assert_eq!(s.monte_carlo.tessellation, TessellationKind::Kinetic);
+        assert_eq!(
+            s.set_path("monte_carlo.pick", &name("sweep")),
+            Ok(PathKind::Choice)
+        );
+        assert_eq!(s.monte_carlo.pick, PickOrder::Sweep);
         // And back: every option of each choice round-trips.
         assert_eq!(
             s.set_path("reference_area", &name("TracksDomain")),
@@ -527,6 +557,16 @@ mod tests {
                 .contains("`FromInitial` or `FromState(<state file>)`"),
             "{e}"
         );
+        let e = s.set_path("monte_carlo.tessellation", &name("cgal")).unwrap_err();
+        assert!(e.to_string().contains("valid: `spade`, `kinetic`"), "{e}");
+        let e = s
+            .set_path("monte_carlo.pick", &ParamValue::Number(2.0))
+            .unwrap_err();
+        assert!(e.to_string().contains("valid: `uniform`, `sweep`"), "{e}");
+        let e = s
+            .set_path("monte_carlo.tesselation", &name("kinetic"))
+            .unwrap_err();
+        assert!(e.to_string().contains("`tessellation`, `pick`"), "{e}");
         let e = s.set_path("fate_cycle.clok", &name("Proposals")).unwrap_err();
         assert!(e.to_string().contains("`clock`, `draw`"), "{e}");
         assert_eq!(s, scenario(), "a refused value changes nothing");
