@@ -7,6 +7,7 @@ use crate::{fail, fail_all};
 use clap::Args;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use tessera_report::lock::DirLock;
 
 #[derive(Args, Debug)]
 pub struct ReproduceArgs {
@@ -95,11 +96,17 @@ pub fn run(a: &ReproduceArgs) -> ExitCode {
     cfg.force = a.force || a.resume;
     cfg.reuse = a.reuse || a.resume;
     cfg.interrupt = crate::signals::interrupt();
-    if a.executor == Executor::Slurm {
-        if let Err(code) = on_slurm(&mut cfg, &a.slurm) {
-            return code;
-        }
-    }
+    // One reproduction per directory at a time: the lock is held until the
+    // report is written (on Slurm, from before the array is submitted).
+    let taken = if a.executor == Executor::Slurm {
+        on_slurm(&mut cfg, &a.slurm)
+    } else {
+        take_local(&cfg)
+    };
+    let _lock = match taken {
+        Ok(lock) => lock,
+        Err(code) => return code,
+    };
     let out = cfg.out.clone();
     eprintln!("reproducing the paper ({mode:?}) into {}", out.display());
     let progress = RunsProgress::new(RUNS);
@@ -141,13 +148,34 @@ pub fn run(a: &ReproduceArgs) -> ExitCode {
     }
 }
 
+/// Every problem of `cfg` first (nothing created), then the output
+/// directory checked, created and locked for this process.
+fn take_local(cfg: &tessera_campaign::reproduce::Config) -> Result<DirLock, ExitCode> {
+    let problems = tessera_campaign::reproduce::check(cfg);
+    if !problems.is_empty() {
+        return Err(fail_all(&problems));
+    }
+    if let Err(e) = tessera_report::check_out_dir(&cfg.out, cfg.force) {
+        return Err(fail(&e, e.is_bad_input()));
+    }
+    lock_out(&cfg.out)
+}
+
+/// Create `out` and take its lock ([`DirLock`]): a second reproduction
+/// into the same directory is refused (exit 2) while this one runs.
+fn lock_out(out: &std::path::Path) -> Result<DirLock, ExitCode> {
+    tessera_report::out_dir::create_dir(out)
+        .and_then(|()| DirLock::acquire(out))
+        .map_err(|e| fail(&e, e.is_bad_input()))
+}
+
 /// `--executor slurm`: every problem first (nothing created), then the runs
 /// as a job array ([`crate::sweep_slurm::run_campaign`]); when they have all
 /// finished, `cfg` reuses them (its report is made here, running nothing).
 fn on_slurm(
     cfg: &mut tessera_campaign::reproduce::Config,
     a: &crate::sweep_slurm::SlurmArgs,
-) -> Result<(), ExitCode> {
+) -> Result<DirLock, ExitCode> {
     use tessera_campaign::reproduce;
     let problems = crate::sweep_slurm::check(a);
     if !problems.is_empty() {
@@ -163,9 +191,7 @@ fn on_slurm(
     if let Err(e) = tessera_report::check_out_dir(&cfg.out, cfg.force) {
         return Err(fail(&e, e.is_bad_input()));
     }
-    if let Err(e) = tessera_report::out_dir::create_dir(&cfg.out) {
-        return Err(fail(&e, e.is_bad_input()));
-    }
+    let lock = lock_out(&cfg.out)?;
     eprintln!(
         "reproducing the paper ({:?}) on Slurm: {} runs into {}",
         cfg.mode,
@@ -175,5 +201,5 @@ fn on_slurm(
     crate::sweep_slurm::run_campaign("reproduce", &cfg.out, &runs, a, &crate::signals::resume_command())?;
     cfg.force = true;
     cfg.reuse = true;
-    Ok(())
+    Ok(lock)
 }

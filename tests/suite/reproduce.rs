@@ -207,8 +207,9 @@ fn zero_replicates_is_bad_input() {
 
 /// `tessera reproduce` without a terminal prints a line per finished run and
 /// one about every `TESSERA_PROGRESS_SECONDS` (30 s by default) between them;
-/// SIGTERM stops it cleanly (the running run checkpoints, no other starts,
-/// no report, exit 75) and `--resume` finishes it into the report an
+/// while it runs, a second reproduction into its directory is refused (exit
+/// 2); SIGTERM stops it cleanly (the running run checkpoints, no other
+/// starts, no report, exit 75) and `--resume` finishes it into the report an
 /// uninterrupted reproduction writes, byte for byte.
 #[test]
 fn sigterm_stops_a_reproduction_and_resume_finishes_it_identically() {
@@ -261,6 +262,17 @@ fn sigterm_stops_a_reproduction_and_resume_finishes_it_identically() {
             break;
         }
     }
+    // While it runs, a second reproduction into its directory is refused,
+    // whether it would resume it or start over.
+    for extra in ["--resume", "--force"] {
+        let o = reproduce(&b).arg(extra).output().unwrap();
+        let t = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{extra}: {t}");
+        assert!(
+            t.contains("is in use: another tessera process is writing it"),
+            "{extra}: {t}"
+        );
+    }
     let st = Command::new("kill")
         .args(["-TERM", &child.id().to_string()])
         .status()
@@ -284,5 +296,9 @@ fn sigterm_stops_a_reproduction_and_resume_finishes_it_identically() {
         std::fs::read_to_string(a.join("report.json")).unwrap(),
         std::fs::read_to_string(b.join("report.json")).unwrap(),
         "the resumed reproduction's report differs from the uninterrupted one's"
+    );
+    assert!(
+        !b.join(".tessera.lock").exists(),
+        "the lock goes with the reproduction"
     );
 }
