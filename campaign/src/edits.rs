@@ -214,6 +214,36 @@ mod tests {
     }
 
     #[test]
+    fn a_relaxation_reaches_every_shipped_scenario_that_starts_from_a_state() {
+        let reg = tessera_plugins::builtin_registry();
+        let edits = [edit("relaxation=Acceptances(10000)")];
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios");
+        let (mut from_state, mut random) = (0, 0);
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_none_or(|e| e != "ron") {
+                continue;
+            }
+            let mut sc = shipped(&path.file_stem().unwrap().to_string_lossy());
+            apply(&mut sc, &edits, &reg).unwrap();
+            let want = match sc.initial {
+                tessera_scenario::Initial::FromState { .. } => {
+                    from_state += 1;
+                    tessera_scenario::Relaxation::Acceptances(10_000)
+                }
+                tessera_scenario::Initial::Random { .. } => {
+                    random += 1;
+                    tessera_scenario::Relaxation::None
+                }
+            };
+            assert_eq!(sc.relaxation, want, "{}", path.display());
+        }
+        // Every compression, homeostasis, channel and sorting scenario; the
+        // initial optimisation (and the large tissue) start at random.
+        assert!(from_state >= 40 && random >= 1, "{from_state} {random}");
+    }
+
+    #[test]
     fn bad_edits_say_what_is_valid() {
         let reg = tessera_plugins::builtin_registry();
         let set = [shipped("homeostasis_none"), shipped("homeostasis_area")];

@@ -13,6 +13,11 @@
 //!                               frames for ParaView and the per-cell table (if output.frames)
 //! <out>/checkpoint.bin, resume.json
 //!                               while the run is not finished (tessera resume)
+//! <out>/relaxation.csv, relaxation.state.json
+//!                               the relaxation stage's samples (SAMPLE_COLUMNS) and end
+//!                               state (scenario field `relaxation`; absent without one)
+//! <out>/relaxation.checkpoint.bin
+//!                               while the relaxation stage is not finished
 //! <out>/done.json               how the last `tessera run`/`resume` in it ended
 //!                               (exit code, status: crate::done)
 //! <out>/.tessera.lock           while a process writes it (crate::lock)
@@ -32,6 +37,12 @@ pub const FINAL_SVG: &str = "final.svg";
 pub const FINAL_STATE: &str = "final.state.json";
 /// The last checkpoint (while the run is not finished).
 pub const CHECKPOINT: &str = "checkpoint.bin";
+/// The relaxation stage's time series (the engine's columns only; `relaxation: Acceptances(n)`).
+pub const RELAXATION_CSV: &str = "relaxation.csv";
+/// The relaxed tissue the protocol starts from (a state file).
+pub const RELAXATION_STATE: &str = "relaxation.state.json";
+/// The relaxation stage's last checkpoint (while it is not finished).
+pub const RELAXATION_CHECKPOINT: &str = "relaxation.checkpoint.bin";
 /// What `tessera resume` needs (while the run is not finished).
 pub const RESUME: &str = "resume.json";
 /// The lock file of a directory's writer (hidden; `crate::lock`; ignored by

@@ -10,7 +10,7 @@ use crate::{RunError, RunOutcome};
 use std::fs::File;
 use std::io::Write;
 use std::path::Path;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 use tessera_core::checkpoint::fnv1a;
 use tessera_core::engine::Engine;
 use tessera_core::observer::Observer;
@@ -133,24 +133,16 @@ pub(crate) fn execute(
     use std::io::Seek as _;
     csv.seek(std::io::SeekFrom::End(0)).map_err(io_err(&ts_path))?;
     let done_before = resume_state.map_or(0, |s| s.done);
-    let mut sink = RunDirSink {
-        dir: out_dir.to_path_buf(),
-        csv,
-        csv_len,
-        pending: String::new(),
-        line: String::new(),
+    let mut sink = RunDirSink::new(
+        out_dir,
+        (files::TIMESERIES, files::CHECKPOINT),
+        (csv, csv_len),
+        &resolved.output,
+        fnv1a(resolved_text.as_bytes()),
+        interrupt,
         progress,
-        keep_going: true,
-        checkpoint_every: resolved.output.checkpoint_every,
-        checkpoint_after: Duration::from_secs_f64(resolved.output.checkpoint_after_seconds),
-        started: Instant::now(),
-        digest: fnv1a(resolved_text.as_bytes()),
-        checkpoints_off: false,
-        checkpoints: 0,
-        interrupt: interrupt.clone(),
-        interrupt_saved: false,
-        frames,
-    };
+    )
+    .with_frames(frames);
     let start = Instant::now();
     let report =
         tessera_core::run::run_from(&mut engine, &mut observers, &run_config, &mut sink, resume_state)?;

@@ -38,6 +38,7 @@ pub mod ending;
 mod execute;
 mod frames;
 mod plugins;
+mod relaxation;
 mod sink;
 mod table;
 
@@ -89,6 +90,9 @@ pub enum RunError {
     /// `output.colour` names no per-cell quantity of the run.
     #[error("{0}")]
     Colour(String),
+    /// The relaxation stage (`relaxation: Acceptances(n)`) cannot be built or failed.
+    #[error("relaxation: {0}")]
+    Relaxation(String),
 }
 
 impl RunError {
@@ -96,7 +100,7 @@ impl RunError {
     pub fn is_bad_input(&self) -> bool {
         match self {
             RunError::Output(e) => e.is_bad_input(),
-            RunError::Engine(_) | RunError::Resume(_) | RunError::Colour(_) => true,
+            RunError::Engine(_) | RunError::Resume(_) | RunError::Colour(_) | RunError::Relaxation(_) => true,
             RunError::Interrupted { .. } => false,
         }
     }
@@ -296,15 +300,51 @@ pub fn run_with(
         stopped: None,
         plugin_changes: Vec::new(),
     };
-    // A stale checkpoint of an earlier run in a --force'd directory must not be resumed.
-    remove_if_present(&out_dir.join(files::CHECKPOINT))?;
+    // A stale checkpoint or relaxed state of an earlier run in a --force'd
+    // directory must not be resumed.
+    for stale in [
+        files::CHECKPOINT,
+        files::RELAXATION_CHECKPOINT,
+        files::RELAXATION_STATE,
+    ] {
+        remove_if_present(&out_dir.join(stale))?;
+    }
     // The resume file last: it is what makes the directory resumable, and
     // what it needs is then in place.
     write_atomic(&out_dir.join(files::RESOLVED), prepared.resolved_text.as_bytes())?;
     write_resume_info(out_dir, &info)?;
+    let mut progress = progress;
+    let prepared = relax_if_asked(prepared, &info.base_dir, out_dir, false, interrupt, &mut progress)?;
     let outcome = execute(prepared, out_dir, None, interrupt, progress);
     drop(lock);
     outcome
+}
+
+/// `prepared`, or, if its scenario has a relaxation stage, the protocol
+/// after it: the stage is run in `dir` (continued from its checkpoint when
+/// `resume`; skipped when the directory is past it).
+fn relax_if_asked(
+    prepared: execute::Prepared,
+    base_dir: &Path,
+    dir: &Path,
+    resume: bool,
+    interrupt: &Interrupt,
+    progress: &mut impl FnMut(&Sample) -> bool,
+) -> Result<execute::Prepared, RunError> {
+    if prepared.resolved.relaxation == tessera_scenario::Relaxation::None {
+        return Ok(prepared);
+    }
+    let digest = fnv1a(prepared.resolved_text.as_bytes());
+    let state = relaxation::relax(
+        &prepared.resolved,
+        base_dir,
+        digest,
+        dir,
+        resume,
+        interrupt,
+        progress,
+    )?;
+    relaxation::protocol(prepared, &state, base_dir)
 }
 
 /// Whether `dir` holds a run that [`resume`] can continue.
@@ -420,7 +460,7 @@ pub fn resume_with(
     if frames_dir.is_dir() {
         remove_stale_temporaries(&frames_dir)?;
     }
-    let mut prepared = prepare(loaded)?;
+    let prepared = prepare(loaded)?;
     let mut same = prepared.resolved.clone();
     plugins::pin_like(&mut same, &before);
     if same.to_ron() != resolved_text {
@@ -430,6 +470,8 @@ pub fn resume_with(
             resolved_path.display()
         )));
     }
+    let mut progress = progress;
+    let mut prepared = relax_if_asked(prepared, &info.base_dir, dir, true, interrupt, &mut progress)?;
     let cp_path = dir.join(files::CHECKPOINT);
     let from = match std::fs::read(&cp_path) {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {

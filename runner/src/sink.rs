@@ -7,14 +7,14 @@ use crate::RunError;
 use serde::{Deserialize, Serialize};
 use std::fs::File;
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 use tessera_core::checkpoint::{CheckpointError, PluginState};
 use tessera_core::engine::Engine;
 use tessera_core::observer::Observer;
 use tessera_core::run::{make_checkpoint, LoopState, RunSink, Sample, SAMPLE_COLUMNS};
-use tessera_report::files;
 use tessera_report::out_dir::{io_err, write_atomic};
+use tessera_scenario::OutputOptions;
 
 /// Format one CSV row with shortest round-trip float formatting.
 fn csv_row(out: &mut String, values: impl IntoIterator<Item = f64>) {
@@ -71,6 +71,10 @@ impl CheckpointExtra {
 /// `timeseries.csv`, reports samples to a callback, and writes checkpoints.
 pub(crate) struct RunDirSink<P: FnMut(&Sample) -> bool> {
     pub(crate) dir: PathBuf,
+    /// The time series' file name in `dir` (`timeseries.csv`, or the relaxation's).
+    pub(crate) csv_name: &'static str,
+    /// The checkpoint's file name in `dir` (`checkpoint.bin`, or the relaxation's).
+    pub(crate) checkpoint_name: &'static str,
     pub(crate) csv: File,
     pub(crate) csv_len: u64,
     pub(crate) pending: String,
@@ -90,9 +94,49 @@ pub(crate) struct RunDirSink<P: FnMut(&Sample) -> bool> {
 }
 
 impl<P: FnMut(&Sample) -> bool> RunDirSink<P> {
+    /// A sink writing the time series `names.0` (open as `csv`, `csv.1`
+    /// bytes long) and checkpoints `names.1` in `dir`, on `output`'s
+    /// schedule, for the scenario of `digest`; no frames (see [`Self::with_frames`]).
+    pub(crate) fn new(
+        dir: &Path,
+        names: (&'static str, &'static str),
+        csv: (File, u64),
+        output: &OutputOptions,
+        digest: u64,
+        interrupt: &crate::Interrupt,
+        progress: P,
+    ) -> Self {
+        RunDirSink {
+            dir: dir.to_path_buf(),
+            csv_name: names.0,
+            checkpoint_name: names.1,
+            csv: csv.0,
+            csv_len: csv.1,
+            pending: String::new(),
+            line: String::new(),
+            progress,
+            keep_going: true,
+            checkpoint_every: output.checkpoint_every,
+            checkpoint_after: Duration::from_secs_f64(output.checkpoint_after_seconds),
+            started: Instant::now(),
+            digest,
+            checkpoints_off: false,
+            checkpoints: 0,
+            interrupt: interrupt.clone(),
+            interrupt_saved: false,
+            frames: None,
+        }
+    }
+
+    /// The same sink, writing `frames`.
+    pub(crate) fn with_frames(mut self, frames: Option<FrameWriter>) -> Self {
+        self.frames = frames;
+        self
+    }
+
     fn flush_rows(&mut self) -> Result<(), RunError> {
         if !self.pending.is_empty() {
-            let path = self.dir.join(files::TIMESERIES);
+            let path = self.dir.join(self.csv_name);
             self.csv
                 .write_all(self.pending.as_bytes())
                 .map_err(io_err(&path))?;
@@ -105,7 +149,7 @@ impl<P: FnMut(&Sample) -> bool> RunDirSink<P> {
     /// Flush, sync and close the time series; write the last frame and the `.pvd`.
     pub(crate) fn finish(mut self, engine: &Engine) -> Result<u64, RunError> {
         self.flush_rows()?;
-        let path = self.dir.join(files::TIMESERIES);
+        let path = self.dir.join(self.csv_name);
         self.csv.sync_all().map_err(io_err(&path))?;
         if let Some(frames) = self.frames.take() {
             frames.finish(engine)?;
@@ -161,7 +205,7 @@ impl<P: FnMut(&Sample) -> bool> RunSink for RunDirSink<P> {
         // Rows first, durable, then the checkpoint that points at their end.
         let t0 = Instant::now();
         self.flush_rows()?;
-        let ts = self.dir.join(files::TIMESERIES);
+        let ts = self.dir.join(self.csv_name);
         self.csv.sync_data().map_err(io_err(&ts))?;
         if let Some(f) = &mut self.frames {
             f.sync()?;
@@ -176,7 +220,7 @@ impl<P: FnMut(&Sample) -> bool> RunSink for RunDirSink<P> {
             .and_then(|cp| cp.to_bytes());
         match bytes {
             Ok(bytes) => {
-                write_atomic(&self.dir.join(files::CHECKPOINT), &bytes)?;
+                write_atomic(&self.dir.join(self.checkpoint_name), &bytes)?;
                 self.checkpoints += 1;
                 self.interrupt_saved = interrupted;
                 tracing::debug!(

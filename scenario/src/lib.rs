@@ -49,6 +49,7 @@ pub mod locate;
 mod means;
 mod model;
 mod params;
+pub mod relaxation;
 mod resolve;
 mod set;
 
@@ -57,7 +58,7 @@ pub use initial::read_state;
 pub use load::{load, load_str, load_str_edited, load_with, parse_ron, parse_str, read_text, Overrides};
 pub use model::{
     ConvergenceSpec, Initial, MeansSpec, MonteCarlo, OutputOptions, PhantomFill, PluginRef, ReferenceArea,
-    Scenario, Scheme, Stop, TypeAssignment, TypeSpec, MAX_CELLS, MAX_CELLS_REASON,
+    Relaxation, Scenario, Scheme, Stop, TypeAssignment, TypeSpec, MAX_CELLS, MAX_CELLS_REASON,
 };
 pub use params::ParamMap;
 pub use resolve::{attach_fate, LibraryModel, Loaded};

@@ -56,6 +56,13 @@ pub struct Scenario {
     /// recomputed; the default) or `Fixed` (that of the initial state).
     #[serde(default)]
     pub reference_area: ReferenceArea,
+    /// A relaxation stage before the protocol: `None` (the default) or
+    /// `Acceptances(n)` / `Proposals(n)` of the start state under this
+    /// scenario's mechanics with fate off and the boundary held still
+    /// ([`crate::relaxation`]). Left out of the resolved scenario at its
+    /// default, so that the digest of a scenario without it is unchanged.
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub relaxation: Relaxation,
     /// Measurements (default none).
     #[serde(default)]
     pub observers: Vec<PluginRef>,
@@ -187,6 +194,45 @@ pub enum Initial {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         phantoms: Option<PhantomFill>,
     },
+}
+
+/// The relaxation stage (scenario field `relaxation`; see [`crate::relaxation`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Relaxation {
+    /// No relaxation: the protocol starts from the start state as it is.
+    #[default]
+    None,
+    /// Relax for this many accepted configurations (at most
+    /// `stop.max_iterations` proposals), ≥ 1.
+    Acceptances(u64),
+    /// Relax for this many proposals, accepted or not, ≥ 1.
+    Proposals(u64),
+}
+
+impl Relaxation {
+    /// The name a scenario writes, with its count: `None`, `Acceptances(10000)`.
+    pub fn label(self) -> String {
+        match self {
+            Relaxation::None => "None".to_string(),
+            Relaxation::Acceptances(n) => format!("Acceptances({n})"),
+            Relaxation::Proposals(n) => format!("Proposals({n})"),
+        }
+    }
+
+    /// The option written `text` (`None`, `Acceptances(<n>)`, `Proposals(<n>)`).
+    pub fn from_label(text: &str) -> Option<Relaxation> {
+        let text = text.trim();
+        if text == "None" {
+            return Some(Relaxation::None);
+        }
+        let (name, rest) = text.split_once('(')?;
+        let n: u64 = rest.strip_suffix(')')?.trim().replace('_', "").parse().ok()?;
+        match name.trim() {
+            "Acceptances" => Some(Relaxation::Acceptances(n)),
+            "Proposals" => Some(Relaxation::Proposals(n)),
+            _ => None,
+        }
+    }
 }
 
 /// Monte Carlo parameters (see `tessera_core::engine::MonteCarloConfig`).

@@ -184,6 +184,9 @@ impl Scenario {
         for msg in self.fate_cycle.problems() {
             push("fate_cycle".into(), msg);
         }
+        for msg in self.relaxation_problems() {
+            push("relaxation".into(), msg);
+        }
         if let MeansSpec::Values {
             area,
             perimeter,

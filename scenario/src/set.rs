@@ -8,7 +8,9 @@
 //! engine's `monte_carlo.tessellation` (`spade`, `kinetic`) and
 //! `monte_carlo.pick` (`uniform`, `sweep`), and
 //! `reference_means` (`FromInitial`, or `FromState(<path>)` with the path
-//! relative to the scenario's directory). `cell_types.*.<field>` sets the
+//! relative to the scenario's directory), and `relaxation` (`None`,
+//! `Acceptances(<n>)`, `Proposals(<n>)`; only where the scenario starts from
+//! a state file). `cell_types.*.<field>` sets the
 //! field of every cell type that is not a phantom (one adhesion for the two
 //! types of a sorting scenario).
 //!
@@ -16,7 +18,7 @@
 //! value is valid (a plugin parameter that exists, a temperature > 0) is
 //! [`Scenario::resolve`]'s business, which reports it with the same path.
 
-use crate::model::{Initial, MeansSpec, PluginRef, Scenario, Scheme, TypeAssignment};
+use crate::model::{Initial, MeansSpec, PluginRef, Relaxation, Scenario, Scheme, TypeAssignment};
 use tessera_core::engine::{PickOrder, ReferenceArea};
 use tessera_core::fate::{FateClock, FateDraw};
 use tessera_core::geometry::TessellationKind;
@@ -111,6 +113,22 @@ fn means(v: &ParamValue, path: &str) -> Result<MeansSpec, SetError> {
     }
 }
 
+/// `relaxation` by name: `None`, `Acceptances(<n>)` or `Proposals(<n>)`.
+fn relaxation(v: &ParamValue, path: &str) -> Result<Relaxation, SetError> {
+    let bad = |got: String| {
+        SetError::BadValue(format!(
+            "`{path}` takes `None`, `Acceptances(<n>)` or `Proposals(<n>)` (n a whole number ≥ 1), got {got}"
+        ))
+    };
+    match v {
+        ParamValue::Name(n) => match Relaxation::from_label(n) {
+            Some(Relaxation::Acceptances(0) | Relaxation::Proposals(0)) | None => Err(bad(format!("`{n}`"))),
+            Some(r) => Ok(r),
+        },
+        ParamValue::Number(x) => Err(bad(format!("the number {x}"))),
+    }
+}
+
 const SECTIONS: &[&str] = &[
     "seed",
     "cell_types.<name>.<field>",
@@ -121,6 +139,7 @@ const SECTIONS: &[&str] = &[
     "reference_area",
     "reference_means",
     "reference_means.<field>",
+    "relaxation",
     "stop.<field>",
     "output.<field>",
     "boundary.name",
@@ -283,6 +302,15 @@ impl Scenario {
             }
             ["reference_means"] => {
                 self.reference_means = means(v, path)?;
+                Ok(PathKind::Choice)
+            }
+            ["relaxation"] => {
+                if matches!(self.initial, Initial::Random { .. }) {
+                    return Err(SetError::NoSuchPath(format!(
+                        "`{path}`: the scenario starts from a random placement; a relaxation relaxes a start state (`initial: FromState`)"
+                    )));
+                }
+                self.relaxation = relaxation(v, path)?;
                 Ok(PathKind::Choice)
             }
             ["fate_cycle", field] => {

@@ -37,6 +37,7 @@ mod python_page;
 mod quantities;
 mod readings;
 mod reference;
+mod relaxation;
 mod reproduce;
 mod rheology;
 mod slurm;

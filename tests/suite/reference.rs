@@ -15,7 +15,7 @@ use tessera_scenario::catalog;
 use tessera_scenario::fields::{FieldDoc, FIELDS};
 use tessera_scenario::{
     parse_str, ConvergenceSpec, Initial, MeansSpec, MonteCarlo, OutputOptions, ParamMap, PhantomFill,
-    PluginRef, ReferenceArea, Scenario, Scheme, Stop, TypeAssignment, TypeSpec,
+    PluginRef, ReferenceArea, Relaxation, Scenario, Scheme, Stop, TypeAssignment, TypeSpec,
 };
 
 // ---------------------------------------------------------------------------
@@ -132,6 +132,9 @@ fn maximal(initial: Initial, scheme: Scheme, means: MeansSpec, readings: Reading
         },
         reference_means: means,
         reference_area,
+        // Not the default `None`, which is left out when serialised;
+        // `maximal_scenarios` gives one scenario `Proposals`.
+        relaxation: Relaxation::Acceptances(1),
         observers: vec![PluginRef::builtin("population")],
         monte_carlo: MonteCarlo {
             temperature: 1.0,
@@ -219,8 +222,13 @@ fn maximal_scenarios() -> Vec<Scenario> {
             ),
         ),
     ];
+    let mut all = all;
+    all[1].relaxation = Relaxation::Proposals(1);
     // Exhaustive matches: a new alternative does not compile until it is added above.
     for s in &all {
+        match s.relaxation {
+            Relaxation::None | Relaxation::Acceptances(_) | Relaxation::Proposals(_) => {}
+        }
         match &s.initial {
             Initial::Random { .. } => {}
             Initial::FromState { types, .. } => match types {
