@@ -406,7 +406,12 @@ fn campaign_plan(sweep: &SweepFile, c: &file::Campaign, sweep_dir: &Path, column
             "// Point {id} of the sweep `{}`: a reproduction of the paper with these edits.\n\
              // Rerun it with `tessera {}`.\n{body}\n",
             sweep.name,
-            point.args(Path::new("DIR")).join(" ")
+            point
+                .args(Path::new("DIR"))
+                .iter()
+                .map(|a| shell_quoted(a))
+                .collect::<Vec<_>>()
+                .join(" ")
         ));
         points.push(Point { id, values });
     }
@@ -855,5 +860,47 @@ fn absolutize(s: &mut Scenario, base_dir: &Path) {
         if let Some(lib) = &mut p.path {
             abs(lib);
         }
+    }
+}
+
+/// `arg` as a POSIX shell reads it back: as it is when it holds nothing the
+/// shell would interpret, else in single quotes (`'relaxation=Acceptances(10000)'`,
+/// `'cell_types.*.adhesion=30'`), so that a point's command line can be pasted.
+fn shell_quoted(arg: &str) -> String {
+    let plain = !arg.is_empty()
+        && arg
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "-_./=:,+@%".contains(c));
+    if plain {
+        arg.to_string()
+    } else {
+        format!("'{}'", arg.replace('\'', r"'\''"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::shell_quoted;
+
+    #[test]
+    fn command_lines_quote_what_the_shell_would_read() {
+        assert_eq!(shell_quoted("--set"), "--set");
+        assert_eq!(
+            shell_quoted("monte_carlo.temperature=30.5"),
+            "monte_carlo.temperature=30.5"
+        );
+        assert_eq!(
+            shell_quoted("relaxation=Acceptances(10000)"),
+            "'relaxation=Acceptances(10000)'"
+        );
+        assert_eq!(
+            shell_quoted("cell_types.*.adhesion=30"),
+            "'cell_types.*.adhesion=30'"
+        );
+        assert_eq!(
+            shell_quoted("fate[perimeter].params.p0=x"),
+            "'fate[perimeter].params.p0=x'"
+        );
+        assert_eq!(shell_quoted("it's"), r"'it'\''s'");
     }
 }
