@@ -301,9 +301,10 @@ pub fn run_with(
         plugin_changes: Vec::new(),
     };
     // A stale checkpoint or relaxed state of an earlier run in a --force'd
-    // directory must not be resumed.
+    // directory must not be resumed, nor its relaxation's rows be taken for this run's.
     for stale in [
         files::CHECKPOINT,
+        files::RELAXATION_CSV,
         files::RELAXATION_CHECKPOINT,
         files::RELAXATION_STATE,
     ] {

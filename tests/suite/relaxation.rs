@@ -173,8 +173,13 @@ fn the_protocol_after_the_stage_is_a_run_from_the_relaxed_state() {
             "{f} differs between the relaxed run and a run from its relaxed state"
         );
     }
-    // The option off writes no stage files.
+    // The option off writes no stage files, and a run forced into a
+    // directory that had them leaves none behind.
     assert!(!b.join("relaxation.csv").exists() && !b.join("relaxation.state.json").exists());
+    let forced = dir.join("forced");
+    run(&scenario(RELAX, &shipped_start()), &forced);
+    run(&scenario("None", &from_relaxed), &forced);
+    assert!(!forced.join("relaxation.csv").exists() && !forced.join("relaxation.state.json").exists());
     // And the stage matters: without it the protocol is another run.
     let c = dir.join("c");
     run(&scenario("None", &shipped_start()), &c);
