@@ -304,3 +304,18 @@ fn bad_relaxations_are_refused_with_their_position_and_set_reaches_only_state_st
         Err(SetError::NoSuchPath(_))
     ));
 }
+
+#[test]
+fn a_relaxation_of_proposals_counts_proposals() {
+    let dir = tmp("proposals");
+    let text = scenario("Proposals(500)", &shipped_start()).replace("Some(600)", "Some(50)");
+    run(&text, &dir);
+    let (h, rows) = csv(&dir.join("relaxation.csv"));
+    let last = rows.last().unwrap();
+    assert_eq!(last[column(&h, "iteration")], 500.0);
+    let accepted = last[column(&h, "acceptances")];
+    // Acceptance ratios here are 0.2–0.3 (the first probe of this scenario).
+    assert!(accepted > 0.0 && accepted < 500.0, "{accepted}");
+    let relaxed = tessera_scenario::read_state(&dir.join("relaxation.state.json")).unwrap();
+    assert_eq!((relaxed.iterations, relaxed.acceptances as f64), (500, accepted));
+}
