@@ -101,7 +101,7 @@ pub fn run(a: &ReproduceArgs) -> ExitCode {
     let taken = if a.executor == Executor::Slurm {
         on_slurm(&mut cfg, &a.slurm)
     } else {
-        take_local(&cfg)
+        take_local(&cfg, &a.slurm)
     };
     let _lock = match taken {
         Ok(lock) => lock,
@@ -150,8 +150,12 @@ pub fn run(a: &ReproduceArgs) -> ExitCode {
 
 /// Every problem of `cfg` first (nothing created), then the output
 /// directory checked, created and locked for this process.
-fn take_local(cfg: &tessera_campaign::reproduce::Config) -> Result<DirLock, ExitCode> {
-    let problems = tessera_campaign::reproduce::check(cfg);
+fn take_local(
+    cfg: &tessera_campaign::reproduce::Config,
+    slurm: &crate::sweep_slurm::SlurmArgs,
+) -> Result<DirLock, ExitCode> {
+    let mut problems = crate::sweep_slurm::local_problems(slurm);
+    problems.extend(tessera_campaign::reproduce::check(cfg));
     if !problems.is_empty() {
         return Err(fail_all(&problems));
     }

@@ -182,9 +182,7 @@ fn prepare(args: &SweepArgs) -> Result<(Plan, PathBuf, tessera_report::lock::Dir
     if args.jobs == Some(0) {
         problems.push("--jobs must be ≥ 1".to_string());
     }
-    if args.executor == Executor::Slurm {
-        problems.extend(crate::sweep_slurm::check(&args.slurm));
-    }
+    problems.extend(crate::sweep_slurm::check_for(args.executor, &args.slurm));
     if !problems.is_empty() {
         // Before anything is planned or written: no directory is created.
         return Err(crate::fail_all(&problems));

@@ -72,6 +72,39 @@ pub fn check(a: &SlurmArgs) -> Vec<String> {
     problems
 }
 
+/// The Slurm flags given without `--executor slurm`, one problem each: the
+/// local executor would ignore them, and a `--dry-run` that runs everything
+/// is the opposite of what was asked.
+pub fn local_problems(a: &SlurmArgs) -> Vec<String> {
+    let given = [
+        ("--partition", a.partition.is_some()),
+        ("--account", a.account.is_some()),
+        ("--time", a.time.is_some()),
+        ("--throttle", a.throttle.is_some()),
+        ("--cpus-per-task", a.cpus_per_task != 1),
+        ("--dry-run", a.dry_run),
+        ("--poll", a.poll != 10.0),
+    ];
+    given
+        .iter()
+        .filter(|(_, g)| *g)
+        .map(|(flag, _)| {
+            format!(
+                "{flag} is a flag of the Slurm executor: add `--executor slurm`, or leave it out to run here"
+            )
+        })
+        .collect()
+}
+
+/// Every problem with the Slurm flags for `executor`: [`check`] on Slurm,
+/// [`local_problems`] on this machine.
+pub fn check_for(executor: crate::sweep::Executor, a: &SlurmArgs) -> Vec<String> {
+    match executor {
+        crate::sweep::Executor::Slurm => check(a),
+        crate::sweep::Executor::Local => local_problems(a),
+    }
+}
+
 /// The options the flags give (the time estimate is the caller's).
 fn options(name: &str, tessera: std::path::PathBuf, a: &SlurmArgs) -> SlurmOptions {
     let mut options = SlurmOptions::new(name, tessera);

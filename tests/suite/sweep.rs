@@ -444,6 +444,45 @@ fn the_local_executor_honours_slurm_cpus_per_task() {
     assert!(err.contains("= 2 runs, 1 at a time"), "{err}");
 }
 
+/// The Slurm executor's flags without `--executor slurm` are refused before
+/// anything runs or is created (exit 2, every such flag named): a local
+/// `--dry-run` used to run the whole campaign. The same for `reproduce` and
+/// `rheology`, which share the flags.
+#[test]
+fn slurm_flags_without_the_slurm_executor_are_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = sweep_file(tmp.path(), "local", "List([10.0])", 1);
+    let out = tmp.path().join("out");
+    let (f, o) = (file.to_str().unwrap(), out.to_str().unwrap());
+    for args in [
+        vec!["sweep", f, "--out", o, "--dry-run", "--time", "5"],
+        vec!["reproduce", "--tiny", "--out", o, "--dry-run", "--time", "5"],
+        vec![
+            "rheology",
+            "table",
+            "--quick",
+            "--out",
+            o,
+            "--dry-run",
+            "--time",
+            "5",
+        ],
+    ] {
+        let r = tessera(&args);
+        let t = text(&r);
+        assert_eq!(r.status.code(), Some(2), "{args:?}: {t}");
+        for flag in ["--dry-run", "--time"] {
+            assert!(
+                t.contains(&format!(
+                    "{flag} is a flag of the Slurm executor: add `--executor slurm`"
+                )),
+                "{args:?}: {t}"
+            );
+        }
+        assert!(!out.exists(), "{args:?} created {}", out.display());
+    }
+}
+
 /// While a sweep runs, its directory is its own: a second sweep into it and
 /// a `--resume` of it are refused as in use (exit 2); the lock goes with the
 /// sweep. Its log has a line about every 30 s (here 0.2 s) between the
