@@ -19,7 +19,7 @@
 use crate::boundary::{Boundary, BoundaryContext};
 use crate::cell::{CellRecord, CellType, Mechanics};
 use crate::energy::{EnergyContext, EnergyTerm};
-use crate::geometry::{CellId, MoveError, Polygon, Tessellation, TessellationKind, Vec2};
+use crate::geometry::{CellId, MoveError, Polygon, Proposal, Tessellation, TessellationKind, Vec2};
 use crate::quantity::{self, Quantities, QuantityCounts};
 use crate::SimRng;
 use rand::RngExt;
@@ -821,8 +821,15 @@ impl Engine {
             }
             self.moves.push((id, new));
         }
-        match self.tess.move_cells(&self.moves) {
-            Ok(()) => {}
+        let made = if m == 1 && !self.full_rebuild {
+            let (id, new) = self.moves[0];
+            self.tess.propose_move(id, new)
+        } else {
+            self.tess.move_cells(&self.moves).map(|()| Proposal::Moved)
+        };
+        match made {
+            Ok(Proposal::Previewed) => return self.decide_preview(),
+            Ok(Proposal::Moved) => {}
             Err(MoveError::Coincident { .. }) => return Outcome::RejectedCoincident,
             Err(_) => return Outcome::RejectedOutside,
         }
@@ -861,14 +868,7 @@ impl Engine {
             self.energies[id as usize] = new_e;
             delta += new_e - old_e;
         }
-        let accept = if !delta.is_finite() {
-            None
-        } else if delta <= 0.0 {
-            Some(true)
-        } else {
-            let u: f64 = self.rng.random();
-            Some(u < (-delta / self.cfg.temperature).exp())
-        };
+        let accept = self.metropolis(delta);
         if accept == Some(true) {
             self.tess.commit();
             self.total += delta;
@@ -890,6 +890,59 @@ impl Engine {
                 Outcome::RejectedDegenerate
             } else {
                 Outcome::RejectedMetropolis
+            }
+        }
+    }
+
+    /// The Metropolis decision for an energy change `delta` (ε): `None` if
+    /// it is not finite, accepted at once if it does not rise, else with
+    /// probability `exp(−ΔE/T)` (one uniform draw).
+    fn metropolis(&mut self, delta: f64) -> Option<bool> {
+        if !delta.is_finite() {
+            None
+        } else if delta <= 0.0 {
+            Some(true)
+        } else {
+            let u: f64 = self.rng.random();
+            Some(u < (-delta / self.cfg.temperature).exp())
+        }
+    }
+
+    /// Decides a previewed single-cell move ([`Tessellation::propose_move`])
+    /// before anything is written: the changed cells' energies from the
+    /// preview's polygons, ascending by id (the order, values and draws of
+    /// the transactional path, so the chain is bit for bit the same), and
+    /// only an accepted move is written. A rejected one leaves nothing to undo.
+    fn decide_preview(&mut self) -> Outcome {
+        self.saved.clear();
+        let mut delta = 0.0;
+        for (id, g) in self.tess.preview() {
+            let ctx = EnergyContext::new(*id, g, &self.mechanics, self.reference_area);
+            let new_e: f64 = self.terms.iter().map(|t| t.cell_energy(&ctx)).sum();
+            delta += new_e - self.energies[*id as usize];
+            self.saved.push((*id, new_e));
+        }
+        match self.metropolis(delta) {
+            Some(true) => {
+                self.tess.apply_preview();
+                let keep_c = self.keeps_centroids();
+                for k in 0..self.saved.len() {
+                    let (id, e) = self.saved[k];
+                    self.energies[id as usize] = e;
+                    if keep_c {
+                        self.update_centroid(id);
+                    }
+                    if self.keeps_term_energies() {
+                        self.update_term_energies(id);
+                    }
+                }
+                self.total += delta;
+                Outcome::Accepted
+            }
+            Some(false) => Outcome::RejectedMetropolis,
+            None => {
+                self.check_terms();
+                Outcome::RejectedDegenerate
             }
         }
     }

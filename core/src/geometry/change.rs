@@ -6,6 +6,19 @@ use super::polygon::Polygon;
 use super::vec2::Vec2;
 use super::CellId;
 
+/// How [`Tessellation::propose_move`](super::Tessellation::propose_move) went.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Proposal {
+    /// Nothing changed; [`Tessellation::preview`](super::Tessellation::preview)
+    /// holds the new polygons and
+    /// [`Tessellation::apply_preview`](super::Tessellation::apply_preview)
+    /// writes them.
+    Previewed,
+    /// The move was made as `move_cells` makes it: a transaction is open
+    /// (commit or revert it).
+    Moved,
+}
+
 /// Why a change to the tessellation was refused. On error nothing changed.
 #[derive(thiserror::Error, Debug, Clone, PartialEq)]
 pub enum MoveError {

@@ -25,7 +25,7 @@ mod mesh;
 mod tests;
 mod wire;
 
-use super::change::{check_generators, KineticCounts, MoveCounts, MoveError};
+use super::change::{check_generators, KineticCounts, MoveCounts, MoveError, Proposal};
 use super::clip::{clip_cell_with, voronoi_direct, ClipScratch};
 use super::polygon::Polygon;
 use super::vec2::Vec2;
@@ -59,6 +59,28 @@ enum Undo {
     Domain(Polygon),
     /// The mesh was replaced; this is the old one, with its journal.
     Mesh(Box<Mesh>),
+}
+
+/// A single move decided before it is written ([`KineticTessellation::preview_move`]):
+/// the moved slot and its target, its star triangles and their new
+/// circumcentres, and the new polygons of the cells that change (the moved
+/// cell and its neighbours), ascending by id. The buffers are kept from one
+/// proposal to the next, so a proposal allocates nothing once they have
+/// grown to the largest star.
+#[derive(Clone, Debug, Default)]
+struct Preview {
+    /// Whether the buffers hold a move not yet written or dropped.
+    ready: bool,
+    v: u32,
+    q: Vec2,
+    tris: Vec<u32>,
+    cc: Vec<Vec2>,
+    /// The first `len` entries are the new polygons; the rest are spare buffers.
+    cells: Vec<(CellId, CellGeometry)>,
+    slots: Vec<u32>,
+    /// Per cell: the edge a patch centred on, or `NIL` (computed whole).
+    patched: Vec<u32>,
+    len: usize,
 }
 
 /// The kinetic tessellation (see the module documentation).
@@ -97,6 +119,7 @@ pub(crate) struct KineticTessellation {
     vbuf: Vec<u32>,
     moved: Vec<u32>,
     counts: KineticCounts,
+    preview: Preview,
     /// Why a decoded tessellation was refused (it is then empty).
     invalid: Option<String>,
     /// Cells inserted or removed since the slots were last laid out along
@@ -197,6 +220,7 @@ impl KineticTessellation {
             vbuf: Vec::new(),
             moved: Vec::new(),
             counts: KineticCounts::default(),
+            preview: Preview::default(),
             invalid: None,
             churn: 0,
         }
@@ -376,6 +400,17 @@ impl KineticTessellation {
     }
 
     pub(crate) fn move_cells(&mut self, moves: &[(CellId, Vec2)]) -> Result<(), MoveError> {
+        self.preview.ready = false;
+        self.move_cells_classified(moves, None)
+    }
+
+    /// [`move_cells`](Self::move_cells), the first move already classified
+    /// by [`Mesh::classify_move`] as `first` (if given; nothing changed since).
+    fn move_cells_classified(
+        &mut self,
+        moves: &[(CellId, Vec2)],
+        first: Option<Moved>,
+    ) -> Result<(), MoveError> {
         for &(id, p) in moves {
             if self.slot(id).is_none() {
                 return Err(MoveError::UnknownCell { id });
@@ -386,10 +421,15 @@ impl KineticTessellation {
         let before = self.counts;
         let mut moved = std::mem::take(&mut self.moved);
         moved.clear();
-        for &(id, p) in moves {
+        for (k, &(id, p)) in moves.iter().enumerate() {
             let v = self.index_of[id as usize];
             let here = self.mesh.mark();
-            match self.mesh.move_vertex(v, mesh::mitigate(p)) {
+            let q = mesh::mitigate(p);
+            let made = match first {
+                Some(class) if k == 0 => self.mesh.finish_move(v, q, class),
+                _ => self.mesh.move_vertex(v, q),
+            };
+            match made {
                 Ok(Moved::InPlace) => self.counts.in_place += 1,
                 Ok(Moved::Flipped) => self.counts.flipped += 1,
                 Ok(Moved::Reinserted) => self.counts.reinserted += 1,
@@ -422,7 +462,163 @@ impl KineticTessellation {
         Ok(())
     }
 
+    /// The single move of `id` to `p`, decided before it is written where
+    /// it can be: when the move is certified in place in a convex domain
+    /// and every changed polygon is one the fast paths compute (the moved
+    /// cell straight from the circumcentres or clipped by the walls, each
+    /// neighbour patched or likewise), nothing is changed; the new
+    /// circumcentres and polygons go into the preview (bit for bit what
+    /// [`move_cells`](Self::move_cells) would store), and
+    /// [`apply_preview`](Self::apply_preview) writes them. Otherwise the
+    /// move is made as `move_cells` makes it, reusing the classification.
+    /// Errors as `move_cells`, with nothing changed.
+    pub(crate) fn propose_move(&mut self, id: CellId, p: Vec2) -> Result<Proposal, MoveError> {
+        self.preview.ready = false;
+        let Some(v) = self.slot(id) else {
+            return Err(MoveError::UnknownCell { id });
+        };
+        self.check_target(id, p)?;
+        let q = mesh::mitigate(p);
+        if self.mesh.pos[v as usize] == q {
+            return self
+                .move_cells_classified(&[(id, p)], None)
+                .map(|()| Proposal::Moved);
+        }
+        let class = self.mesh.classify_move(v, q);
+        let ok = class == Moved::InPlace
+            && self.domain.is_convex()
+            && self.journal.is_empty()
+            && !self.mesh.is_dirty()
+            && self.preview_in_place(id, v, q);
+        if ok {
+            self.counts.in_place += 1;
+            self.preview.ready = true;
+            return Ok(Proposal::Previewed);
+        }
+        self.move_cells_classified(&[(id, p)], Some(class))
+            .map(|()| Proposal::Moved)
+    }
+
+    /// Computes the preview of the certified in-place move of slot `v`
+    /// (cell `id`) to `q` (the star is [`Mesh::star`]); `false` if a
+    /// polygon needs more than the fast paths.
+    fn preview_in_place(&mut self, id: CellId, v: u32, q: Vec2) -> bool {
+        let KineticTessellation {
+            domain,
+            mesh,
+            vid,
+            geom,
+            scratch,
+            preview: pv,
+            ..
+        } = self;
+        let star = mesh.star();
+        pv.tris.clear();
+        pv.cc.clear();
+        for &r in star.iter() {
+            let t = mesh::rt(r);
+            pv.tris.push(t as u32);
+            pv.cc.push(mesh.circumcentre_at(t, v, q));
+        }
+        let at = cell::Displaced {
+            mesh,
+            v,
+            q,
+            tris: &pv.tris,
+            cc: &pv.cc,
+        };
+        pv.len = 0;
+        pv.slots.clear();
+        let next = |pv_cells: &mut Vec<(CellId, CellGeometry)>, len: &mut usize, cid: CellId| {
+            if *len == pv_cells.len() {
+                pv_cells.push((cid, CellGeometry::default()));
+            }
+            pv_cells[*len].0 = cid;
+            *len += 1;
+            *len - 1
+        };
+        let k0 = next(&mut pv.cells, &mut pv.len, id);
+        pv.slots.push(v);
+        pv.patched.clear();
+        pv.patched.push(NIL);
+        let fast = |out: &mut CellGeometry, scratch: &mut ClipScratch, x: u32| {
+            cell::direct(mesh, &at, vid, domain, x, out)
+                || cell::wall_clipped(mesh, &at, vid, domain, scratch, x, out)
+        };
+        if !fast(&mut pv.cells[k0].1, scratch, v) {
+            return false;
+        }
+        let d = star.len();
+        let slot_id = |x: u32| if x < SENTINELS { NIL } else { vid[x as usize] };
+        for k in 0..d {
+            let j = mesh.link_a(star[k]);
+            if j < SENTINELS {
+                continue;
+            }
+            let km = if k == 0 { d - 1 } else { k - 1 };
+            let around = [slot_id(mesh.link_b(star[k])), id, slot_id(mesh.link_a(star[km]))];
+            let kj = next(&mut pv.cells, &mut pv.len, vid[j as usize]);
+            pv.slots.push(j);
+            let out = &mut pv.cells[kj].1;
+            copy_geometry(&geom[j as usize], out);
+            match cell::patch(domain, out, around, pv.cc[k], pv.cc[km]) {
+                Some(u) => pv.patched.push(u.edge() as u32),
+                None if fast(out, scratch, j) => pv.patched.push(NIL),
+                None => return false,
+            }
+        }
+        // Ascending ids, the order in which the engine sums the changes.
+        for k in 1..pv.len {
+            let mut i = k;
+            while i > 0 && pv.cells[i - 1].0 > pv.cells[i].0 {
+                pv.cells.swap(i - 1, i);
+                pv.slots.swap(i - 1, i);
+                pv.patched.swap(i - 1, i);
+                i -= 1;
+            }
+        }
+        pv.v = v;
+        pv.q = q;
+        true
+    }
+
+    /// The polygons of the previewed move (ascending ids; empty if none).
+    pub(crate) fn preview(&self) -> &[(CellId, CellGeometry)] {
+        if self.preview.ready {
+            &self.preview.cells[..self.preview.len]
+        } else {
+            &[]
+        }
+    }
+
+    /// Writes the previewed move: the generator, its star's circumcentres
+    /// and the changed polygons (each copied into the cell's own buffer,
+    /// kept within two edges of its polygon). Committed at once: there is
+    /// nothing to revert.
+    pub(crate) fn apply_preview(&mut self) {
+        let pv = &mut self.preview;
+        if !std::mem::take(&mut pv.ready) {
+            return;
+        }
+        self.mesh.place(pv.v, pv.q, &pv.tris, &pv.cc);
+        for (k, &slot) in pv.slots.iter().enumerate() {
+            let to = &mut self.geom[slot as usize];
+            let from = &pv.cells[k].1;
+            match pv.patched[k] {
+                // A patch changed three edges, the area and the perimeter.
+                NIL => {
+                    to.edges.clear();
+                    to.edges.reserve_exact(from.edges.len());
+                    copy_geometry(from, to);
+                    trim(&mut to.edges);
+                }
+                e => cell::PatchUndo::copy_patch(e as usize, from, to),
+            }
+        }
+    }
+
     pub(crate) fn insert_cell(&mut self, id: CellId, pos: Vec2) -> Result<(), MoveError> {
+        self.preview.ready = false;
         if self.slot(id).is_some() {
             return Err(MoveError::DuplicateId { id });
         }
@@ -468,6 +664,7 @@ impl KineticTessellation {
     }
 
     pub(crate) fn remove_cell(&mut self, id: CellId) -> Result<(), MoveError> {
+        self.preview.ready = false;
         let Some(v) = self.slot(id) else {
             return Err(MoveError::UnknownCell { id });
         };
@@ -540,6 +737,7 @@ impl KineticTessellation {
     }
 
     pub(crate) fn commit(&mut self) {
+        self.preview.ready = false;
         self.mesh.commit();
         self.journal.clear();
         for u in self.gjournal.drain(..) {
@@ -561,6 +759,7 @@ impl KineticTessellation {
     /// transactions only; [`commit`](Self::commit) calls it when a quarter
     /// of the cells were inserted or removed since the last time.
     pub(crate) fn relayout(&mut self) {
+        self.preview.ready = false;
         self.churn = 0;
         let nv = self.vid.len();
         let mut live: Vec<u32> = (SENTINELS..nv as u32)
@@ -595,6 +794,7 @@ impl KineticTessellation {
     }
 
     pub(crate) fn revert(&mut self) {
+        self.preview.ready = false;
         while let Some(u) = self.gjournal.pop() {
             match u {
                 GeomUndo::Whole(v, g) => {
@@ -624,6 +824,7 @@ impl KineticTessellation {
     }
 
     pub(crate) fn set_domain(&mut self, domain: Polygon) -> Result<(), MoveError> {
+        self.preview.ready = false;
         for &id in &self.ids {
             let p = self.mesh.pos[self.index_of[id as usize] as usize];
             if !domain.contains(p) {
@@ -641,6 +842,7 @@ impl KineticTessellation {
     }
 
     pub(crate) fn rebuild(&mut self) {
+        self.preview.ready = false;
         self.replace_mesh(None);
         self.update_all();
     }
@@ -818,10 +1020,7 @@ impl KineticTessellation {
         self.compute_polygon(v);
         // Keep the edge buffer close to its polygon (the clipping paths
         // grow it by doubling; the direct one by one edge at a time).
-        let edges = &mut self.geom[v as usize].edges;
-        if edges.capacity() > edges.len() + 2 {
-            edges.shrink_to(edges.len() + 1);
-        }
+        trim(&mut self.geom[v as usize].edges);
     }
 
     fn compute_polygon(&mut self, v: u32) {
@@ -838,10 +1037,10 @@ impl KineticTessellation {
         let out = &mut geom[v as usize];
         let site = mesh.pos[v as usize];
         if domain.is_convex() {
-            if cell::direct(mesh, vid, domain, v, out) {
+            if cell::direct(mesh, mesh, vid, domain, v, out) {
                 return;
             }
-            if cell::wall_clipped(mesh, vid, domain, scratch, v, out) {
+            if cell::wall_clipped(mesh, mesh, vid, domain, scratch, v, out) {
                 return;
             }
         }
@@ -860,6 +1059,14 @@ impl KineticTessellation {
             return;
         }
         clip_cell_with(scratch, domain, site, nbuf.iter().copied(), out);
+    }
+}
+
+/// Keeps an edge buffer within two edges of its polygon.
+#[inline]
+fn trim(edges: &mut Vec<super::Edge>) {
+    if edges.capacity() > edges.len() + 2 {
+        edges.shrink_to(edges.len() + 1);
     }
 }
 

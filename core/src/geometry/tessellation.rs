@@ -1,7 +1,7 @@
 //! The incrementally updated, domain-clipped Voronoi tessellation: one
 //! interface over the triangulation backends.
 
-use super::change::{KineticCounts, MoveCounts, MoveError};
+use super::change::{KineticCounts, MoveCounts, MoveError, Proposal};
 use super::kinetic::KineticTessellation;
 use super::polygon::Polygon;
 use super::spade_tess::SpadeTessellation;
@@ -207,6 +207,40 @@ impl Tessellation {
     /// same call is [`MoveError::Coincident`].
     pub fn move_cells(&mut self, moves: &[(CellId, Vec2)]) -> Result<(), MoveError> {
         each!(mut self, t => t.move_cells(moves))
+    }
+
+    /// The single move of `id` to `p` (µm), decided before it is written
+    /// where it can be. With the kinetic backend, a move certified in place
+    /// in a convex domain whose changed polygons all come from the fast
+    /// paths changes nothing: [`Proposal::Previewed`], the new polygons are
+    /// in [`preview`](Self::preview), [`apply_preview`](Self::apply_preview)
+    /// writes the move (committed at once), and any other change drops it.
+    /// Otherwise (always with spade) the move is made as
+    /// [`move_cells`](Self::move_cells) makes it: [`Proposal::Moved`], commit
+    /// or revert. Either way the stored result is bit for bit the same.
+    /// Errors, with nothing changed, as `move_cells` does.
+    pub fn propose_move(&mut self, id: CellId, p: Vec2) -> Result<Proposal, MoveError> {
+        match &mut self.inner {
+            Inner::Spade(t) => t.move_cells(&[(id, p)]).map(|()| Proposal::Moved),
+            Inner::Kinetic(t) => t.propose_move(id, p),
+        }
+    }
+
+    /// The new polygons of the previewed move, ascending by id: the moved
+    /// cell and every neighbour whose polygon changes (empty when no preview
+    /// is held).
+    pub fn preview(&self) -> &[(CellId, CellGeometry)] {
+        match &self.inner {
+            Inner::Spade(_) => &[],
+            Inner::Kinetic(t) => t.preview(),
+        }
+    }
+
+    /// Writes the previewed move, if one is held, and commits it.
+    pub fn apply_preview(&mut self) {
+        if let Inner::Kinetic(t) = &mut self.inner {
+            t.apply_preview();
+        }
     }
 
     /// How the moves made so far went (see [`MoveCounts`]).

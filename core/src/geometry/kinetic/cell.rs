@@ -6,6 +6,53 @@ use super::mesh::{rt, Mesh, NIL, SENTINELS};
 use crate::geometry::clip::{clip_ring_by_walls, vertex_inside, ClipScratch, RingVertex, EDGE_TOL};
 use crate::geometry::{CellGeometry, CellId, Edge, Neighbor, Polygon, Vec2};
 
+/// Where a polygon computation reads the circumcentres (by triangle) and
+/// the generator positions (by vertex slot): the mesh itself, or the mesh
+/// with one vertex displaced ([`Displaced`]) before the move is written.
+pub(super) trait Points {
+    fn cc(&self, t: usize) -> Vec2;
+    fn pos(&self, v: u32) -> Vec2;
+}
+
+impl Points for Mesh {
+    #[inline(always)]
+    fn cc(&self, t: usize) -> Vec2 {
+        self.cc[t]
+    }
+    #[inline(always)]
+    fn pos(&self, v: u32) -> Vec2 {
+        self.pos[v as usize]
+    }
+}
+
+/// The mesh with vertex `v` at `q` and the triangles `tris` (its star)
+/// with the circumcentres `cc`: what a certified in-place move would write.
+pub(super) struct Displaced<'a> {
+    pub(super) mesh: &'a Mesh,
+    pub(super) v: u32,
+    pub(super) q: Vec2,
+    pub(super) tris: &'a [u32],
+    pub(super) cc: &'a [Vec2],
+}
+
+impl Points for Displaced<'_> {
+    #[inline(always)]
+    fn cc(&self, t: usize) -> Vec2 {
+        match self.tris.iter().position(|&x| x as usize == t) {
+            Some(k) => self.cc[k],
+            None => self.mesh.cc[t],
+        }
+    }
+    #[inline(always)]
+    fn pos(&self, v: u32) -> Vec2 {
+        if v == self.v {
+            self.q
+        } else {
+            self.mesh.pos[v as usize]
+        }
+    }
+}
+
 /// Whether `c` lies strictly inside the convex `domain` (as
 /// [`vertex_inside`] decides), with the rectangle's four comparisons
 /// written out.
@@ -30,13 +77,20 @@ fn strictly_inside(domain: &Polygon, lo: Vec2, hi: Vec2, c: Vec2) -> bool {
 /// A = \tfrac12 \sum_k (\mathbf c_k - \mathbf c_0) \times (\mathbf c_{k+1} - \mathbf c_0),
 /// \qquad P = \sum_k |\mathbf c_{k+1} - \mathbf c_k|
 /// ```
-pub(super) fn direct(mesh: &Mesh, vid: &[CellId], domain: &Polygon, v: u32, out: &mut CellGeometry) -> bool {
+pub(super) fn direct(
+    mesh: &Mesh,
+    at: &impl Points,
+    vid: &[CellId],
+    domain: &Polygon,
+    v: u32,
+    out: &mut CellGeometry,
+) -> bool {
     let (lo, hi) = domain.bounding_box();
     let inside = |c| strictly_inside(domain, lo, hi, c);
     let tol = EDGE_TOL * domain.scale();
     out.edges.clear();
     let r0 = mesh.vtri[v as usize];
-    let c0 = mesh.cc[rt(r0)];
+    let c0 = at.cc(rt(r0));
     if !inside(c0) {
         return false;
     }
@@ -48,7 +102,7 @@ pub(super) fn direct(mesh: &Mesh, vid: &[CellId], domain: &Polygon, v: u32, out:
             return false;
         }
         let rn = mesh.ccw(r);
-        let cb = mesh.cc[rt(rn)];
+        let cb = at.cc(rt(rn));
         if rn != r0 && !inside(cb) {
             return false;
         }
@@ -84,6 +138,7 @@ pub(super) fn direct(mesh: &Mesh, vid: &[CellId], domain: &Polygon, v: u32, out:
 /// exact arithmetic; the caller then clips the domain in full).
 pub(super) fn wall_clipped(
     mesh: &Mesh,
+    at: &impl Points,
     vid: &[CellId],
     domain: &Polygon,
     scratch: &mut ClipScratch,
@@ -98,7 +153,7 @@ pub(super) fn wall_clipped(
         Vec2::new(f64::NEG_INFINITY, f64::NEG_INFINITY),
     );
     loop {
-        let c = mesh.cc[rt(r)];
+        let c = at.cc(rt(r));
         if !c.is_finite() {
             return false;
         }
@@ -109,7 +164,7 @@ pub(super) fn wall_clipped(
         ring.push(RingVertex {
             p: c,
             label: Neighbor::Cell(id),
-            gen: mesh.pos[b as usize],
+            gen: at.pos(b),
         });
         r = mesh.ccw(r);
         if r == r0 {
@@ -135,7 +190,7 @@ pub(super) fn wall_clipped(
     } else {
         u64::MAX
     };
-    clip_ring_by_walls(scratch, domain, mesh.pos[v as usize], walls, out);
+    clip_ring_by_walls(scratch, domain, at.pos(v), walls, out);
     !out.edges.iter().any(|e| e.neighbor == Neighbor::Cell(NIL))
 }
 
@@ -150,6 +205,25 @@ pub(super) struct PatchUndo {
 }
 
 impl PatchUndo {
+    /// The index of the edge the patch centred on.
+    pub(super) fn edge(&self) -> usize {
+        self.e as usize
+    }
+
+    /// Copies what a patch centred on edge `e` changed (the three edges,
+    /// area and perimeter) from `from`, the patched polygon, to `to`, the
+    /// polygon it was patched from.
+    pub(super) fn copy_patch(e: usize, from: &CellGeometry, to: &mut CellGeometry) {
+        let n = to.edges.len();
+        let ep = if e == 0 { n - 1 } else { e - 1 };
+        let en = if e + 1 == n { 0 } else { e + 1 };
+        to.edges[ep] = from.edges[ep];
+        to.edges[e] = from.edges[e];
+        to.edges[en] = from.edges[en];
+        to.area = from.area;
+        to.perimeter = from.perimeter;
+    }
+
     /// Puts the polygon back as it was before the patch.
     pub(super) fn undo(&self, g: &mut CellGeometry) {
         let n = g.edges.len();

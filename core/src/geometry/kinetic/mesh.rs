@@ -592,23 +592,30 @@ impl Mesh {
     /// ```
     #[inline]
     pub(crate) fn circumcentre_of(&self, t: usize) -> Vec2 {
-        let [a, b, c] = self.tri[t].v.map(|v| self.pos[v as usize]);
-        let (lab, lbc, lca) = ((b - a).norm2(), (c - b).norm2(), (a - c).norm2());
-        let (o, p, q) = if lab <= lbc && lab <= lca {
-            (a, b, c)
-        } else if lbc <= lca {
-            (b, c, a)
-        } else {
-            (c, a, b)
-        };
-        let (p, q) = (p - o, q - o);
-        let d = p.cross(q);
-        if d == 0.0 {
-            return Vec2::new(f64::NAN, f64::NAN);
+        circumcentre(self.tri[t].v.map(|v| self.pos[v as usize]))
+    }
+
+    /// [`Mesh::circumcentre_of`] triangle `t` with vertex `v` at `q`
+    /// (the same arithmetic, so the same bits as after the move).
+    #[inline]
+    pub(crate) fn circumcentre_at(&self, t: usize, v: u32, q: Vec2) -> Vec2 {
+        circumcentre(
+            self.tri[t]
+                .v
+                .map(|x| if x == v { q } else { self.pos[x as usize] }),
+        )
+    }
+
+    /// Writes a certified in-place move outside any transaction: vertex `v`
+    /// at `q` and the circumcentres `cc` of its star triangles `tris`
+    /// (computed by [`Mesh::circumcentre_at`]). Nothing is journaled: the
+    /// caller decided to keep the move before writing it.
+    pub(crate) fn place(&mut self, v: u32, q: Vec2, tris: &[u32], cc: &[Vec2]) {
+        debug_assert!(!self.is_dirty());
+        self.pos[v as usize] = q;
+        for (&t, &c) in tris.iter().zip(cc) {
+            self.cc[t as usize] = c;
         }
-        let s = 0.5 / d;
-        let (pp, qq) = (p.norm2(), q.norm2());
-        o + Vec2::new((q.y * pp - p.y * qq) * s, (p.x * qq - q.x * pp) * s)
     }
 
     // ----- stars -----------------------------------------------------------
@@ -757,57 +764,119 @@ impl Mesh {
 
     // ----- moves -----------------------------------------------------------
 
+    /// Whether `q` lies strictly inside the kernel of the star `star` (every
+    /// star triangle stays counter-clockwise with its centre at `q`).
+    fn in_kernel(&self, star: &[u32], q: Vec2) -> bool {
+        star.iter().all(|&r| {
+            let tv = self.tri[rt(r)].v;
+            orient(q, self.p(tv[next(rc(r))]), self.p(tv[prev(rc(r))])) > 0.0
+        })
+    }
+
+    /// CGAL's `is_delaunay_after_displacement` for the centre of `star`
+    /// moved to `q`: pushes onto `out` each link edge whose far apex and each
+    /// spoke whose far vertex lies strictly inside the new circle.
+    fn failing_edges(&self, star: &[u32], q: Vec2, out: &mut Vec<u32>) {
+        let d = star.len();
+        for k in 0..d {
+            let (t, c) = (rt(star[k]), rc(star[k]));
+            let tv = self.tri[t].v;
+            let (a, b) = (self.p(tv[next(c)]), self.p(tv[prev(c)]));
+            let n = self.tri[t].n[c];
+            if n != NIL && incircle(q, a, b, self.p(self.tri[rt(n)].v[rc(n)])) > 0.0 {
+                out.push(mk(t, c));
+            }
+            let before = self.link_a(star[if k == 0 { d - 1 } else { k - 1 }]);
+            if incircle(q, a, b, self.p(before)) > 0.0 {
+                out.push(mk(t, prev(c)));
+            }
+        }
+    }
+
+    /// Classifies the move of vertex `v` (attached, not a sentinel, not at
+    /// `q`) to `q` without changing the mesh: the star of `v` goes into
+    /// [`Mesh::star`], and for a move that stays in the star's kernel the
+    /// edges that would fail the Delaunay test go on Lawson's stack. Then
+    /// [`Mesh::finish_move`] makes it.
+    pub(crate) fn classify_move(&mut self, v: u32, q: Vec2) -> Moved {
+        let mut star = std::mem::take(&mut self.star);
+        self.star_of(v, &mut star);
+        let class = if !self.in_kernel(&star, q) {
+            Moved::Reinserted
+        } else {
+            let mut stack = std::mem::take(&mut self.stack);
+            stack.clear();
+            self.failing_edges(&star, q, &mut stack);
+            let flips = !stack.is_empty();
+            self.stack = stack;
+            if flips {
+                Moved::Flipped
+            } else {
+                Moved::InPlace
+            }
+        };
+        self.star = star;
+        class
+    }
+
+    /// The star [`Mesh::classify_move`] listed.
+    pub(crate) fn star(&self) -> &[u32] {
+        &self.star
+    }
+
     /// Moves the vertex `v` (attached, not a sentinel) to `q`, which must
     /// lie strictly inside the sentinel square.
     pub(crate) fn move_vertex(&mut self, v: u32, q: Vec2) -> Result<Moved, MeshError> {
         if self.p(v) == q {
             return Ok(Moved::InPlace);
         }
-        let mut star = std::mem::take(&mut self.star);
-        self.star_of(v, &mut star);
-        let kernel = star.iter().all(|&r| {
-            let tv = self.tri[rt(r)].v;
-            orient(q, self.p(tv[next(rc(r))]), self.p(tv[prev(rc(r))])) > 0.0
-        });
-        let result = if kernel {
-            self.set_pos(v, q);
-            for &r in &star {
-                self.touch(rt(r));
-            }
-            // CGAL's is_delaunay_after_displacement: every link edge keeps
-            // its apex and every spoke its far vertex outside the circle.
-            // Only edges that fail go on Lawson's stack (the others stay
-            // Delaunay until a flip next to them, which pushes them).
-            self.stack.clear();
-            let d = star.len();
-            for k in 0..d {
-                let (t, c) = (rt(star[k]), rc(star[k]));
-                let tv = self.tri[t].v;
-                let (a, b) = (self.p(tv[next(c)]), self.p(tv[prev(c)]));
-                let n = self.tri[t].n[c];
-                if n != NIL && incircle(q, a, b, self.p(self.tri[rt(n)].v[rc(n)])) > 0.0 {
-                    self.stack.push(mk(t, c));
-                }
-                let before = self.link_a(star[if k == 0 { d - 1 } else { k - 1 }]);
-                if incircle(q, a, b, self.p(before)) > 0.0 {
-                    self.stack.push(mk(t, prev(c)));
-                }
-            }
-            if self.stack.is_empty() {
-                Ok(Moved::InPlace)
-            } else {
-                self.lawson().map(|_| Moved::Flipped)
-            }
-        } else {
-            self.star = star;
+        let class = self.classify_move(v, q);
+        self.finish_move(v, q, class)
+    }
+
+    /// Makes the move [`Mesh::classify_move`] just classified as `class`
+    /// (nothing changed in between): in place, with Lawson flips from the
+    /// failing edges, or by removing `v` and inserting it again.
+    pub(crate) fn finish_move(&mut self, v: u32, q: Vec2, class: Moved) -> Result<Moved, MeshError> {
+        if class == Moved::Reinserted {
             let hint = self.remove_vertex(v)?;
             self.set_pos(v, q);
             self.insert_vertex(v, hint)?;
             return Ok(Moved::Reinserted);
-        };
+        }
+        self.set_pos(v, q);
+        let star = std::mem::take(&mut self.star);
+        for &r in &star {
+            self.touch(rt(r));
+        }
         self.star = star;
-        result
+        if class == Moved::InPlace {
+            Ok(Moved::InPlace)
+        } else {
+            self.lawson().map(|_| Moved::Flipped)
+        }
     }
+}
+
+/// The circumcentre of the triangle `[a, b, c]` (see [`Mesh::circumcentre_of`]).
+#[inline]
+fn circumcentre([a, b, c]: [Vec2; 3]) -> Vec2 {
+    let (lab, lbc, lca) = ((b - a).norm2(), (c - b).norm2(), (a - c).norm2());
+    let (o, p, q) = if lab <= lbc && lab <= lca {
+        (a, b, c)
+    } else if lbc <= lca {
+        (b, c, a)
+    } else {
+        (c, a, b)
+    };
+    let (p, q) = (p - o, q - o);
+    let d = p.cross(q);
+    if d == 0.0 {
+        return Vec2::new(f64::NAN, f64::NAN);
+    }
+    let s = 0.5 / d;
+    let (pp, qq) = (p.norm2(), q.norm2());
+    o + Vec2::new((q.y * pp - p.y * qq) * s, (p.x * qq - q.x * pp) * s)
 }
 
 mod check;

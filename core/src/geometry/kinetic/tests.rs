@@ -50,6 +50,21 @@ fn bits(t: &KineticTessellation) -> Vec<(CellId, Vec<u64>)> {
         .collect()
 }
 
+/// A `k` × `k` square lattice of generators 10 µm apart (from 5 µm), ids
+/// row by row.
+fn square_lattice(k: usize) -> Vec<(CellId, Vec2)> {
+    let mut gens = Vec::new();
+    for i in 0..k {
+        for j in 0..k {
+            gens.push((
+                (i * k + j) as CellId,
+                Vec2::new(5.0 + 10.0 * i as f64, 5.0 + 10.0 * j as f64),
+            ));
+        }
+    }
+    gens
+}
+
 /// Random small and large moves (most in place, patched), insertions and
 /// removals, committed or reverted.
 fn churn(t: &mut KineticTessellation, rng: &mut ChaCha8Rng, l: f64, steps: usize, next_id: &mut CellId) {
@@ -227,15 +242,7 @@ fn a_checkpoint_with_a_tampered_mesh_and_a_fixed_up_checksum_is_an_error() {
 /// what a rebuild of every polygon from the mesh gives.
 #[test]
 fn patches_equal_rebuilds_bit_for_bit_after_every_move() {
-    let mut gens = Vec::new();
-    for i in 0..12 {
-        for j in 0..12 {
-            gens.push((
-                (i * 12 + j) as CellId,
-                Vec2::new(5.0 + 10.0 * i as f64, 5.0 + 10.0 * j as f64),
-            ));
-        }
-    }
+    let gens = square_lattice(12);
     let mut t = KineticTessellation::new(Polygon::rectangle(0.0, 0.0, 120.0, 120.0).unwrap(), &gens).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(17);
     for step in 0..3000 {
@@ -399,4 +406,94 @@ fn unreliable_predicates_fall_back_to_a_fresh_mesh() {
     t.commit();
     t.validate().unwrap();
     assert_eq!(t.kinetic_counts().rebuilds, 3);
+}
+
+/// A previewed move is bit for bit the transactional one: for random
+/// single-cell moves (steps of 1e-9, 1e-3, 0.3 and 3 µm, so that previews
+/// are held, refused for flips and re-insertions, and made for cells at the
+/// walls) on a random tissue and on a square lattice (cocircular
+/// generators, zero-length edges), with random insertions and removals in
+/// between, a copy makes the same move with `move_cells`. A move made the
+/// transactional way by `propose_move` leaves the copy's bits. A preview lists
+/// exactly the cells the copy reports affected, each with the polygon the
+/// copy now holds; applying it leaves every position and polygon with the
+/// copy's bits after its commit; a preview that is dropped (by a revert or
+/// a commit) changes no bit.
+#[test]
+fn a_preview_is_the_committed_move_bit_for_bit() {
+    let mut rng = ChaCha8Rng::seed_from_u64(29);
+    let l = 100.0;
+    let lattice = square_lattice(10);
+    let tissues = [
+        random_tessellation(&mut rng, 300, l),
+        KineticTessellation::new(Polygon::rectangle(0.0, 0.0, l, l).unwrap(), &lattice).unwrap(),
+    ];
+    let (mut held, mut refused, mut at_walls) = (0, 0, 0);
+    for mut t in tissues {
+        let mut next_id = 1000;
+        for step in 0..4000 {
+            if step % 50 == 49 {
+                churn(&mut t, &mut rng, l, 5, &mut next_id);
+                t.commit();
+            }
+            let ids = t.ids().to_vec();
+            let id = ids[rng.random_range(0..ids.len())];
+            let scale = [1e-9, 1e-3, 0.3, 3.0][step % 4];
+            let p = t.position(id).unwrap();
+            let to = p + Vec2::new(rng.random_range(-scale..scale), rng.random_range(-scale..scale));
+            let to = Vec2::new(to.x.clamp(0.0, l), to.y.clamp(0.0, l));
+            let before = bits(&t);
+            let mut copy = t.clone();
+            let proposal = t.propose_move(id, to).unwrap();
+            copy.move_cells(&[(id, to)]).unwrap();
+            if proposal == Proposal::Moved {
+                // Made the transactional way, reusing the classification.
+                refused += 1;
+                assert!(t.preview().is_empty());
+                assert_eq!(t.affected(), copy.affected(), "step {step}");
+                assert_eq!(bits(&t), bits(&copy), "step {step}");
+                t.commit();
+                copy.commit();
+                assert_eq!(bits(&t), bits(&copy), "step {step}");
+                continue;
+            }
+            assert_eq!(
+                bits(&t),
+                before,
+                "step {step}: a preview changed the tessellation"
+            );
+            held += 1;
+            let listed: Vec<CellId> = t.preview().iter().map(|c| c.0).collect();
+            assert_eq!(listed, copy.affected(), "step {step}");
+            for (cid, g) in t.preview() {
+                assert_eq!(g, copy.geometry(*cid), "step {step}: cell {cid}");
+                if g.touches_wall() {
+                    at_walls += 1;
+                }
+            }
+            if rng.random_bool(0.5) {
+                t.apply_preview();
+                copy.commit();
+                assert_eq!(bits(&t), bits(&copy), "step {step}");
+                t.validate().unwrap();
+            } else {
+                // Dropped (by a revert or a commit with nothing open).
+                if rng.random_bool(0.5) {
+                    t.revert();
+                } else {
+                    t.commit();
+                }
+                t.apply_preview();
+                assert_eq!(bits(&t), before, "step {step}: a dropped preview wrote");
+            }
+        }
+        matches_spade(&t, "after previews");
+    }
+    // Seed 29 gives 6 298 previews, 1 702 moves made the transactional way
+    // and 11 291 previewed wall polygons; the bounds only make sure that
+    // every path ran.
+    assert!(
+        held > 5000 && refused > 1000 && at_walls > 5000,
+        "{held} {refused} {at_walls}"
+    );
 }
