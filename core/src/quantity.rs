@@ -147,12 +147,12 @@ pub struct QuantityCounts {
 /// cross-product sum) gets the mean of its edge start points; with no
 /// edges at all, `(NaN, NaN)`.
 pub fn centroid(g: &CellGeometry) -> Vec2 {
-    let Some(first) = g.edges.first() else {
+    let Some(first) = g.edges().next() else {
         return Vec2::new(f64::NAN, f64::NAN);
     };
     let o = first.a;
     let (mut twice_area, mut mx, mut my) = (0.0, 0.0, 0.0);
-    for e in &g.edges {
+    for e in g.edges() {
         let (a, b) = (e.a - o, e.b - o);
         let c = a.cross(b);
         twice_area += c;
@@ -163,11 +163,8 @@ pub fn centroid(g: &CellGeometry) -> Vec2 {
         let k = 1.0 / (3.0 * twice_area);
         Vec2::new(o.x + mx * k, o.y + my * k)
     } else {
-        let n = g.edges.len() as f64;
-        let (sx, sy) = g
-            .edges
-            .iter()
-            .fold((0.0, 0.0), |(x, y), e| (x + e.a.x, y + e.a.y));
+        let n = g.edge_count() as f64;
+        let (sx, sy) = g.edges().fold((0.0, 0.0), |(x, y), e| (x + e.a.x, y + e.a.y));
         Vec2::new(sx / n, sy / n)
     }
 }
@@ -179,22 +176,16 @@ mod tests {
 
     fn polygon(pts: &[(f64, f64)]) -> CellGeometry {
         let v: Vec<Vec2> = pts.iter().map(|&(x, y)| Vec2::new(x, y)).collect();
-        let edges = (0..v.len())
-            .map(|k| {
-                let (a, b) = (v[k], v[(k + 1) % v.len()]);
-                Edge {
-                    neighbor: Neighbor::Wall(k as u32),
-                    a,
-                    b,
-                    length: (b - a).norm(),
-                }
-            })
-            .collect();
-        CellGeometry {
-            area: 0.0,
-            perimeter: 0.0,
-            edges,
-        }
+        let edges = (0..v.len()).map(|k| {
+            let (a, b) = (v[k], v[(k + 1) % v.len()]);
+            Edge {
+                neighbor: Neighbor::Wall(k as u32),
+                a,
+                b,
+                length: (b - a).norm(),
+            }
+        });
+        CellGeometry::from_edges(0.0, 0.0, edges)
     }
 
     #[test]

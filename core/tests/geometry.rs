@@ -193,11 +193,10 @@ fn check_reference(t: &Tessellation, pieces: &[RPoly], what: &str) {
             g.perimeter,
             r.perimeter
         );
-        let sum: f64 = g.edges.iter().map(|e| e.length).sum();
+        let sum: f64 = g.edges().map(|e| e.length).sum();
         assert!(close(sum, g.perimeter), "{what}: perimeter is not the edge sum");
         let wall: f64 = g
-            .edges
-            .iter()
+            .edges()
             .filter(|e| matches!(e.neighbor, Neighbor::Wall(_)))
             .map(|e| e.length)
             .sum();
@@ -209,8 +208,7 @@ fn check_reference(t: &Tessellation, pieces: &[RPoly], what: &str) {
         // Per-neighbour lengths, both directions.
         for &(j, len) in &r.per_nb {
             let got: f64 = g
-                .edges
-                .iter()
+                .edges()
                 .filter(|e| e.neighbor == Neighbor::Cell(j))
                 .map(|e| e.length)
                 .sum();
@@ -219,7 +217,7 @@ fn check_reference(t: &Tessellation, pieces: &[RPoly], what: &str) {
                 "{what}: cell {id} edge to {j}: {got} vs ref {len}"
             );
         }
-        for e in &g.edges {
+        for e in g.edges() {
             assert!(e.length > 0.0);
             if let Neighbor::Cell(j) = e.neighbor {
                 assert!(
@@ -312,7 +310,7 @@ fn square_lattice_centres(kind: TessellationKind) {
         let g = t.geometry(id);
         assert!((g.area - 100.0).abs() < 1e-9);
         assert!((g.perimeter - 40.0).abs() < 1e-9);
-        assert!(g.edges.len() == 4, "zero-length edges must be dropped");
+        assert!(g.edge_count() == 4, "zero-length edges must be dropped");
     }
 }
 
@@ -484,12 +482,11 @@ fn non_convex_two_piece_cell(kind: TessellationKind) {
     let g = t.geometry(0);
     assert!((g.area - 1850.0).abs() < 1e-9);
     let shared: Vec<f64> = g
-        .edges
-        .iter()
+        .edges()
         .filter(|e| e.neighbor == Neighbor::Cell(1))
         .map(|e| e.length)
         .collect();
-    assert_eq!(shared.len(), 2, "{:?}", g.edges);
+    assert_eq!(shared.len(), 2, "{:?}", g.edges().collect::<Vec<_>>());
     // Add a few more generators far away; the corner cell keeps two pieces.
     let more = [
         (0, a),
@@ -804,7 +801,7 @@ fn neighbors_and_affected(kind: TessellationKind) {
     t.neighbors(id, &mut nb);
     assert!(nb.len() >= 4);
     // Every geometric neighbour is a Delaunay neighbour.
-    for e in &t.geometry(id).edges {
+    for e in t.geometry(id).edges() {
         if let Neighbor::Cell(j) = e.neighbor {
             assert!(nb.contains(&j));
         }

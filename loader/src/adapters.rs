@@ -123,7 +123,7 @@ impl EnergyTerm for DylibEnergy {
             id: ctx.id,
             area: ctx.geometry.area,
             perimeter: ctx.geometry.perimeter,
-            sides: ctx.geometry.edges.len() as u32,
+            sides: ctx.geometry.edge_count() as u32,
             stiffness: ctx.mechanics.stiffness,
             adhesion: ctx.mechanics.adhesion,
             pressure: ctx.mechanics.pressure,

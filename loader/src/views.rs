@@ -21,7 +21,7 @@ pub(crate) fn neighbours(
 ) -> f64 {
     let start = out.len();
     let mut wall = 0.0;
-    for e in &g.edges {
+    for e in g.edges() {
         match e.neighbor {
             Neighbor::Wall(_) => wall += e.length,
             Neighbor::Cell(j) => match out[start..].iter_mut().find(|n| n.id == j) {
@@ -107,7 +107,7 @@ pub(crate) fn fate_cell<'a>(ctx: &FateContext<'a>, buf: &'a mut Vec<Neighbour>) 
         centroid_y: centre.y,
         area: g.area,
         perimeter: g.perimeter,
-        sides: g.edges.len() as u32,
+        sides: g.edge_count() as u32,
         neighbours: buf.as_slice().into(),
         wall_length: wall,
         stiffness: ctx.mechanics.stiffness,
@@ -132,7 +132,7 @@ pub(crate) fn fate_input_v1(ctx: &FateContext<'_>) -> FateInput {
         now: ctx.now,
         area: ctx.geometry.area,
         perimeter: ctx.geometry.perimeter,
-        sides: ctx.geometry.edges.len() as u32,
+        sides: ctx.geometry.edge_count() as u32,
         stiffness: ctx.mechanics.stiffness,
         adhesion: ctx.mechanics.adhesion,
         pressure: ctx.mechanics.pressure,
@@ -225,7 +225,7 @@ impl Sample {
                 centroid_y: centre.y,
                 area: g.area,
                 perimeter: g.perimeter,
-                sides: g.edges.len() as u32,
+                sides: g.edge_count() as u32,
                 neighbours: (&[][..]).into(),
                 wall_length: wall,
                 stiffness: m.stiffness,

@@ -92,7 +92,7 @@ impl Frame {
             .map(|&id| {
                 let g = tess.geometry(id);
                 let r = engine.cell(id);
-                let polygon: Vec<[f64; 2]> = g.edges.iter().map(|e| [e.a.x, e.a.y]).collect();
+                let polygon: Vec<[f64; 2]> = g.edges().map(|e| [e.a.x, e.a.y]).collect();
                 let p = tess.position(id).unwrap_or_default();
                 FrameCell {
                     id,

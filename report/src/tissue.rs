@@ -100,7 +100,7 @@ pub fn cell_quantity(engine: &Engine, name: &str) -> Option<Vec<f64>> {
         let g = tess.geometry(id);
         let cells = || {
             let mut seen: Vec<u32> = Vec::new();
-            for e in &g.edges {
+            for e in g.edges() {
                 if let Neighbor::Cell(j) = e.neighbor {
                     if !seen.contains(&j) {
                         seen.push(j);
@@ -113,11 +113,10 @@ pub fn cell_quantity(engine: &Engine, name: &str) -> Option<Vec<f64>> {
             "shape" => g.perimeter / g.area.sqrt(),
             "area" => g.area,
             "perimeter" => g.perimeter,
-            "sides" => g.edges.len() as f64,
+            "sides" => g.edge_count() as f64,
             "neighbours" => cells(),
             "wall_length" => g
-                .edges
-                .iter()
+                .edges()
                 .filter(|e| matches!(e.neighbor, Neighbor::Wall(_)))
                 .map(|e| e.length)
                 .sum(),
@@ -319,7 +318,7 @@ pub fn render_coloured(
     let range = colouring.and_then(|c| value_range(c.values));
     for (i, &id) in tess.ids().iter().enumerate() {
         let g = tess.geometry(id);
-        if g.edges.is_empty() {
+        if g.edge_count() == 0 {
             continue;
         }
         let shape = g.perimeter / g.area.sqrt();
@@ -333,7 +332,7 @@ pub fn render_coloured(
             cell_colour(k, shape)
         };
         o.push_str("<polygon points=\"");
-        for (i, e) in g.edges.iter().enumerate() {
+        for (i, e) in g.edges().enumerate() {
             let (x, y) = tx(e.a);
             if i > 0 {
                 o.push(' ');

@@ -90,7 +90,7 @@ fn the_tessellation_clips_to_the_box_with_its_channel() {
     let far = tess
         .ids()
         .iter()
-        .flat_map(|&id| tess.geometry(id).edges.iter())
+        .flat_map(|&id| tess.geometry(id).edges())
         .any(|edge| (edge.a.x - 90.0).abs() < 1e-9 && (edge.b.x - 90.0).abs() < 1e-9);
     assert!(far, "no cell reaches the channel's end wall");
 }

@@ -154,8 +154,7 @@ fn wall_adhesion_is_a_constant_of_the_tissue() {
             - 0.5 * gamma * p
             - lambda * (a / a0).ln();
         wall += g
-            .edges
-            .iter()
+            .edges()
             .filter(|x| matches!(x.neighbor, tessera_core::geometry::Neighbor::Wall(_)))
             .map(|x| x.length)
             .sum::<f64>();

@@ -75,7 +75,10 @@ fn check_against_spade(e: &Engine, what: &str) {
         for (q, a, b) in [("area", g.area, s.area), ("perimeter", g.perimeter, s.perimeter)] {
             assert!(close(a, b), "{what}: cell {id} {q} {a} vs spade {b}");
         }
-        let (a, b) = (shared(&g.edges), shared(&s.edges));
+        let (a, b) = (
+            shared(&g.edges().collect::<Vec<_>>()),
+            shared(&s.edges().collect::<Vec<_>>()),
+        );
         assert_eq!(
             a.len(),
             b.len(),

@@ -84,7 +84,7 @@ fn run(text: &str) -> (Engine, Vec<Box<dyn Observer>>, Vec<Vec<f64>>) {
 
 /// The shoelace centroid over the polygon's vertices (the edges' start points, in order).
 fn shoelace_centroid(g: &CellGeometry) -> Vec2 {
-    let v: Vec<Vec2> = g.edges.iter().map(|e| e.a).collect();
+    let v: Vec<Vec2> = g.edges().map(|e| e.a).collect();
     let (mut a2, mut cx, mut cy) = (0.0, 0.0, 0.0);
     for k in 0..v.len() {
         let (p, q) = (v[k], v[(k + 1) % v.len()]);

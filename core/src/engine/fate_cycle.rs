@@ -370,7 +370,7 @@ impl Engine {
         let Some(mother) = self.records[id as usize] else {
             return false;
         };
-        let verts: Vec<Vec2> = self.tess.geometry(id).edges.iter().map(|e| e.a).collect();
+        let verts: Vec<Vec2> = self.tess.geometry(id).edges().map(|e| e.a).collect();
         let (mut a, mut b, mut best) = (Vec2::default(), Vec2::default(), -1.0);
         for (i, &p) in verts.iter().enumerate() {
             for &q in &verts[i + 1..] {

@@ -485,40 +485,52 @@ fn wall_crossing(
 
 /// Area, edges (bridges cancelled, tiny edges dropped) and perimeter.
 fn finish(domain: &Polygon, ring: &[RingVertex], out: &mut CellGeometry) {
-    out.edges.clear();
-    out.edges.reserve(ring.len());
     out.area = 0.0;
     out.perimeter = 0.0;
     let n = ring.len();
+    let mut w = out.writer();
     if n < 3 {
         return;
     }
+    w.reserve(n);
     let scale = domain.scale();
     let tol = EDGE_TOL * scale;
     let o = ring[0].p;
     let mut area2 = 0.0;
+    // A non-convex domain's bridges are cancelled in a list of edges first.
+    let convex = domain.is_convex();
+    let mut list = Vec::new();
     for k in 0..n {
         let RingVertex { p: a, label, .. } = ring[k];
         let b = ring[if k + 1 == n { 0 } else { k + 1 }].p;
         area2 += (a - o).cross(b - o);
         let length = (b - a).norm2().sqrt();
         if length > tol {
-            out.edges.push(Edge {
+            let e = Edge {
                 neighbor: label,
                 a,
                 b,
                 length,
-            });
+            };
+            if convex {
+                w.push(e);
+            } else {
+                list.push(e);
+            }
         }
     }
-    out.area = (0.5 * area2).max(0.0);
-    if !domain.is_convex() {
-        cancel_bridges(&mut out.edges, tol, BRIDGE_TOL * scale);
+    if !convex {
+        cancel_bridges(&mut list, tol, BRIDGE_TOL * scale);
+        for &e in &list {
+            w.push(e);
+        }
     }
-    out.perimeter = out.edges.iter().map(|e| e.length).sum();
+    w.finish();
+    out.area = (0.5 * area2).max(0.0);
+    out.perimeter = out.edges().map(|e| e.length).sum();
 }
 
-/// Removes the overlapping parts of antiparallel collinear edge pairs.
+/// Cancels antiparallel overlapping edge pairs (bridges of a non-convex domain).
 fn cancel_bridges(edges: &mut Vec<Edge>, tol: f64, tol_line: f64) {
     loop {
         let m = edges.len();
@@ -602,8 +614,8 @@ mod tests {
         clip_cell(&d, Vec2::new(1.0, 1.0), &[], &mut g);
         assert_eq!(g.area, 50.0);
         assert_eq!(g.perimeter, 30.0);
-        assert_eq!(g.edges.len(), 4);
-        assert!(g.edges.iter().all(|e| matches!(e.neighbor, Neighbor::Wall(_))));
+        assert_eq!(g.edge_count(), 4);
+        assert!(g.edges().all(|e| matches!(e.neighbor, Neighbor::Wall(_))));
     }
 
     #[test]
@@ -614,8 +626,7 @@ mod tests {
         assert!((g.area - 25.0).abs() < 1e-12);
         assert!((g.perimeter - 20.0).abs() < 1e-12);
         let shared: f64 = g
-            .edges
-            .iter()
+            .edges()
             .filter(|e| e.neighbor == Neighbor::Cell(7))
             .map(|e| e.length)
             .sum();
@@ -649,8 +660,7 @@ mod tests {
         let expect = (25.0 + 50.0 + l1) + (35.0 + 70.0 + l2);
         assert!((g.perimeter - expect).abs() < 1e-9, "{} vs {expect}", g.perimeter);
         let shared: f64 = g
-            .edges
-            .iter()
+            .edges()
             .filter(|e| e.neighbor == Neighbor::Cell(1))
             .map(|e| e.length)
             .sum();

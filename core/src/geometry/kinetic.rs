@@ -240,12 +240,7 @@ impl KineticTessellation {
                 std::mem::swap(&mut self.geom[vu], &mut scratch);
                 self.compute(v);
                 std::mem::swap(&mut self.geom[vu], &mut scratch);
-                let cell = &mut self.geom[vu];
-                cell.area = scratch.area;
-                cell.perimeter = scratch.perimeter;
-                cell.edges.clear();
-                cell.edges.reserve_exact(scratch.edges.len());
-                cell.edges.extend_from_slice(&scratch.edges);
+                self.geom[vu].copy_exact(&scratch);
             }
         }
     }
@@ -607,10 +602,8 @@ impl KineticTessellation {
             match pv.patched[k] {
                 // A patch changed three edges, the area and the perimeter.
                 NIL => {
-                    to.edges.clear();
-                    to.edges.reserve_exact(from.edges.len());
-                    copy_geometry(from, to);
-                    trim(&mut to.edges);
+                    to.copy_exact(from);
+                    to.trim();
                 }
                 e => cell::PatchUndo::copy_patch(e as usize, from, to),
             }
@@ -1020,7 +1013,7 @@ impl KineticTessellation {
         self.compute_polygon(v);
         // Keep the edge buffer close to its polygon (the clipping paths
         // grow it by doubling; the direct one by one edge at a time).
-        trim(&mut self.geom[v as usize].edges);
+        self.geom[v as usize].trim();
     }
 
     fn compute_polygon(&mut self, v: u32) {
@@ -1062,19 +1055,8 @@ impl KineticTessellation {
     }
 }
 
-/// Keeps an edge buffer within two edges of its polygon.
-#[inline]
-fn trim(edges: &mut Vec<super::Edge>) {
-    if edges.capacity() > edges.len() + 2 {
-        edges.shrink_to(edges.len() + 1);
-    }
-}
-
-/// Copies `from` into `to`, reusing `to`'s edge buffer.
+/// Copies `from` into `to`, reusing `to`'s buffer.
 #[inline]
 fn copy_geometry(from: &CellGeometry, to: &mut CellGeometry) {
-    to.area = from.area;
-    to.perimeter = from.perimeter;
-    to.edges.clear();
-    to.edges.extend_from_slice(&from.edges);
+    to.copy_from(from);
 }

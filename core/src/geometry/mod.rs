@@ -9,6 +9,7 @@ mod hilbert;
 mod kinetic;
 mod polygon;
 mod predicates;
+mod ring;
 mod spade_tess;
 mod tessellation;
 mod vec2;
@@ -17,6 +18,7 @@ pub use change::{KineticCounts, MoveCounts, MoveError, Proposal};
 pub use clip::{clip_cell, BRIDGE_TOL, EDGE_TOL};
 pub use hilbert::{sort_hilbert, sort_hilbert_by};
 pub use polygon::{Polygon, PolygonError, BOUNDARY_TOL};
+pub use ring::{CellGeometry, Edges};
 pub use tessellation::{Tessellation, TessellationKind};
 pub use vec2::Vec2;
 
@@ -46,22 +48,4 @@ pub struct Edge {
     pub b: Vec2,
     /// Length |b − a| (µm).
     pub length: f64,
-}
-
-/// The clipped Voronoi polygon of one cell.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct CellGeometry {
-    /// Area (µm²).
-    pub area: f64,
-    /// Perimeter (µm): the sum of the edge lengths, walls included.
-    pub perimeter: f64,
-    /// Boundary edges in counter-clockwise order; no zero-length edges.
-    pub edges: Vec<Edge>,
-}
-
-impl CellGeometry {
-    /// Whether any edge of the cell lies on the domain boundary.
-    pub fn touches_wall(&self) -> bool {
-        self.edges.iter().any(|e| matches!(e.neighbor, Neighbor::Wall(_)))
-    }
 }

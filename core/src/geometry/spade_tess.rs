@@ -755,11 +755,7 @@ impl SpadeTessellation {
         if !self.cells[k].saved {
             let mut g = self.pool.pop().unwrap_or_default();
             // Field by field: the derived `clone_from` would reallocate.
-            let cur = &self.cells[k].geom;
-            g.area = cur.area;
-            g.perimeter = cur.perimeter;
-            g.edges.clear();
-            g.edges.extend_from_slice(&cur.edges);
+            g.copy_from(&self.cells[k].geom);
             self.saved.push((self.cells[k].id, g));
             self.cells[k].saved = true;
         }

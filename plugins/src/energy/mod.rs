@@ -47,19 +47,13 @@ pub(crate) mod testutil {
             Vec2::new(w, h),
             Vec2::new(0.0, h),
         ];
-        let edges = (0..4)
-            .map(|k| Edge {
-                neighbor: sides[k],
-                a: p[k],
-                b: p[(k + 1) % 4],
-                length: (p[(k + 1) % 4] - p[k]).norm(),
-            })
-            .collect();
-        CellGeometry {
-            area: w * h,
-            perimeter: 2.0 * (w + h),
-            edges,
-        }
+        let edges = (0..4).map(|k| Edge {
+            neighbor: sides[k],
+            a: p[k],
+            b: p[(k + 1) % 4],
+            length: (p[(k + 1) % 4] - p[k]).norm(),
+        });
+        CellGeometry::from_edges(w * h, 2.0 * (w + h), edges)
     }
 
     pub fn mech(k: f64, g: f64, l: f64) -> Mechanics {

@@ -48,8 +48,8 @@ pub fn build(p: &Params) -> Result<Box<dyn Observer>, Vec<String>> {
 /// to the half-plane (Sutherland–Hodgman; exact for any simple polygon, as the
 /// clip region is convex) and measured by the shoelace formula.
 pub fn area_beyond(g: &CellGeometry, x0: f64) -> f64 {
-    let mut clipped: Vec<Vec2> = Vec::with_capacity(g.edges.len() + 2);
-    for e in &g.edges {
+    let mut clipped: Vec<Vec2> = Vec::with_capacity(g.edge_count() + 2);
+    for e in g.edges() {
         let (a, b) = (e.a, e.b);
         let (ina, inb) = (a.x > x0, b.x > x0);
         if ina {
@@ -172,19 +172,13 @@ mod tests {
             Vec2::new(x1, y1),
             Vec2::new(x0, y1),
         ];
-        let edges = (0..4)
-            .map(|i| Edge {
-                neighbor: Neighbor::Wall(0),
-                a: v[i],
-                b: v[(i + 1) % 4],
-                length: v[i].dist(v[(i + 1) % 4]),
-            })
-            .collect();
-        CellGeometry {
-            area: (x1 - x0) * (y1 - y0),
-            perimeter: 2.0 * (x1 - x0 + y1 - y0),
-            edges,
-        }
+        let edges = (0..4).map(|i| Edge {
+            neighbor: Neighbor::Wall(0),
+            a: v[i],
+            b: v[(i + 1) % 4],
+            length: v[i].dist(v[(i + 1) % 4]),
+        });
+        CellGeometry::from_edges((x1 - x0) * (y1 - y0), 2.0 * (x1 - x0 + y1 - y0), edges)
     }
 
     #[test]

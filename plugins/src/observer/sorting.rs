@@ -108,7 +108,7 @@ pub fn mixing(tess: &tessera_core::geometry::Tessellation, type_of: impl Fn(u32)
             m.counts.resize(t + 1, 0);
         }
         m.counts[t] += 1;
-        for e in &tess.geometry(id).edges {
+        for e in tess.geometry(id).edges() {
             let Neighbor::Cell(j) = e.neighbor else { continue };
             if j <= id {
                 continue;

@@ -4,6 +4,7 @@
 
 use super::mesh::{rt, Mesh, NIL, SENTINELS};
 use crate::geometry::clip::{clip_ring_by_walls, vertex_inside, ClipScratch, RingVertex, EDGE_TOL};
+use crate::geometry::ring::Corner;
 use crate::geometry::{CellGeometry, CellId, Edge, Neighbor, Polygon, Vec2};
 
 /// Where a polygon computation reads the circumcentres (by triangle) and
@@ -88,7 +89,6 @@ pub(super) fn direct(
     let (lo, hi) = domain.bounding_box();
     let inside = |c| strictly_inside(domain, lo, hi, c);
     let tol = EDGE_TOL * domain.scale();
-    out.edges.clear();
     let r0 = mesh.vtri[v as usize];
     let c0 = at.cc(rt(r0));
     if !inside(c0) {
@@ -96,6 +96,7 @@ pub(super) fn direct(
     }
     let (mut r, mut ca) = (r0, c0);
     let (mut area2, mut perimeter) = (0.0, 0.0);
+    let mut w = out.writer();
     loop {
         let b = mesh.link_b(r);
         if b < SENTINELS {
@@ -109,11 +110,7 @@ pub(super) fn direct(
         area2 += (ca - c0).cross(cb - c0);
         let length = (cb - ca).norm2().sqrt();
         if length > tol {
-            // Grow by one edge, not by doubling: a cell keeps its buffer.
-            if out.edges.len() == out.edges.capacity() {
-                out.edges.reserve_exact(1);
-            }
-            out.edges.push(Edge {
+            w.push(Edge {
                 neighbor: Neighbor::Cell(vid[b as usize]),
                 a: ca,
                 b: cb,
@@ -126,6 +123,7 @@ pub(super) fn direct(
         }
         (r, ca) = (rn, cb);
     }
+    w.finish();
     out.area = (0.5 * area2).max(0.0);
     out.perimeter = perimeter;
     true
@@ -191,17 +189,26 @@ pub(super) fn wall_clipped(
         u64::MAX
     };
     clip_ring_by_walls(scratch, domain, at.pos(v), walls, out);
-    !out.edges.iter().any(|e| e.neighbor == Neighbor::Cell(NIL))
+    !out.edges().any(|e| e.neighbor == Neighbor::Cell(NIL))
 }
 
-/// What [`patch`] overwrote: the three edges from index `e - 1`, area and
-/// perimeter.
+/// What [`patch`] overwrote: the three corners from index `e - 1`, area
+/// and perimeter.
 #[derive(Clone, Debug)]
 pub(super) struct PatchUndo {
     e: u32,
-    edges: [Edge; 3],
+    corners: [Corner; 3],
     area: f64,
     perimeter: f64,
+}
+
+/// The corners before and after `e` in a ring of `n`.
+#[inline]
+fn around(e: usize, n: usize) -> (usize, usize) {
+    (
+        if e == 0 { n - 1 } else { e - 1 },
+        if e + 1 == n { 0 } else { e + 1 },
+    )
 }
 
 impl PatchUndo {
@@ -210,29 +217,27 @@ impl PatchUndo {
         self.e as usize
     }
 
-    /// Copies what a patch centred on edge `e` changed (the three edges,
+    /// Copies what a patch centred on edge `e` changed (the three corners,
     /// area and perimeter) from `from`, the patched polygon, to `to`, the
     /// polygon it was patched from.
     pub(super) fn copy_patch(e: usize, from: &CellGeometry, to: &mut CellGeometry) {
-        let n = to.edges.len();
-        let ep = if e == 0 { n - 1 } else { e - 1 };
-        let en = if e + 1 == n { 0 } else { e + 1 };
-        to.edges[ep] = from.edges[ep];
-        to.edges[e] = from.edges[e];
-        to.edges[en] = from.edges[en];
+        let (src, dst) = (from.corners(), to.corners_mut());
+        let (ep, en) = around(e, dst.len());
+        dst[ep] = src[ep];
+        dst[e] = src[e];
+        dst[en] = src[en];
         to.area = from.area;
         to.perimeter = from.perimeter;
     }
 
     /// Puts the polygon back as it was before the patch.
     pub(super) fn undo(&self, g: &mut CellGeometry) {
-        let n = g.edges.len();
+        let c = g.corners_mut();
         let e = self.e as usize;
-        let ep = if e == 0 { n - 1 } else { e - 1 };
-        let en = if e + 1 == n { 0 } else { e + 1 };
-        g.edges[ep] = self.edges[0];
-        g.edges[e] = self.edges[1];
-        g.edges[en] = self.edges[2];
+        let (ep, en) = around(e, c.len());
+        c[ep] = self.corners[0];
+        c[e] = self.corners[1];
+        c[en] = self.corners[2];
         g.area = self.area;
         g.perimeter = self.perimeter;
     }
@@ -245,10 +250,11 @@ impl PatchUndo {
 /// there. Done only when the result is bit for bit what a rebuild from the
 /// mesh ([`direct`] or [`wall_clipped`]) would give:
 ///
-/// - `g` is a closed ring (each edge ends where the next starts, so no edge
-///   of non-zero length was dropped) and the edges around the one with
-///   `moved` are cell edges with `before` and `after` (no zero-length edge
-///   was dropped there, which the move could lengthen);
+/// - `g` is a closed ring (no gap corner: each edge ends where the next
+///   starts, so no edge of non-zero length was dropped) and the edges
+///   around the one with `moved` are cell edges with `before` and `after`
+///   (no zero-length edge was dropped there, which the move could
+///   lengthen);
 /// - the four vertices of those three edges and both new vertices lie
 ///   strictly inside the domain, so none of these edges crosses a wall
 ///   before or after; in a rectangle that is enough (the crossings
@@ -256,7 +262,9 @@ impl PatchUndo {
 ///   convex domain every vertex must lie strictly inside (no wall edge);
 /// - the three new lengths exceed the edge tolerance.
 ///
-/// Area and perimeter are then summed again over all edges in the
+/// The edge with `moved` starts at corner `e`, so the patch writes the
+/// points of corners `e` and `e + 1` and the lengths of `e - 1`, `e`,
+/// `e + 1`. Area and perimeter are then summed again over all edges in the
 /// rebuild's order. Returns what it overwrote, or `None`, having changed
 /// nothing, when it does not apply.
 pub(super) fn patch(
@@ -266,60 +274,63 @@ pub(super) fn patch(
     new_a: Vec2,
     new_b: Vec2,
 ) -> Option<PatchUndo> {
-    let n = g.edges.len();
+    let c = g.corners();
+    let n = c.len();
     if n < 3 {
         return None;
     }
     let rect = domain.is_rectangle();
     let (lo, hi) = domain.bounding_box();
-    let e = g.edges.iter().position(|x| x.neighbor == Neighbor::Cell(moved))?;
-    let ep = if e == 0 { n - 1 } else { e - 1 };
-    let en = if e + 1 == n { 0 } else { e + 1 };
-    let (xp, xe, xn) = (g.edges[ep], g.edges[e], g.edges[en]);
-    if xp.neighbor != Neighbor::Cell(before) || xn.neighbor != Neighbor::Cell(after) {
+    let e = c
+        .iter()
+        .position(|x| x.neighbor() == Some(Neighbor::Cell(moved)))?;
+    let (ep, en) = around(e, n);
+    let enn = if en + 1 == n { 0 } else { en + 1 };
+    let (xp, xe, xn) = (c[ep], c[e], c[en]);
+    if xp.neighbor() != Some(Neighbor::Cell(before)) || xn.neighbor() != Some(Neighbor::Cell(after)) {
         return None;
     }
-    for c in [new_a, new_b, xp.a, xe.a, xe.b, xn.b] {
-        if !strictly_inside(domain, lo, hi, c) {
+    // The whole ring closes (a gap anywhere: rebuilt), and outside a
+    // rectangle has no wall edge.
+    for x in c {
+        let clear_of_walls =
+            rect || (matches!(x.neighbor(), Some(Neighbor::Cell(_))) && strictly_inside(domain, lo, hi, x.a));
+        if x.is_gap() || !clear_of_walls {
+            return None;
+        }
+    }
+    let xn_b = c[enn].a;
+    for p in [new_a, new_b, xp.a, xe.a, xn.a, xn_b] {
+        if !strictly_inside(domain, lo, hi, p) {
             return None;
         }
     }
     let tol = EDGE_TOL * domain.scale();
     let len_p = (new_a - xp.a).norm2().sqrt();
     let len_e = (new_b - new_a).norm2().sqrt();
-    let len_n = (xn.b - new_b).norm2().sqrt();
+    let len_n = (xn_b - new_b).norm2().sqrt();
     if !(len_p > tol && len_e > tol && len_n > tol) {
         return None;
     }
     let undo = PatchUndo {
         e: e as u32,
-        edges: [xp, xe, xn],
+        corners: [xp, xe, xn],
         area: g.area,
         perimeter: g.perimeter,
     };
-    g.edges[ep].b = new_a;
-    g.edges[ep].length = len_p;
-    g.edges[e].a = new_a;
-    g.edges[e].b = new_b;
-    g.edges[e].length = len_e;
-    g.edges[en].a = new_b;
-    g.edges[en].length = len_n;
-    // The ring closes (at the patched junctions by construction), and
-    // outside a rectangle has no wall edge; area and perimeter in the same
-    // pass. On failure the three edges are put back.
-    let o = g.edges[0].a;
+    let c = g.corners_mut();
+    c[ep].length = len_p;
+    c[e].a = new_a;
+    c[e].length = len_e;
+    c[en].a = new_b;
+    c[en].length = len_n;
+    // Area and perimeter in the rebuild's order.
+    let o = c[0].a;
     let (mut area2, mut perimeter) = (0.0, 0.0);
-    let mut end = g.edges[n - 1].b;
-    for x in &g.edges {
-        let clear_of_walls =
-            rect || (matches!(x.neighbor, Neighbor::Cell(_)) && strictly_inside(domain, lo, hi, x.a));
-        if end != x.a || !clear_of_walls {
-            undo.undo(g);
-            return None;
-        }
-        end = x.b;
-        area2 += (x.a - o).cross(x.b - o);
-        perimeter += x.length;
+    for k in 0..n {
+        let b = c[if k + 1 == n { 0 } else { k + 1 }].a;
+        area2 += (c[k].a - o).cross(b - o);
+        perimeter += c[k].length;
     }
     g.area = (0.5 * area2).max(0.0);
     g.perimeter = perimeter;

@@ -31,7 +31,7 @@ fn bits(t: &KineticTessellation) -> Vec<(CellId, Vec<u64>)> {
                 g.area.to_bits(),
                 g.perimeter.to_bits(),
             ];
-            for e in &g.edges {
+            for e in g.edges() {
                 let n = match e.neighbor {
                     crate::geometry::Neighbor::Cell(j) => u64::from(j),
                     crate::geometry::Neighbor::Wall(k) => u64::from(k) | 1 << 40,

@@ -59,6 +59,8 @@ fn outside_certain(a: Point2<f64>, b: Point2<f64>, c: Point2<f64>, d: Point2<f64
 /// Where and how to patch a neighbour's polygon after an in-place move
 /// (see [`SpadeTessellation::recompute_in_place`]).
 pub(super) struct Patch {
+    /// Corner indices (in [`CellGeometry::corners`]) of the edge before the
+    /// one with the moved cell, of that edge and of the edge after it.
     prev: usize,
     edge: usize,
     next: usize,
@@ -79,27 +81,44 @@ pub(super) fn patch_slot(
     new_b: Vec2,
     tol: f64,
 ) -> Option<Patch> {
-    let n = g.edges.len();
-    if n < 3 {
+    if g.edge_count() < 3 {
         return None;
     }
-    let edge = g.edges.iter().position(|e| e.neighbor == Neighbor::Cell(moved))?;
-    let prev = if edge == 0 { n - 1 } else { edge - 1 };
-    let next = if edge + 1 == n { 0 } else { edge + 1 };
-    let (ep, ee, en) = (&g.edges[prev], &g.edges[edge], &g.edges[next]);
+    let c = g.corners();
+    let n = c.len();
+    let back = |k: usize| if k == 0 { n - 1 } else { k - 1 };
+    let fwd = |k: usize| if k + 1 == n { 0 } else { k + 1 };
+    let edge = c
+        .iter()
+        .position(|x| x.neighbor() == Some(Neighbor::Cell(moved)))?;
+    // The edges before and after, stepping over a gap corner (which holds
+    // the end of the edge before it).
+    let mut prev = back(edge);
+    if c[prev].is_gap() {
+        prev = back(prev);
+    }
+    let mut next = fwd(edge);
+    if c[next].is_gap() {
+        next = fwd(next);
+    }
+    let (ep_a, ep_b) = (c[prev].a, c[fwd(prev)].a);
+    let (ee_a, ee_b) = (c[edge].a, c[fwd(edge)].a);
+    let (en_a, en_b) = (c[next].a, c[fwd(next)].a);
     // Both patched vertices must be circumcentres: between two cell edges
     // (not where a bisector meets a wall), with no dropped edge in between.
     // Wall edges elsewhere are unchanged (the new vertices lie inside the
     // convex domain, so the boundary still cuts the cell in the same place).
-    if !matches!(ep.neighbor, Neighbor::Cell(_)) || !matches!(en.neighbor, Neighbor::Cell(_)) {
+    if !matches!(c[prev].neighbor(), Some(Neighbor::Cell(_)))
+        || !matches!(c[next].neighbor(), Some(Neighbor::Cell(_)))
+    {
         return None;
     }
-    if ep.b != ee.a || en.a != ee.b {
+    if ep_b != ee_a || en_a != ee_b {
         return None;
     }
-    let len_prev = (new_a - ep.a).norm2().sqrt();
+    let len_prev = (new_a - ep_a).norm2().sqrt();
     let len_edge = (new_b - new_a).norm2().sqrt();
-    let len_next = (en.b - new_b).norm2().sqrt();
+    let len_next = (en_b - new_b).norm2().sqrt();
     if !(len_prev > tol && len_edge > tol && len_next > tol) {
         return None;
     }
@@ -117,29 +136,26 @@ impl Patch {
     /// Writes the patched edges, then area and perimeter as `finish` sums them.
     #[inline]
     pub(super) fn apply(&self, g: &mut CellGeometry, new_a: Vec2, new_b: Vec2) {
-        {
-            let e = &mut g.edges[self.prev];
-            e.b = new_a;
-            e.length = self.len_prev;
-        }
-        {
-            let e = &mut g.edges[self.edge];
-            e.a = new_a;
-            e.b = new_b;
-            e.length = self.len_edge;
-        }
-        {
-            let e = &mut g.edges[self.next];
-            e.a = new_b;
-            e.length = self.len_next;
-        }
-        let o = g.edges[0].a;
+        let c = g.corners_mut();
+        let n = c.len();
+        let fwd = |k: usize| if k + 1 == n { 0 } else { k + 1 };
+        // The edge before ends, and the patched one starts, at `new_a`; the
+        // patched one ends, and the one after starts, at `new_b` (a gap
+        // corner between them, if any, holds the end point).
+        c[fwd(self.prev)].a = new_a;
+        c[self.prev].length = self.len_prev;
+        c[self.edge].a = new_a;
+        c[self.edge].length = self.len_edge;
+        c[fwd(self.edge)].a = new_b;
+        c[self.next].a = new_b;
+        c[self.next].length = self.len_next;
+        let o = g.edges().next().map_or(Vec2::ZERO, |e| e.a);
         let mut area2 = 0.0;
-        for e in &g.edges {
+        for e in g.edges() {
             area2 += (e.a - o).cross(e.b - o);
         }
         g.area = (0.5 * area2).max(0.0);
-        g.perimeter = g.edges.iter().map(|e| e.length).sum();
+        g.perimeter = g.edges().map(|e| e.length).sum();
     }
 }
 
@@ -152,7 +168,7 @@ pub(super) fn touch_geometry(index_of: &[u32], cells: &[CellData], star: &[(Cell
     let mut acc = 0.0;
     for &(j, _) in star {
         if let Some(k) = slot_of(index_of, j) {
-            if let Some(e) = cells[k].geom.edges.first() {
+            if let Some(e) = cells[k].geom.corners().first() {
                 acc += e.length;
             }
         }
