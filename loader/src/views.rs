@@ -21,18 +21,18 @@ pub(crate) fn neighbours(
 ) -> f64 {
     let start = out.len();
     let mut wall = 0.0;
-    for e in g.edges() {
-        match e.neighbor {
-            Neighbor::Wall(_) => wall += e.length,
+    for (across, length) in g.sides() {
+        match across {
+            Neighbor::Wall(_) => wall += length,
             Neighbor::Cell(j) => match out[start..].iter_mut().find(|n| n.id == j) {
-                Some(n) => n.shared_length += e.length,
+                Some(n) => n.shared_length += length,
                 None => {
                     let (cell_type, phantom) = info(j);
                     out.push(Neighbour {
                         id: j,
                         cell_type,
                         phantom,
-                        shared_length: e.length,
+                        shared_length: length,
                     });
                 }
             },

@@ -527,7 +527,12 @@ fn finish(domain: &Polygon, ring: &[RingVertex], out: &mut CellGeometry) {
     }
     w.finish();
     out.area = (0.5 * area2).max(0.0);
-    out.perimeter = out.edges().map(|e| e.length).sum();
+    out.perimeter = out
+        .corners()
+        .iter()
+        .filter(|c| !c.is_gap())
+        .map(|c| c.length)
+        .sum();
 }
 
 /// Cancels antiparallel overlapping edge pairs (bridges of a non-convex domain).

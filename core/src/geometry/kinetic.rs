@@ -21,16 +21,18 @@
 
 mod cell;
 mod mesh;
+mod preview;
 #[cfg(test)]
 mod tests;
 mod wire;
 
-use super::change::{check_generators, KineticCounts, MoveCounts, MoveError, Proposal};
+use super::change::{check_generators, KineticCounts, MoveCounts, MoveError};
 use super::clip::{clip_cell_with, voronoi_direct, ClipScratch};
 use super::polygon::Polygon;
 use super::vec2::Vec2;
 use super::{CellGeometry, CellId};
 use mesh::{Mark, Mesh, MeshError, Moved, NIL, SENTINELS};
+use preview::Preview;
 
 /// A polygon's undo record.
 #[derive(Clone, Debug)]
@@ -59,28 +61,6 @@ enum Undo {
     Domain(Polygon),
     /// The mesh was replaced; this is the old one, with its journal.
     Mesh(Box<Mesh>),
-}
-
-/// A single move decided before it is written ([`KineticTessellation::preview_move`]):
-/// the moved slot and its target, its star triangles and their new
-/// circumcentres, and the new polygons of the cells that change (the moved
-/// cell and its neighbours), ascending by id. The buffers are kept from one
-/// proposal to the next, so a proposal allocates nothing once they have
-/// grown to the largest star.
-#[derive(Clone, Debug, Default)]
-struct Preview {
-    /// Whether the buffers hold a move not yet written or dropped.
-    ready: bool,
-    v: u32,
-    q: Vec2,
-    tris: Vec<u32>,
-    cc: Vec<Vec2>,
-    /// The first `len` entries are the new polygons; the rest are spare buffers.
-    cells: Vec<(CellId, CellGeometry)>,
-    slots: Vec<u32>,
-    /// Per cell: the edge a patch centred on, or `NIL` (computed whole).
-    patched: Vec<u32>,
-    len: usize,
 }
 
 /// The kinetic tessellation (see the module documentation).
@@ -455,159 +435,6 @@ impl KineticTessellation {
         }
         self.moved = moved;
         Ok(())
-    }
-
-    /// The single move of `id` to `p`, decided before it is written where
-    /// it can be: when the move is certified in place in a convex domain
-    /// and every changed polygon is one the fast paths compute (the moved
-    /// cell straight from the circumcentres or clipped by the walls, each
-    /// neighbour patched or likewise), nothing is changed; the new
-    /// circumcentres and polygons go into the preview (bit for bit what
-    /// [`move_cells`](Self::move_cells) would store), and
-    /// [`apply_preview`](Self::apply_preview) writes them. Otherwise the
-    /// move is made as `move_cells` makes it, reusing the classification.
-    /// Errors as `move_cells`, with nothing changed.
-    pub(crate) fn propose_move(&mut self, id: CellId, p: Vec2) -> Result<Proposal, MoveError> {
-        self.preview.ready = false;
-        let Some(v) = self.slot(id) else {
-            return Err(MoveError::UnknownCell { id });
-        };
-        self.check_target(id, p)?;
-        let q = mesh::mitigate(p);
-        if self.mesh.pos[v as usize] == q {
-            return self
-                .move_cells_classified(&[(id, p)], None)
-                .map(|()| Proposal::Moved);
-        }
-        let class = self.mesh.classify_move(v, q);
-        let ok = class == Moved::InPlace
-            && self.domain.is_convex()
-            && self.journal.is_empty()
-            && !self.mesh.is_dirty()
-            && self.preview_in_place(id, v, q);
-        if ok {
-            self.counts.in_place += 1;
-            self.preview.ready = true;
-            return Ok(Proposal::Previewed);
-        }
-        self.move_cells_classified(&[(id, p)], Some(class))
-            .map(|()| Proposal::Moved)
-    }
-
-    /// Computes the preview of the certified in-place move of slot `v`
-    /// (cell `id`) to `q` (the star is [`Mesh::star`]); `false` if a
-    /// polygon needs more than the fast paths.
-    fn preview_in_place(&mut self, id: CellId, v: u32, q: Vec2) -> bool {
-        let KineticTessellation {
-            domain,
-            mesh,
-            vid,
-            geom,
-            scratch,
-            preview: pv,
-            ..
-        } = self;
-        let star = mesh.star();
-        pv.tris.clear();
-        pv.cc.clear();
-        for &r in star.iter() {
-            let t = mesh::rt(r);
-            pv.tris.push(t as u32);
-            pv.cc.push(mesh.circumcentre_at(t, v, q));
-        }
-        let at = cell::Displaced {
-            mesh,
-            v,
-            q,
-            tris: &pv.tris,
-            cc: &pv.cc,
-        };
-        pv.len = 0;
-        pv.slots.clear();
-        let next = |pv_cells: &mut Vec<(CellId, CellGeometry)>, len: &mut usize, cid: CellId| {
-            if *len == pv_cells.len() {
-                pv_cells.push((cid, CellGeometry::default()));
-            }
-            pv_cells[*len].0 = cid;
-            *len += 1;
-            *len - 1
-        };
-        let k0 = next(&mut pv.cells, &mut pv.len, id);
-        pv.slots.push(v);
-        pv.patched.clear();
-        pv.patched.push(NIL);
-        let fast = |out: &mut CellGeometry, scratch: &mut ClipScratch, x: u32| {
-            cell::direct(mesh, &at, vid, domain, x, out)
-                || cell::wall_clipped(mesh, &at, vid, domain, scratch, x, out)
-        };
-        if !fast(&mut pv.cells[k0].1, scratch, v) {
-            return false;
-        }
-        let d = star.len();
-        let slot_id = |x: u32| if x < SENTINELS { NIL } else { vid[x as usize] };
-        for k in 0..d {
-            let j = mesh.link_a(star[k]);
-            if j < SENTINELS {
-                continue;
-            }
-            let km = if k == 0 { d - 1 } else { k - 1 };
-            let around = [slot_id(mesh.link_b(star[k])), id, slot_id(mesh.link_a(star[km]))];
-            let kj = next(&mut pv.cells, &mut pv.len, vid[j as usize]);
-            pv.slots.push(j);
-            let out = &mut pv.cells[kj].1;
-            copy_geometry(&geom[j as usize], out);
-            match cell::patch(domain, out, around, pv.cc[k], pv.cc[km]) {
-                Some(u) => pv.patched.push(u.edge() as u32),
-                None if fast(out, scratch, j) => pv.patched.push(NIL),
-                None => return false,
-            }
-        }
-        // Ascending ids, the order in which the engine sums the changes.
-        for k in 1..pv.len {
-            let mut i = k;
-            while i > 0 && pv.cells[i - 1].0 > pv.cells[i].0 {
-                pv.cells.swap(i - 1, i);
-                pv.slots.swap(i - 1, i);
-                pv.patched.swap(i - 1, i);
-                i -= 1;
-            }
-        }
-        pv.v = v;
-        pv.q = q;
-        true
-    }
-
-    /// The polygons of the previewed move (ascending ids; empty if none).
-    pub(crate) fn preview(&self) -> &[(CellId, CellGeometry)] {
-        if self.preview.ready {
-            &self.preview.cells[..self.preview.len]
-        } else {
-            &[]
-        }
-    }
-
-    /// Writes the previewed move: the generator, its star's circumcentres
-    /// and the changed polygons (each copied into the cell's own buffer,
-    /// kept within two edges of its polygon). Committed at once: there is
-    /// nothing to revert.
-    pub(crate) fn apply_preview(&mut self) {
-        let pv = &mut self.preview;
-        if !std::mem::take(&mut pv.ready) {
-            return;
-        }
-        self.mesh.place(pv.v, pv.q, &pv.tris, &pv.cc);
-        for (k, &slot) in pv.slots.iter().enumerate() {
-            let to = &mut self.geom[slot as usize];
-            let from = &pv.cells[k].1;
-            match pv.patched[k] {
-                // A patch changed three edges, the area and the perimeter.
-                NIL => {
-                    to.copy_exact(from);
-                    to.trim();
-                }
-                e => cell::PatchUndo::copy_patch(e as usize, from, to),
-            }
-        }
     }
 
     pub(crate) fn insert_cell(&mut self, id: CellId, pos: Vec2) -> Result<(), MoveError> {

@@ -46,13 +46,30 @@ impl Corner {
     }
 
     #[inline]
-    fn gap(p: Vec2) -> Corner {
+    pub(crate) fn gap(p: Vec2) -> Corner {
         Corner {
             a: p,
             length: 0.0,
             kind: GAP,
             index: 0,
         }
+    }
+
+    /// The start of an edge shared with cell `id`.
+    #[inline]
+    pub(crate) fn cell(id: u32, a: Vec2, length: f64) -> Corner {
+        Corner {
+            a,
+            length,
+            kind: CELL,
+            index: id,
+        }
+    }
+
+    /// Whether the edge starting here is shared with cell `id`.
+    #[inline]
+    pub(crate) fn is_cell(&self, id: u32) -> bool {
+        self.kind == CELL && self.index == id
     }
 
     /// Whether this corner is a gap (the end of the edge before it), not an edge.
@@ -74,7 +91,7 @@ impl Corner {
 
 /// Whether two points have the same bits (so a ring may share them).
 #[inline]
-fn same_bits(p: Vec2, q: Vec2) -> bool {
+pub(crate) fn same_bits(p: Vec2, q: Vec2) -> bool {
     p.x.to_bits() == q.x.to_bits() && p.y.to_bits() == q.y.to_bits()
 }
 
@@ -130,6 +147,16 @@ impl CellGeometry {
         }
     }
 
+    /// What lies across each edge and the edge's length (µm), in the order
+    /// of [`edges`](Self::edges): the edges without their end points, read
+    /// straight from the corners (the energy terms' loop).
+    #[inline]
+    pub fn sides(&self) -> impl Iterator<Item = (Neighbor, f64)> + '_ {
+        self.ring
+            .iter()
+            .filter_map(|c| c.neighbor().map(|n| (n, c.length)))
+    }
+
     /// The number of edges.
     #[inline]
     pub fn edge_count(&self) -> usize {
@@ -150,6 +177,14 @@ impl CellGeometry {
     /// The stored corners, to patch in place (points and lengths only).
     #[inline]
     pub(crate) fn corners_mut(&mut self) -> &mut [Corner] {
+        &mut self.ring
+    }
+
+    /// The stored corners, emptied, to be written in the writer's encoding
+    /// by a caller that knows where its edges meet (the kinetic backend's `cell::direct`).
+    #[inline]
+    pub(crate) fn ring_mut(&mut self) -> &mut Vec<Corner> {
+        self.ring.clear();
         &mut self.ring
     }
 

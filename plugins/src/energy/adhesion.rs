@@ -32,9 +32,9 @@ impl EnergyTerm for Adhesion {
     fn cell_energy(&self, ctx: &EnergyContext<'_>) -> f64 {
         let gi = ctx.mechanics.adhesion;
         let mut sum = 0.0;
-        for e in ctx.geometry.edges() {
-            if let Neighbor::Cell(j) = e.neighbor {
-                sum += gi.min(ctx.mechanics_of(j).adhesion) * e.length;
+        for (across, length) in ctx.geometry.sides() {
+            if let Neighbor::Cell(j) = across {
+                sum += gi.min(ctx.mechanics_of(j).adhesion) * length;
             }
         }
         -0.5 * sum

@@ -4,8 +4,8 @@
 
 use super::mesh::{rt, Mesh, NIL, SENTINELS};
 use crate::geometry::clip::{clip_ring_by_walls, vertex_inside, ClipScratch, RingVertex, EDGE_TOL};
-use crate::geometry::ring::Corner;
-use crate::geometry::{CellGeometry, CellId, Edge, Neighbor, Polygon, Vec2};
+use crate::geometry::ring::{same_bits, Corner};
+use crate::geometry::{CellGeometry, CellId, Neighbor, Polygon, Vec2};
 
 /// Where a polygon computation reads the circumcentres (by triangle) and
 /// the generator positions (by vertex slot): the mesh itself, or the mesh
@@ -96,7 +96,11 @@ pub(super) fn direct(
     }
     let (mut r, mut ca) = (r0, c0);
     let (mut area2, mut perimeter) = (0.0, 0.0);
-    let mut w = out.writer();
+    // The ring written as `RingWriter` writes it: consecutive edges meet at
+    // the same circumcentre (one variable), so only after a dropped edge
+    // can a gap corner be needed.
+    let ring = out.ring_mut();
+    let (mut dropped, mut end) = (false, c0);
     loop {
         let b = mesh.link_b(r);
         if b < SENTINELS {
@@ -110,23 +114,38 @@ pub(super) fn direct(
         area2 += (ca - c0).cross(cb - c0);
         let length = (cb - ca).norm2().sqrt();
         if length > tol {
-            w.push(Edge {
-                neighbor: Neighbor::Cell(vid[b as usize]),
-                a: ca,
-                b: cb,
-                length,
-            });
+            if dropped && !ring.is_empty() && !same_bits(end, ca) {
+                push_one(ring, Corner::gap(end));
+            }
+            push_one(ring, Corner::cell(vid[b as usize], ca, length));
+            (dropped, end) = (false, cb);
             perimeter += length;
+        } else {
+            dropped = true;
         }
         if rn == r0 {
             break;
         }
         (r, ca) = (rn, cb);
     }
-    w.finish();
+    if let Some(first) = ring.first() {
+        if !same_bits(end, first.a) {
+            push_one(ring, Corner::gap(end));
+        }
+    }
     out.area = (0.5 * area2).max(0.0);
     out.perimeter = perimeter;
     true
+}
+
+/// Appends a corner, growing the buffer by one, not by doubling (a cell
+/// keeps its buffer).
+#[inline(always)]
+fn push_one(ring: &mut Vec<Corner>, c: Corner) {
+    if ring.len() == ring.capacity() {
+        ring.reserve_exact(1);
+    }
+    ring.push(c);
 }
 
 /// The cell of `v` as the Voronoi polygon of its star (bounded, thanks to
@@ -189,7 +208,7 @@ pub(super) fn wall_clipped(
         u64::MAX
     };
     clip_ring_by_walls(scratch, domain, at.pos(v), walls, out);
-    !out.edges().any(|e| e.neighbor == Neighbor::Cell(NIL))
+    !out.corners().iter().any(|c| c.is_cell(NIL))
 }
 
 /// What [`patch`] overwrote: the three corners from index `e - 1`, area

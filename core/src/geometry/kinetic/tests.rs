@@ -3,6 +3,7 @@
 //! same bits and the same future), and a decoder refuses tampered meshes.
 
 use super::*;
+use crate::geometry::change::Proposal;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
