@@ -21,18 +21,18 @@ pub(crate) fn neighbours(
 ) -> f64 {
     let start = out.len();
     let mut wall = 0.0;
-    for e in &g.edges {
-        match e.neighbor {
-            Neighbor::Wall(_) => wall += e.length,
+    for (across, length) in g.sides() {
+        match across {
+            Neighbor::Wall(_) => wall += length,
             Neighbor::Cell(j) => match out[start..].iter_mut().find(|n| n.id == j) {
-                Some(n) => n.shared_length += e.length,
+                Some(n) => n.shared_length += length,
                 None => {
                     let (cell_type, phantom) = info(j);
                     out.push(Neighbour {
                         id: j,
                         cell_type,
                         phantom,
-                        shared_length: e.length,
+                        shared_length: length,
                     });
                 }
             },
@@ -107,7 +107,7 @@ pub(crate) fn fate_cell<'a>(ctx: &FateContext<'a>, buf: &'a mut Vec<Neighbour>) 
         centroid_y: centre.y,
         area: g.area,
         perimeter: g.perimeter,
-        sides: g.edges.len() as u32,
+        sides: g.edge_count() as u32,
         neighbours: buf.as_slice().into(),
         wall_length: wall,
         stiffness: ctx.mechanics.stiffness,
@@ -132,7 +132,7 @@ pub(crate) fn fate_input_v1(ctx: &FateContext<'_>) -> FateInput {
         now: ctx.now,
         area: ctx.geometry.area,
         perimeter: ctx.geometry.perimeter,
-        sides: ctx.geometry.edges.len() as u32,
+        sides: ctx.geometry.edge_count() as u32,
         stiffness: ctx.mechanics.stiffness,
         adhesion: ctx.mechanics.adhesion,
         pressure: ctx.mechanics.pressure,
@@ -225,7 +225,7 @@ impl Sample {
                 centroid_y: centre.y,
                 area: g.area,
                 perimeter: g.perimeter,
-                sides: g.edges.len() as u32,
+                sides: g.edge_count() as u32,
                 neighbours: (&[][..]).into(),
                 wall_length: wall,
                 stiffness: m.stiffness,

@@ -21,6 +21,7 @@
 
 mod cell;
 mod mesh;
+mod preview;
 #[cfg(test)]
 mod tests;
 mod wire;
@@ -31,6 +32,7 @@ use super::polygon::Polygon;
 use super::vec2::Vec2;
 use super::{CellGeometry, CellId};
 use mesh::{Mark, Mesh, MeshError, Moved, NIL, SENTINELS};
+use preview::Preview;
 
 /// A polygon's undo record.
 #[derive(Clone, Debug)]
@@ -97,6 +99,7 @@ pub(crate) struct KineticTessellation {
     vbuf: Vec<u32>,
     moved: Vec<u32>,
     counts: KineticCounts,
+    preview: Preview,
     /// Why a decoded tessellation was refused (it is then empty).
     invalid: Option<String>,
     /// Cells inserted or removed since the slots were last laid out along
@@ -197,6 +200,7 @@ impl KineticTessellation {
             vbuf: Vec::new(),
             moved: Vec::new(),
             counts: KineticCounts::default(),
+            preview: Preview::default(),
             invalid: None,
             churn: 0,
         }
@@ -216,12 +220,7 @@ impl KineticTessellation {
                 std::mem::swap(&mut self.geom[vu], &mut scratch);
                 self.compute(v);
                 std::mem::swap(&mut self.geom[vu], &mut scratch);
-                let cell = &mut self.geom[vu];
-                cell.area = scratch.area;
-                cell.perimeter = scratch.perimeter;
-                cell.edges.clear();
-                cell.edges.reserve_exact(scratch.edges.len());
-                cell.edges.extend_from_slice(&scratch.edges);
+                self.geom[vu].copy_exact(&scratch);
             }
         }
     }
@@ -376,6 +375,17 @@ impl KineticTessellation {
     }
 
     pub(crate) fn move_cells(&mut self, moves: &[(CellId, Vec2)]) -> Result<(), MoveError> {
+        self.preview.ready = false;
+        self.move_cells_classified(moves, None)
+    }
+
+    /// [`move_cells`](Self::move_cells), the first move already classified
+    /// by [`Mesh::classify_move`] as `first` (if given; nothing changed since).
+    fn move_cells_classified(
+        &mut self,
+        moves: &[(CellId, Vec2)],
+        first: Option<Moved>,
+    ) -> Result<(), MoveError> {
         for &(id, p) in moves {
             if self.slot(id).is_none() {
                 return Err(MoveError::UnknownCell { id });
@@ -386,10 +396,15 @@ impl KineticTessellation {
         let before = self.counts;
         let mut moved = std::mem::take(&mut self.moved);
         moved.clear();
-        for &(id, p) in moves {
+        for (k, &(id, p)) in moves.iter().enumerate() {
             let v = self.index_of[id as usize];
             let here = self.mesh.mark();
-            match self.mesh.move_vertex(v, mesh::mitigate(p)) {
+            let q = mesh::mitigate(p);
+            let made = match first {
+                Some(class) if k == 0 => self.mesh.finish_move(v, q, class),
+                _ => self.mesh.move_vertex(v, q),
+            };
+            match made {
                 Ok(Moved::InPlace) => self.counts.in_place += 1,
                 Ok(Moved::Flipped) => self.counts.flipped += 1,
                 Ok(Moved::Reinserted) => self.counts.reinserted += 1,
@@ -423,6 +438,7 @@ impl KineticTessellation {
     }
 
     pub(crate) fn insert_cell(&mut self, id: CellId, pos: Vec2) -> Result<(), MoveError> {
+        self.preview.ready = false;
         if self.slot(id).is_some() {
             return Err(MoveError::DuplicateId { id });
         }
@@ -468,6 +484,7 @@ impl KineticTessellation {
     }
 
     pub(crate) fn remove_cell(&mut self, id: CellId) -> Result<(), MoveError> {
+        self.preview.ready = false;
         let Some(v) = self.slot(id) else {
             return Err(MoveError::UnknownCell { id });
         };
@@ -540,6 +557,7 @@ impl KineticTessellation {
     }
 
     pub(crate) fn commit(&mut self) {
+        self.preview.ready = false;
         self.mesh.commit();
         self.journal.clear();
         for u in self.gjournal.drain(..) {
@@ -561,6 +579,7 @@ impl KineticTessellation {
     /// transactions only; [`commit`](Self::commit) calls it when a quarter
     /// of the cells were inserted or removed since the last time.
     pub(crate) fn relayout(&mut self) {
+        self.preview.ready = false;
         self.churn = 0;
         let nv = self.vid.len();
         let mut live: Vec<u32> = (SENTINELS..nv as u32)
@@ -595,6 +614,7 @@ impl KineticTessellation {
     }
 
     pub(crate) fn revert(&mut self) {
+        self.preview.ready = false;
         while let Some(u) = self.gjournal.pop() {
             match u {
                 GeomUndo::Whole(v, g) => {
@@ -624,6 +644,7 @@ impl KineticTessellation {
     }
 
     pub(crate) fn set_domain(&mut self, domain: Polygon) -> Result<(), MoveError> {
+        self.preview.ready = false;
         for &id in &self.ids {
             let p = self.mesh.pos[self.index_of[id as usize] as usize];
             if !domain.contains(p) {
@@ -641,6 +662,7 @@ impl KineticTessellation {
     }
 
     pub(crate) fn rebuild(&mut self) {
+        self.preview.ready = false;
         self.replace_mesh(None);
         self.update_all();
     }
@@ -818,10 +840,7 @@ impl KineticTessellation {
         self.compute_polygon(v);
         // Keep the edge buffer close to its polygon (the clipping paths
         // grow it by doubling; the direct one by one edge at a time).
-        let edges = &mut self.geom[v as usize].edges;
-        if edges.capacity() > edges.len() + 2 {
-            edges.shrink_to(edges.len() + 1);
-        }
+        self.geom[v as usize].trim();
     }
 
     fn compute_polygon(&mut self, v: u32) {
@@ -838,10 +857,10 @@ impl KineticTessellation {
         let out = &mut geom[v as usize];
         let site = mesh.pos[v as usize];
         if domain.is_convex() {
-            if cell::direct(mesh, vid, domain, v, out) {
+            if cell::direct(mesh, mesh, vid, domain, v, out) {
                 return;
             }
-            if cell::wall_clipped(mesh, vid, domain, scratch, v, out) {
+            if cell::wall_clipped(mesh, mesh, vid, domain, scratch, v, out) {
                 return;
             }
         }
@@ -863,11 +882,8 @@ impl KineticTessellation {
     }
 }
 
-/// Copies `from` into `to`, reusing `to`'s edge buffer.
+/// Copies `from` into `to`, reusing `to`'s buffer.
 #[inline]
 fn copy_geometry(from: &CellGeometry, to: &mut CellGeometry) {
-    to.area = from.area;
-    to.perimeter = from.perimeter;
-    to.edges.clear();
-    to.edges.extend_from_slice(&from.edges);
+    to.copy_from(from);
 }
