@@ -110,7 +110,10 @@ fn problems(c: &Common, rates: &[f64], specs: &[RunSpec]) -> Vec<String> {
     if c.jobs == Some(0) {
         p.push("--jobs must be at least 1".to_string());
     }
-    p.extend(crate::sweep_slurm::check_for(c.executor, &c.slurm));
+    p.extend(crate::sweep_slurm::check_for(
+        c.executor == Executor::Slurm,
+        &c.slurm,
+    ));
     for r in rates.iter().filter(|r| !is_rate(**r)) {
         p.push(format!(
             "--rates: {r} is not a strain rate (expected a finite number > 0, nm/Iter)"

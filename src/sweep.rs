@@ -182,7 +182,10 @@ fn prepare(args: &SweepArgs) -> Result<(Plan, PathBuf, tessera_report::lock::Dir
     if args.jobs == Some(0) {
         problems.push("--jobs must be ≥ 1".to_string());
     }
-    problems.extend(crate::sweep_slurm::check_for(args.executor, &args.slurm));
+    problems.extend(crate::sweep_slurm::check_for(
+        args.executor == Executor::Slurm,
+        &args.slurm,
+    ));
     if !problems.is_empty() {
         // Before anything is planned or written: no directory is created.
         return Err(crate::fail_all(&problems));

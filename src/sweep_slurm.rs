@@ -96,12 +96,13 @@ pub fn local_problems(a: &SlurmArgs) -> Vec<String> {
         .collect()
 }
 
-/// Every problem with the Slurm flags for `executor`: [`check`] on Slurm,
-/// [`local_problems`] on this machine.
-pub fn check_for(executor: crate::sweep::Executor, a: &SlurmArgs) -> Vec<String> {
-    match executor {
-        crate::sweep::Executor::Slurm => check(a),
-        crate::sweep::Executor::Local => local_problems(a),
+/// Every problem with the Slurm flags: [`check`] when the runs go to Slurm
+/// (`on_slurm`), [`local_problems`] when they run on this machine.
+pub fn check_for(on_slurm: bool, a: &SlurmArgs) -> Vec<String> {
+    if on_slurm {
+        check(a)
+    } else {
+        local_problems(a)
     }
 }
 

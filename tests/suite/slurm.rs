@@ -275,10 +275,12 @@ fn a_job_array_survives_cancellation_and_kills_and_resubmission_finishes_it_iden
 /// Slurm's smallest time limit is a minute, and the controller looks for
 /// jobs over their limit every 30 s, so SIGTERM comes 60–90 s after a task
 /// starts. The timed task first sleeps [`TIMED_SLEEP`] seconds (time the
-/// limit counts, at no cost), then runs for about [`TIMED_RUN`] seconds at
-/// the speed a pilot measures here first — past 90 s even if the machine
-/// then runs it half again as fast as the pilot (it runs beside other
-/// tasks, so it runs slower, if anything).
+/// limit counts, at no cost), then runs [`TIMED_RUN`] seconds of CPU at the
+/// speed a pilot measures here first. The pilot's speed is per second of
+/// its CPU time, not of wall time: a pilot slowed by other tests would make
+/// the timed run short, and then it could finish as its limit comes (seen
+/// once at a load average of 8). A run cannot go faster than its CPU, so it
+/// lasts at least 60 s after its sleep, past the 90 s.
 const TIMED_SLEEP: u64 = 50;
 /// See [`TIMED_SLEEP`].
 const TIMED_RUN: f64 = 60.0;
@@ -288,22 +290,32 @@ fn timed_scenario(iterations: u64) -> String {
     scenario(iterations).replace("sample_every: 100", "sample_every: 5000")
 }
 
-/// Proposals per second of the timed scenario on this machine, alone.
+/// Proposals per second of CPU time of the timed scenario on this machine
+/// (bash's `time` gives the run's user time).
 fn pilot_speed(root: &Path) -> f64 {
-    std::fs::write(root.join("pilot.ron"), timed_scenario(300_000)).unwrap();
-    let o = Command::new(TESSERA)
-        .arg("run")
+    const PROPOSALS: u64 = 300_000;
+    std::fs::write(root.join("pilot.ron"), timed_scenario(PROPOSALS)).unwrap();
+    let o = Command::new("bash")
+        .arg("-c")
+        .arg(r#"TIMEFORMAT=%U; time "$0" run "$1" --out "$2" > /dev/null"#)
+        .arg(TESSERA)
         .arg(root.join("pilot.ron"))
-        .arg("--out")
         .arg(root.join("pilot"))
         .output()
         .unwrap();
-    let out = String::from_utf8_lossy(&o.stdout);
-    assert!(o.status.success(), "{out}{}", String::from_utf8_lossy(&o.stderr));
-    out.lines()
-        .find_map(|l| l.strip_prefix("proposals/s:"))
-        .and_then(|v| v.trim().parse().ok())
-        .unwrap_or_else(|| panic!("no proposals/s in\n{out}"))
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    let summary = std::fs::read_to_string(root.join("pilot/summary.json")).unwrap();
+    assert!(
+        summary.contains(&format!("\"proposals\": {PROPOSALS}")),
+        "the pilot stopped early:\n{summary}"
+    );
+    let user: f64 = err
+        .lines()
+        .last()
+        .and_then(|l| l.trim().parse().ok())
+        .unwrap_or_else(|| panic!("no user time from bash's time in\n{err}"));
+    PROPOSALS as f64 / user.max(1e-3)
 }
 
 /// A run killed by its time limit, and the same run made here without one.
