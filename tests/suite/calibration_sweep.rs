@@ -179,3 +179,103 @@ fn reproduce_set_refuses_bad_paths_and_values_before_anything_runs() {
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(text(&o).contains("write PATH=VALUE"), "{}", text(&o));
 }
+
+#[test]
+fn one_worker_runs_one_campaign_point_at_a_time_and_the_claims_land_in_claims_csv() {
+    // A campaign point runs its reproduction on a pool of its own. The local
+    // executor once ran its tasks on a rayon pool, whose worker, waiting on
+    // the point's pool, stole the next point meanwhile: every point of the
+    // screen started at once whatever `--jobs` said. With one worker, no
+    // other unfinished point may have a directory when a point finishes.
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("two_points.ron");
+    std::fs::write(
+        &file,
+        format!(
+            r#"Sweep(
+    name: "two_points",
+    campaign: Reproduce(mode: Tiny, scenarios: "{}"),
+    vary: [(path: "monte_carlo.temperature", values: List([10.0, 20.0]))],
+    collect: ["claims.held"],
+)"#,
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").display()
+        ),
+    )
+    .unwrap();
+    let out = tmp.path().join("out");
+    let registry = tessera_plugins::builtin_registry();
+    let plan = sweep::plan(&file, &registry).unwrap_or_else(|e| panic!("{e}"));
+    sweep::write_plan(&plan, &out, false).unwrap();
+    let finished = std::sync::Mutex::new(Vec::new());
+    let opts = sweep::LocalOptions {
+        jobs: 1,
+        ..Default::default()
+    };
+    sweep::run_local(&plan, &out, &opts, |task, _| {
+        let mut done = finished.lock().unwrap();
+        done.push(task.index);
+        for other in &plan.tasks {
+            if !done.contains(&other.index) {
+                assert!(
+                    !out.join(&other.run_dir).exists(),
+                    "task {} started before task {} finished",
+                    other.index,
+                    task.index
+                );
+            }
+        }
+    })
+    .unwrap();
+    assert_eq!(
+        *finished.lock().unwrap(),
+        [0, 1],
+        "one worker takes the tasks in order"
+    );
+    sweep::write_results(&plan, &out).unwrap();
+    // claims.csv holds each point's verdicts as its report.json gives them.
+    let claims = std::fs::read_to_string(out.join("claims.csv")).unwrap();
+    let header: Vec<&str> = claims.lines().next().unwrap().split(',').collect();
+    assert_eq!(&header[..2], ["point", "held"]);
+    assert_eq!(header.len(), 2 + 31, "{}", header.join(","));
+    assert_eq!(claims.lines().count(), 3, "{claims}");
+    for line in claims.lines().skip(1) {
+        let cells: Vec<&str> = line.split(',').collect();
+        let report: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(
+                out.join("runs")
+                    .join(format!("{}-s1", cells[0]))
+                    .join("report.json"),
+            )
+            .unwrap(),
+        )
+        .unwrap();
+        let mut held = 0;
+        for c in report["claims"].as_array().unwrap() {
+            let id = c["id"].as_str().unwrap();
+            let col = header.iter().position(|h| *h == id).unwrap();
+            let want = match c["outcome"].as_str().unwrap() {
+                "holds" => "1",
+                "fails" => "0",
+                _ => "",
+            };
+            held += usize::from(want == "1");
+            assert_eq!(cells[col], want, "{id} of {}", cells[0]);
+        }
+        assert_eq!(cells[1], held.to_string());
+    }
+    let pairs = std::fs::read_to_string(out.join("tradeoffs.csv")).unwrap();
+    assert_eq!(
+        pairs.lines().next(),
+        Some("a,b,points,both_hold,only_a,only_b,neither,phi")
+    );
+    for line in pairs.lines().skip(1) {
+        let n: Vec<usize> = line
+            .split(',')
+            .skip(2)
+            .take(5)
+            .map(|x| x.parse().unwrap())
+            .collect();
+        assert_eq!(n[0], n[1] + n[2] + n[3] + n[4], "{line}");
+        assert_eq!(n[0], 2, "both points measure both claims: {line}");
+    }
+}

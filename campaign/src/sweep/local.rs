@@ -1,4 +1,4 @@
-//! The local executor: the task table on a rayon pool of `jobs` workers.
+//! The local executor: the task table on `jobs` worker threads.
 //! Each task is a `tessera run` of its point's scenario with its seed into
 //! its run directory, done in this process ([`tessera_runner::run`]). A run
 //! directory that holds a finished run of the same resolved scenario is
@@ -16,6 +16,8 @@ use super::plan::{point_file, Plan, Task};
 use super::SweepError;
 pub use crate::one_run::{is_finished, RunStatus};
 use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
 use std::time::Instant;
 use tessera_scenario::Overrides;
 
@@ -49,16 +51,18 @@ pub fn run_local(
     opts: &LocalOptions,
     on_done: impl Fn(&Task, &TaskOutcome) + Sync,
 ) -> Result<Vec<TaskOutcome>, SweepError> {
-    use rayon::prelude::*;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.jobs.max(1))
-        .build()
-        .map_err(|e| SweepError::Directory(format!("cannot start {} workers: {e}", opts.jobs)))?;
-    let outcomes = pool.install(|| {
-        plan.tasks
-            .par_iter()
-            .with_max_len(1)
-            .map(|task| {
+    // Plain threads taking the next task from a counter, not a rayon pool: a
+    // campaign point runs its reproduction on a pool of its own, and a rayon
+    // worker that waits on another pool steals from its own meanwhile, so a
+    // rayon pool of `jobs` workers would start every point at once.
+    let workers = opts.jobs.max(1).min(plan.tasks.len().max(1));
+    let next = AtomicUsize::new(0);
+    let slots: Mutex<Vec<Option<TaskOutcome>>> = Mutex::new(vec![None; plan.tasks.len()]);
+    std::thread::scope(|s| {
+        for _ in 0..workers {
+            s.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                let Some(task) = plan.tasks.get(i) else { break };
                 let started = Instant::now();
                 let status = run_task(plan, dir, task, opts);
                 let outcome = TaskOutcome {
@@ -67,10 +71,18 @@ pub fn run_local(
                     seconds: started.elapsed().as_secs_f64(),
                 };
                 on_done(task, &outcome);
-                outcome
-            })
-            .collect::<Vec<_>>()
+                if let Ok(mut v) = slots.lock() {
+                    v[i] = Some(outcome);
+                }
+            });
+        }
     });
+    let outcomes = slots
+        .into_inner()
+        .map_err(|_| SweepError::Directory("a sweep worker panicked".into()))?
+        .into_iter()
+        .collect::<Option<Vec<_>>>()
+        .ok_or_else(|| SweepError::Directory("a sweep worker stopped before its task ended".into()))?;
     Ok(outcomes)
 }
 

@@ -15,6 +15,8 @@
 //! <dir>/points/<id>.ron       each point's resolved scenario (absolute paths; the first seed)
 //! <dir>/runs/<id>-s<seed>/    one run directory per point and seed (`tessera run`'s layout)
 //! <dir>/results.csv, results.json
+//! <dir>/influence.csv         each parameter's influence on each value (two or more parameters)
+//! <dir>/claims.csv, tradeoffs.csv  a campaign sweep's claims by point, and pairs that trade off
 //! <dir>/charts/<value>.svg    one chart per collected value
 //! ```
 
@@ -23,10 +25,12 @@ pub mod design;
 pub mod dir;
 pub mod estimate;
 pub mod file;
+pub mod influence;
 pub mod local;
 pub mod plan;
 pub mod results;
 pub mod sobol;
+pub mod tradeoffs;
 
 pub use dir::{check_dir, lock, read_plan, write_plan};
 pub use estimate::{estimate, estimate_run, Estimate};

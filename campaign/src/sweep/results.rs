@@ -1,12 +1,17 @@
 //! The results of a sweep, read from its run directories only — so they are
 //! the same bytes whatever executor made them, with how many workers, in
 //! whatever order: `results.csv` (one row per task, in task order),
-//! `results.json`, and a chart per collected value in `charts/` (a line over
-//! one parameter — the mean over seeds ± one standard deviation — or a heat
-//! map of the mean over a grid of two).
+//! `results.json`, `influence.csv` when two or more parameters vary
+//! ([`influence`]), and a chart per collected value in `charts/` (a line over
+//! one parameter — the mean over seeds ± one standard deviation — a heat map
+//! of the mean over a grid of two, or, for any other design, a heat map over
+//! the value's two most influential parameters); a campaign sweep adds
+//! `claims.csv` and `tradeoffs.csv` ([`tradeoffs`]).
 
+use super::influence::{self, Influence, INFLUENCE_CSV};
 use super::local::is_finished;
 use super::plan::Plan;
+use super::tradeoffs;
 use super::{Item, SweepError};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -148,7 +153,7 @@ pub fn collect(plan: &Plan, dir: &Path) -> Results {
     }
 }
 
-fn csv_field(s: &str) -> String {
+pub(super) fn csv_field(s: &str) -> String {
     if s.contains([',', '"', '\n']) {
         format!("\"{}\"", s.replace('"', "\"\""))
     } else {
@@ -189,9 +194,27 @@ pub fn write_results(plan: &Plan, dir: &Path) -> Result<(Results, Vec<PathBuf>),
     let mut json = serde_json::to_string_pretty(&r).unwrap_or_default();
     json.push('\n');
     write_atomic(&dir.join(RESULTS_JSON), json.as_bytes())?;
+    if plan.campaign {
+        let claims = tradeoffs::read(plan, dir);
+        write_atomic(
+            &dir.join(tradeoffs::CLAIMS_CSV),
+            tradeoffs::claims_csv(&claims).as_bytes(),
+        )?;
+        let pairs = tradeoffs::pairs(&claims);
+        write_atomic(
+            &dir.join(tradeoffs::TRADEOFFS_CSV),
+            tradeoffs::tradeoffs_csv(&pairs).as_bytes(),
+        )?;
+    }
+    let rows = influence::influence(plan, &r);
+    if plan.parameters.len() >= 2 {
+        write_atomic(&dir.join(INFLUENCE_CSV), influence::csv_text(&rows).as_bytes())?;
+    }
     let mut charts = Vec::new();
     for (k, name) in r.collect.iter().enumerate() {
-        let Some(svg) = chart(plan, &r, k) else { continue };
+        let Some(svg) = chart(plan, &r, k, &rows) else {
+            continue;
+        };
         let charts_dir = dir.join(CHARTS);
         create_dir(&charts_dir)?;
         let file: String = name
@@ -224,7 +247,7 @@ fn mean_sd(v: &[f64]) -> (f64, f64) {
 }
 
 /// The finished values of value `k`, grouped by point (in point order).
-fn by_point(plan: &Plan, r: &Results, k: usize) -> Vec<(Vec<Item>, Vec<f64>)> {
+pub(super) fn by_point(plan: &Plan, r: &Results, k: usize) -> Vec<(Vec<Item>, Vec<f64>)> {
     plan.points
         .iter()
         .map(|p| {
@@ -240,8 +263,9 @@ fn by_point(plan: &Plan, r: &Results, k: usize) -> Vec<(Vec<Item>, Vec<f64>)> {
 }
 
 /// The chart of value `k`: a line over one parameter, a heat map over a grid
-/// of two; `None` for other sweeps.
-fn chart(plan: &Plan, r: &Results, k: usize) -> Option<String> {
+/// of two, otherwise the heat map over the value's two most influential
+/// parameters ([`influence::map`]).
+fn chart(plan: &Plan, r: &Results, k: usize, rows: &[Influence]) -> Option<String> {
     let name = &r.collect[k];
     let groups = by_point(plan, r, k);
     let seeds = plan.tasks.len() / plan.points.len().max(1);
@@ -335,6 +359,6 @@ fn chart(plan: &Plan, r: &Results, k: usize) -> Option<String> {
                 .render(),
             )
         }
-        _ => None,
+        _ => influence::map(plan, r, k, rows).map(|m| m.render()),
     }
 }
