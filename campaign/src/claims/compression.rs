@@ -36,6 +36,31 @@ fn density_share(ev: &Evidence, rule: &str) -> f64 {
     }
 }
 
+/// The relaxation time (Iter) that the Maxwell form gives a rise ratio `r`
+/// over a window of `window` Iter.
+///
+/// ```math
+/// E(t) \propto (1 - e^{-t/\tau})^2 \;\Rightarrow\;
+/// r = \frac{E(T) - E(T/2)}{E(T/2) - E(0)} = x^2 + 2x,\quad x = e^{-T/2\tau}
+/// \;\Rightarrow\; \tau = \frac{T}{2 \ln(1/x)},\quad x = \sqrt{1 + r} - 1
+/// ```
+///
+/// `r ≤ 0` (no rise after half the window) gives 0 and `r ≥ 3` (a rise at
+/// least as steep as the purely elastic `t²`) gives ∞; NaN in, NaN out.
+pub(crate) fn tau_from_rise(r: f64, window: f64) -> f64 {
+    if r.is_nan() || window.is_nan() {
+        return f64::NAN;
+    }
+    if r <= 0.0 {
+        return 0.0;
+    }
+    if r >= 3.0 {
+        return f64::INFINITY;
+    }
+    let x = (1.0 + r).sqrt() - 1.0;
+    window / (2.0 * (1.0 / x).ln())
+}
+
 pub(super) fn claims(ev: &Evidence) -> Vec<Claim> {
     let mut out = Vec::new();
     // C1
@@ -97,8 +122,24 @@ pub(super) fn claims(ev: &Evidence) -> Vec<Claim> {
             (1.0..=1.5).contains(&rm) && rm > 1.0 && (1.0..=1.5).contains(&re) && re > 1.0,
         ),
     });
-    // C5: the central claim.
-    let (tau, ok) = per_rule(&ALL, |r| q(ev, r, false, 2));
+    // C5: the central claim. A rule whose Maxwell fit was rejected (τ_r = ∞)
+    // enters with the τ_r its energy trace's rise ratio gives under the
+    // Maxwell form ([`tau_from_rise`]).
+    let fitted = |r: &str| q(ev, r, false, 2);
+    let tau_of = |r: &str| {
+        let t = fitted(r);
+        if t.is_finite() {
+            t
+        } else {
+            tau_from_rise(
+                ev.mean(STAGE, r, "trace.energy_rise"),
+                ev.mean(STAGE, r, "trace.window"),
+            )
+        }
+    };
+    let tau: Vec<(&str, f64)> = ALL.iter().map(|r| (*r, tau_of(r))).collect();
+    let ok = ALL.iter().all(|r| base(ev, r).is_some()) && tau.iter().all(|(_, t)| !t.is_nan());
+    let from_rise: Vec<&str> = ALL.iter().copied().filter(|r| !fitted(r).is_finite()).collect();
     let slowest_size = SIZE
         .iter()
         .map(|r| get(&tau, r))
@@ -108,10 +149,15 @@ pub(super) fn claims(ev: &Evidence) -> Vec<Claim> {
         id: "C5",
         stage: STAGE,
         paper: "the cell size-dependent rules, perimeter and area produce much more fluid tissues than the other rules",
-        criterion: "at baseline, τ_r of area and of perimeter are each at most a third of the shortest τ_r of random, shape and none (the paper: 16–65 times shorter)",
+        criterion: "at baseline, τ_r of area and of perimeter are each at most a third of the shortest τ_r of random, shape and none (the paper: 16–65 times shorter); a rule whose Maxwell fit is rejected enters with the τ_r that its energy trace's rise ratio r gives under the Maxwell form, T / (2 ln(1/(√(1 + r) − 1))): 0 for r ≤ 0, ∞ for r ≥ 3",
         ours: format!(
-            "τ_r (Iter): {}; ratio {}",
+            "τ_r (Iter): {}{}; ratio {}",
             list(&tau),
+            if from_rise.is_empty() {
+                String::new()
+            } else {
+                format!(" ({} from the rise ratio)", from_rise.join(", "))
+            },
             n(fastest_jammed / slowest_size)
         ),
         outcome: Outcome::of(ok, 3.0 * slowest_size <= fastest_jammed),
@@ -243,7 +289,7 @@ fn sweep_claims(ev: &Evidence) -> Vec<Claim> {
 mod tests {
     use super::super::tests::{Fixture, ALL};
     use super::super::Outcome;
-    use super::slope_change;
+    use super::{slope_change, tau_from_rise};
     use crate::rheology::{SweepPoint, Table3Entry, PAPER_TABLE3};
 
     fn entry(rule: &str, half: bool, (mu, eta, tau): (f64, f64, f64)) -> Table3Entry {
@@ -339,6 +385,48 @@ mod tests {
         assert_eq!(f.outcome("C3"), Outcome::Fails);
         let mut f = paper_like();
         f.table3.retain(|e| e.rule != "none");
+        assert_eq!(f.outcome("C5"), Outcome::NotMeasured);
+    }
+
+    #[test]
+    fn the_rise_ratio_gives_back_the_maxwell_relaxation_time() {
+        // A Maxwell energy trace E = (1 − e^(−t/τ))² over T = 3·10⁴ Iter.
+        let window = 3.0e4;
+        for tau in [2_000.0, 5_000.0, 17_000.0, 60_000.0] {
+            let e = |t: f64| (1.0 - (-t / tau).exp()).powi(2);
+            let r = (e(window) - e(window / 2.0)) / (e(window / 2.0) - e(0.0));
+            let back = tau_from_rise(r, window);
+            assert!((back / tau - 1.0).abs() < 1e-9, "τ {tau}: r {r} gives {back}");
+        }
+        assert_eq!(tau_from_rise(-0.4, window), 0.0);
+        assert_eq!(tau_from_rise(0.0, window), 0.0);
+        assert_eq!(tau_from_rise(3.0, window), f64::INFINITY);
+        assert!(tau_from_rise(f64::NAN, window).is_nan());
+    }
+
+    #[test]
+    fn a_rejected_maxwell_fit_enters_c5_by_its_rise_ratio() {
+        let window = |f: &mut Fixture| f.set("table3", "trace.window", &ALL.map(|r| (r, 3.0e4)));
+        // Shape's fit rejected; its trace rises almost elastically (r 2.9:
+        // τ ≈ 6·10⁵ Iter): the size rules are still far faster.
+        let mut f = paper_like();
+        window(&mut f);
+        f.table3[3].tau_r.0 = f64::INFINITY;
+        f.set("table3", "trace.energy_rise", &[("shape", 2.9)]);
+        assert_eq!(f.outcome("C5"), Outcome::Holds, "{:#?}", f.claims());
+        // Saturated instead (r 0.01: τ ≈ 2.8·10³ Iter, under 3 × area's
+        // 1 130): shape is nearly as fluid as area.
+        f.set("table3", "trace.energy_rise", &[("shape", 0.01)]);
+        assert_eq!(f.outcome("C5"), Outcome::Fails);
+        // A size rule whose energy falls after half the window is fluid (τ 0).
+        let mut f = paper_like();
+        window(&mut f);
+        f.table3[1].tau_r.0 = f64::INFINITY;
+        f.set("table3", "trace.energy_rise", &[("perimeter", -0.3)]);
+        assert_eq!(f.outcome("C5"), Outcome::Holds);
+        // No trace to read: not measured.
+        let mut f = paper_like();
+        f.table3[1].tau_r.0 = f64::INFINITY;
         assert_eq!(f.outcome("C5"), Outcome::NotMeasured);
     }
 

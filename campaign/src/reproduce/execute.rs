@@ -50,6 +50,7 @@ fn at_acceptances(ts: &Table, col: &str, at: f64) -> Option<f64> {
 ///   cell's distance (µm) at a quarter and at half of the run's acceptances;
 /// - `trace.energy_rise`: `(E(T) − E(T/2)) / (E(T/2) − E(0))` of
 ///   `energy_change` (≈ 0 saturated, 1 straight, 3 parabolic);
+/// - `trace.window`: `T`, the run's last `acceptances` (Iter);
 /// - `trace.density_ratio`: `density` at the end over at the start.
 fn trace_values(ts: &Table, values: &mut BTreeMap<String, f64>) {
     let Some(t) = ts.column("acceptances").and_then(|c| c.last().copied()) else {
@@ -74,6 +75,7 @@ fn trace_values(ts: &Table, values: &mut BTreeMap<String, f64>) {
         at_acceptances(ts, "energy_change", t),
     ) {
         values.insert("trace.energy_rise".into(), (et - eh) / (eh - e0));
+        values.insert("trace.window".into(), t);
     }
     if let Some(rho) = ts.column("density").filter(|c| c.len() >= 2) {
         values.insert("trace.density_ratio".into(), rho[rho.len() - 1] / rho[0]);
