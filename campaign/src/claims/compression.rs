@@ -125,16 +125,19 @@ pub(super) fn claims(ev: &Evidence) -> Vec<Claim> {
     // C5: the central claim. A rule whose Maxwell fit was rejected (τ_r = ∞)
     // enters with the τ_r its energy trace's rise ratio gives under the
     // Maxwell form ([`tau_from_rise`]).
+    // Only a run that lasted the whole window enters so: one stopped early
+    // (its population left the band) has no τ_r to give.
     let fitted = |r: &str| q(ev, r, false, 2);
+    let window = |r: &str| ev.mean(STAGE, r, "trace.window");
+    let whole = ALL.iter().map(|r| window(r)).fold(f64::NEG_INFINITY, f64::max);
     let tau_of = |r: &str| {
         let t = fitted(r);
         if t.is_finite() {
             t
+        } else if window(r) >= whole {
+            tau_from_rise(ev.mean(STAGE, r, "trace.energy_rise"), window(r))
         } else {
-            tau_from_rise(
-                ev.mean(STAGE, r, "trace.energy_rise"),
-                ev.mean(STAGE, r, "trace.window"),
-            )
+            f64::NAN
         }
     };
     let tau: Vec<(&str, f64)> = ALL.iter().map(|r| (*r, tau_of(r))).collect();
@@ -149,7 +152,7 @@ pub(super) fn claims(ev: &Evidence) -> Vec<Claim> {
         id: "C5",
         stage: STAGE,
         paper: "the cell size-dependent rules, perimeter and area produce much more fluid tissues than the other rules",
-        criterion: "at baseline, τ_r of area and of perimeter are each at most a third of the shortest τ_r of random, shape and none (the paper: 16–65 times shorter); a rule whose Maxwell fit is rejected enters with the τ_r that its energy trace's rise ratio r gives under the Maxwell form, T / (2 ln(1/(√(1 + r) − 1))): 0 for r ≤ 0, ∞ for r ≥ 3",
+        criterion: "at baseline, τ_r of area and of perimeter are each at most a third of the shortest τ_r of random, shape and none (the paper: 16–65 times shorter); a rule whose Maxwell fit is rejected enters with the τ_r that its energy trace's rise ratio r gives under the Maxwell form, T / (2 ln(1/(√(1 + r) − 1))): 0 for r ≤ 0, ∞ for r ≥ 3, if its run lasted the whole window T (not measured if it stopped early)",
         ours: format!(
             "τ_r (Iter): {}{}; ratio {}",
             list(&tau),
@@ -424,6 +427,10 @@ mod tests {
         f.table3[1].tau_r.0 = f64::INFINITY;
         f.set("table3", "trace.energy_rise", &[("perimeter", -0.3)]);
         assert_eq!(f.outcome("C5"), Outcome::Holds);
+        // Perimeter's run stopped early (a window shorter than the others'):
+        // its rise ratio gives no τ_r.
+        f.set("table3", "trace.window", &[("perimeter", 4_000.0)]);
+        assert_eq!(f.outcome("C5"), Outcome::NotMeasured);
         // No trace to read: not measured.
         let mut f = paper_like();
         f.table3[1].tau_r.0 = f64::INFINITY;
