@@ -142,7 +142,19 @@ pub(super) fn claims(ev: &Evidence) -> Vec<Claim> {
     };
     let tau: Vec<(&str, f64)> = ALL.iter().map(|r| (*r, tau_of(r))).collect();
     let ok = ALL.iter().all(|r| base(ev, r).is_some()) && tau.iter().all(|(_, t)| !t.is_nan());
-    let from_rise: Vec<&str> = ALL.iter().copied().filter(|r| !fitted(r).is_finite()).collect();
+    let unfitted = |stopped: bool| -> Vec<&str> {
+        ALL.iter()
+            .copied()
+            .filter(|r| !fitted(r).is_finite() && (window(r) < whole) == stopped)
+            .collect()
+    };
+    let note = |rules: Vec<&str>, what: &str| {
+        if rules.is_empty() {
+            String::new()
+        } else {
+            format!(" ({} {what})", rules.join(", "))
+        }
+    };
     let slowest_size = SIZE
         .iter()
         .map(|r| get(&tau, r))
@@ -154,14 +166,11 @@ pub(super) fn claims(ev: &Evidence) -> Vec<Claim> {
         paper: "the cell size-dependent rules, perimeter and area produce much more fluid tissues than the other rules",
         criterion: "at baseline, τ_r of area and of perimeter are each at most a third of the shortest τ_r of random, shape and none (the paper: 16–65 times shorter); a rule whose Maxwell fit is rejected enters with the τ_r that its energy trace's rise ratio r gives under the Maxwell form, T / (2 ln(1/(√(1 + r) − 1))): 0 for r ≤ 0, ∞ for r ≥ 3, if its run lasted the whole window T (not measured if it stopped early)",
         ours: format!(
-            "τ_r (Iter): {}{}; ratio {}",
+            "τ_r (Iter): {}{}{}; ratio {}",
             list(&tau),
-            if from_rise.is_empty() {
-                String::new()
-            } else {
-                format!(" ({} from the rise ratio)", from_rise.join(", "))
-            },
-            n(fastest_jammed / slowest_size)
+            note(unfitted(false), "from the rise ratio"),
+            note(unfitted(true), "stopped before the window's end"),
+            if ok { n(fastest_jammed / slowest_size) } else { "—".to_string() }
         ),
         outcome: Outcome::of(ok, 3.0 * slowest_size <= fastest_jammed),
     });
