@@ -31,6 +31,11 @@ pub struct SweepArgs {
     /// cancelled, never ran) and nothing else, then write its results.
     #[arg(long, value_name = "DIR", conflicts_with = "out")]
     resume: Option<PathBuf>,
+    /// With --resume: write the results of what is finished (results.csv,
+    /// influence, claims, charts) and run nothing; unfinished runs are
+    /// `not_run` or `incomplete` rows.
+    #[arg(long)]
+    collect: bool,
     /// Runs at a time [default: the number of cores].
     #[arg(long, short)]
     jobs: Option<usize>,
@@ -51,6 +56,18 @@ pub fn run(args: &SweepArgs) -> ExitCode {
         Ok(p) => p,
         Err(code) => return code,
     };
+    if args.collect {
+        let unfinished = sweep::results::collect(&plan, &dir).unfinished();
+        if let Err(code) = results(&plan, &dir) {
+            return code;
+        }
+        println!(
+            "collected: {} of {} runs finished; nothing ran",
+            plan.tasks.len() - unfinished,
+            plan.tasks.len()
+        );
+        return ExitCode::SUCCESS;
+    }
     if args.executor == Executor::Slurm {
         return run_slurm(&plan, &dir, &args.slurm);
     }
@@ -181,6 +198,9 @@ fn prepare(args: &SweepArgs) -> Result<(Plan, PathBuf, tessera_report::lock::Dir
     let mut problems = Vec::new();
     if args.jobs == Some(0) {
         problems.push("--jobs must be ≥ 1".to_string());
+    }
+    if args.collect && args.resume.is_none() {
+        problems.push("--collect needs --resume DIR: the sweep directory whose results to write".to_string());
     }
     problems.extend(crate::sweep_slurm::check_for(
         args.executor == Executor::Slurm,

@@ -299,6 +299,43 @@ fn resume_finishes_what_is_missing_and_nothing_else() {
     }
 }
 
+#[test]
+fn collect_writes_the_results_of_what_is_finished_and_runs_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = sweep_file(tmp.path(), "col", "List([10.0, 20.0])", 1);
+    let dir = tmp.path().join("s");
+    let o = sweep(&[file.to_str().unwrap(), "--out", dir.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let whole = read(&dir.join("results.csv"));
+    let mut runs: Vec<PathBuf> = std::fs::read_dir(dir.join("runs"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    runs.sort();
+    std::fs::remove_dir_all(&runs[1]).unwrap();
+    let o = sweep(&["--resume", dir.to_str().unwrap(), "--collect"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert!(
+        text(&o).contains("collected: 3 of 4 runs finished; nothing ran"),
+        "{}",
+        text(&o)
+    );
+    assert!(!runs[1].exists(), "--collect ran the missing run");
+    let csv = read(&dir.join("results.csv"));
+    let name = runs[1].file_name().unwrap().to_str().unwrap();
+    let (id, seed) = name.rsplit_once("-s").unwrap();
+    for (old, new) in whole.lines().zip(csv.lines()) {
+        if new.starts_with(&format!("{id},{seed},")) {
+            assert!(new.ends_with(",not_run,"), "{new}");
+        } else {
+            assert_eq!(old, new);
+        }
+    }
+    // Only with --resume.
+    let o = sweep(&[file.to_str().unwrap(), "--collect"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+}
+
 /// The planner checks each point as `tessera run` does before its first
 /// iteration (the engine built from it): a base whose state file has two
 /// coincident generators parses and resolves, but no run of it could start,
