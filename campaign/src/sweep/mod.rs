@@ -2,11 +2,13 @@
 //! and runs ([`plan`]: every problem found before anything runs, a stable id
 //! per point), a sweep directory that holds the plan, each point's resolved
 //! scenario and its run directories ([`dir`]), the local executor
-//! ([`local`]: a rayon pool that runs what is missing and reuses what is
-//! finished), a per-run time estimate for a batch system's time limit
-//! ([`estimate`]: a pilot of the longest point) and the results ([`results`]: `results.csv`, `results.json` and
-//! a chart per collected value), which depend only on the run directories —
-//! not on the executor, the number of workers or the order runs finish in.
+//! ([`local`]: `--jobs` worker threads that run what is missing and reuse
+//! what is finished), a per-run time estimate for a batch system's time
+//! limit ([`estimate`]: a pilot of the longest point) and the results
+//! ([`results`]: the rows, read from the run directories; [`output`]: the
+//! files and charts, with [`influence`] and [`tradeoffs`]), which depend only
+//! on the run directories — not on the executor, the number of workers or
+//! the order runs finish in.
 //!
 //! The sweep directory:
 //!
@@ -27,6 +29,7 @@ pub mod estimate;
 pub mod file;
 pub mod influence;
 pub mod local;
+pub mod output;
 pub mod plan;
 pub mod results;
 pub mod sobol;
@@ -36,8 +39,9 @@ pub use dir::{check_dir, lock, read_plan, write_plan};
 pub use estimate::{estimate, estimate_run, Estimate};
 pub use file::{Campaign, CampaignMode, Design, Item, SweepFile, Values, Vary};
 pub use local::{run_local, LocalOptions, RunStatus, TaskOutcome};
+pub use output::write_results;
 pub use plan::{plan, Plan, Point, Task};
-pub use results::{write_results, Results};
+pub use results::Results;
 
 use std::fmt;
 use std::path::PathBuf;
