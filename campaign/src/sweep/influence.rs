@@ -274,7 +274,7 @@ pub fn map(plan: &Plan, r: &Results, k: usize, rows: &[Influence]) -> Option<Hea
     Some(HeatMap {
         title: format!("{name} over its two most influential parameters"),
         subtitle: format!(
-            "sweep {} · mean over the {} points in each cell · η² {} and {}",
+            "sweep {} · {} points · each cell the mean of its points · η² {} and {}",
             plan.name,
             pts.len(),
             fmt_sig(ey, 2),
