@@ -130,6 +130,12 @@ pub fn run(a: &ReproduceArgs) -> ExitCode {
                 out.display(),
                 o.files.join(", ")
             );
+            if let Some(r) = o.relaxations.filter(|r| r.computed + r.shared > 0) {
+                eprintln!(
+                    "relaxation stages: {} computed, {} taken from another run's",
+                    r.computed, r.shared
+                );
+            }
             if failed.len() == o.report.runs.len() {
                 ExitCode::from(1)
             } else {

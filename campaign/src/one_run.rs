@@ -11,7 +11,7 @@
 
 use std::path::Path;
 use tessera_report::files;
-use tessera_runner::{Interrupt, RunError, RunOutcome};
+use tessera_runner::{Interrupt, RelaxationStore, RunError, RunOutcome};
 use tessera_scenario::Loaded;
 
 /// What became of one run directory.
@@ -53,6 +53,18 @@ pub fn is_finished(dir: &Path) -> bool {
 /// Make the run of `loaded` in `dir` (see the module docs); `reuse`: a
 /// finished run of the same resolved scenario is kept.
 pub fn make(loaded: Loaded, dir: &Path, reuse: bool, interrupt: &Interrupt) -> RunStatus {
+    make_sharing(loaded, dir, reuse, interrupt, None)
+}
+
+/// [`make`], with the relaxation stage taken from `relaxations` (the
+/// campaign's store of shared stages; the run directory's files are the same).
+pub fn make_sharing(
+    loaded: Loaded,
+    dir: &Path,
+    reuse: bool,
+    interrupt: &Interrupt,
+    relaxations: Option<&RelaxationStore>,
+) -> RunStatus {
     if interrupt.is_requested() {
         return RunStatus::Interrupted;
     }
@@ -68,7 +80,7 @@ pub fn make(loaded: Loaded, dir: &Path, reuse: bool, interrupt: &Interrupt) -> R
     } else if tessera_runner::is_resumable(dir) {
         let options = tessera_runner::ResumeOptions::default();
         match marked(dir, RunStatus::Resumed, || {
-            tessera_runner::resume_with(dir, options, interrupt, |_| true)
+            tessera_runner::resume_sharing(dir, options, interrupt, relaxations, |_| true)
         }) {
             Ok(status) => return status,
             Err(e) if e.is_disk_full() => return RunStatus::Failed(e.to_string()),
@@ -78,7 +90,7 @@ pub fn make(loaded: Loaded, dir: &Path, reuse: bool, interrupt: &Interrupt) -> R
         }
     }
     marked(dir, RunStatus::Ran, || {
-        tessera_runner::run_with(loaded, dir, true, interrupt, |_| true)
+        tessera_runner::run_sharing(loaded, dir, true, interrupt, relaxations, |_| true)
     })
     .unwrap_or_else(|e| RunStatus::Failed(e.to_string()))
 }

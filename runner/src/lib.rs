@@ -39,10 +39,12 @@ mod execute;
 mod frames;
 mod plugins;
 mod relaxation;
+mod relaxation_store;
 mod sink;
 mod table;
 
 use execute::{execute, prepare};
+pub use relaxation_store::{relaxation_key, RelaxationKey, RelaxationStore};
 use serde::{Deserialize, Serialize};
 use sink::CheckpointExtra;
 use std::path::{Path, PathBuf};
@@ -285,6 +287,19 @@ pub fn run_with(
     interrupt: &Interrupt,
     progress: impl FnMut(&Sample) -> bool,
 ) -> Result<RunOutcome, RunError> {
+    run_sharing(loaded, out_dir, force, interrupt, None, progress)
+}
+
+/// [`run_with`], taking the relaxation stage from `relaxations` (computed
+/// there if no run has yet; the run directory's files are the same).
+pub fn run_sharing(
+    loaded: Loaded,
+    out_dir: &Path,
+    force: bool,
+    interrupt: &Interrupt,
+    relaxations: Option<&RelaxationStore>,
+    progress: impl FnMut(&Sample) -> bool,
+) -> Result<RunOutcome, RunError> {
     check_out_dir(out_dir, force)?;
     let base_dir = loaded.base_dir.clone();
     let prepared = prepare(loaded)?;
@@ -315,37 +330,62 @@ pub fn run_with(
     write_atomic(&out_dir.join(files::RESOLVED), prepared.resolved_text.as_bytes())?;
     write_resume_info(out_dir, &info)?;
     let mut progress = progress;
-    let prepared = relax_if_asked(prepared, &info.base_dir, out_dir, false, interrupt, &mut progress)?;
+    let stage = Stage {
+        base_dir: &info.base_dir,
+        dir: out_dir,
+        resume: false,
+        interrupt,
+        relaxations,
+    };
+    let prepared = relax_if_asked(prepared, &stage, &mut progress)?;
     let outcome = execute(prepared, out_dir, None, interrupt, progress);
     drop(lock);
     outcome
 }
 
+/// Where and how a run's relaxation stage runs.
+struct Stage<'a> {
+    base_dir: &'a Path,
+    /// The run directory.
+    dir: &'a Path,
+    /// Continue the stage from its checkpoint.
+    resume: bool,
+    interrupt: &'a Interrupt,
+    relaxations: Option<&'a RelaxationStore>,
+}
+
 /// `prepared`, or, if its scenario has a relaxation stage, the protocol
-/// after it: the stage is run in `dir` (continued from its checkpoint when
-/// `resume`; skipped when the directory is past it).
+/// after it: the stage is taken from the store, or run in the run directory
+/// (continued from its checkpoint when resuming, also when the run started
+/// without a store; skipped when the directory is past it).
 fn relax_if_asked(
     prepared: execute::Prepared,
-    base_dir: &Path,
-    dir: &Path,
-    resume: bool,
-    interrupt: &Interrupt,
+    stage: &Stage,
     progress: &mut impl FnMut(&Sample) -> bool,
 ) -> Result<execute::Prepared, RunError> {
     if prepared.resolved.relaxation == tessera_scenario::Relaxation::None {
         return Ok(prepared);
     }
-    let digest = fnv1a(prepared.resolved_text.as_bytes());
-    let state = relaxation::relax(
-        &prepared.resolved,
-        base_dir,
-        digest,
-        dir,
-        resume,
-        interrupt,
-        progress,
-    )?;
-    relaxation::protocol(prepared, &state, base_dir)
+    let own_checkpoint = stage.resume && stage.dir.join(files::RELAXATION_CHECKPOINT).is_file();
+    let state = match stage.relaxations {
+        Some(store) if !own_checkpoint => relaxation_store::relax_shared(
+            store,
+            &prepared.resolved,
+            stage.base_dir,
+            stage.dir,
+            stage.interrupt,
+        )?,
+        _ => relaxation::relax(
+            &prepared.resolved,
+            stage.base_dir,
+            fnv1a(prepared.resolved_text.as_bytes()),
+            stage.dir,
+            stage.resume,
+            stage.interrupt,
+            progress,
+        )?,
+    };
+    relaxation::protocol(prepared, &state, stage.base_dir)
 }
 
 /// Whether `dir` holds a run that [`resume`] can continue.
@@ -383,6 +423,18 @@ pub fn resume_with(
     dir: &Path,
     options: ResumeOptions,
     interrupt: &Interrupt,
+    progress: impl FnMut(&Sample) -> bool,
+) -> Result<RunOutcome, RunError> {
+    resume_sharing(dir, options, interrupt, None, progress)
+}
+
+/// [`resume_with`], taking a relaxation stage not yet begun in `dir` from
+/// `relaxations` (as [`run_sharing`]).
+pub fn resume_sharing(
+    dir: &Path,
+    options: ResumeOptions,
+    interrupt: &Interrupt,
+    relaxations: Option<&RelaxationStore>,
     progress: impl FnMut(&Sample) -> bool,
 ) -> Result<RunOutcome, RunError> {
     let lock = if dir.is_dir() {
@@ -472,7 +524,14 @@ pub fn resume_with(
         )));
     }
     let mut progress = progress;
-    let mut prepared = relax_if_asked(prepared, &info.base_dir, dir, true, interrupt, &mut progress)?;
+    let stage = Stage {
+        base_dir: &info.base_dir,
+        dir,
+        resume: true,
+        interrupt,
+        relaxations,
+    };
+    let mut prepared = relax_if_asked(prepared, &stage, &mut progress)?;
     let cp_path = dir.join(files::CHECKPOINT);
     let from = match std::fs::read(&cp_path) {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {

@@ -80,12 +80,33 @@ pub(crate) fn relax(
     let stage = resolved
         .relaxation_stage()
         .ok_or_else(|| stage_error("the scenario has no relaxation"))?;
-    let registry = tessera_plugins::builtin_registry();
-    let mut loaded = stage
-        .resolve(base_dir, &registry)
-        .map_err(|p| stage_error(p.iter().map(|q| q.to_string()).collect::<Vec<_>>().join("; ")))?;
+    run_stage(&stage, base_dir, digest, dir, resume, interrupt, progress)?;
+    Ok(state_path)
+}
+
+/// The problems of resolving a stage, as one error.
+pub(crate) fn resolve_stage(stage: &Scenario, base_dir: &Path) -> Result<tessera_scenario::Loaded, RunError> {
+    stage
+        .resolve(base_dir, &tessera_plugins::builtin_registry())
+        .map_err(|p| stage_error(p.iter().map(|q| q.to_string()).collect::<Vec<_>>().join("; ")))
+}
+
+/// Run the relaxation stage `stage` (a [`Scenario::relaxation_stage`]) in
+/// `dir`: `relaxation.csv`, its checkpoints (carrying `digest`) and, last,
+/// `relaxation.state.json`; continued from its checkpoint when `resume`.
+pub(crate) fn run_stage(
+    stage: &Scenario,
+    base_dir: &Path,
+    digest: u64,
+    dir: &Path,
+    resume: bool,
+    interrupt: &Interrupt,
+    progress: impl FnMut(&Sample) -> bool,
+) -> Result<(), RunError> {
+    let state_path = dir.join(files::RELAXATION_STATE);
+    let mut loaded = resolve_stage(stage, base_dir)?;
     loaded.setup.boundary = Box::new(Held {
-        domain: state_domain(&stage)?,
+        domain: state_domain(stage)?,
     });
     let mut rng = tessera_core::rng_from_seed(stage.seed);
     rng.set_stream(RELAXATION_STREAM);
@@ -170,7 +191,7 @@ pub(crate) fn relax(
     );
     write_atomic(&state_path, tessera_report::state_json(&engine).as_bytes())?;
     remove_if_present(&cp_path)?;
-    Ok(state_path)
+    Ok(())
 }
 
 /// The run's protocol after its relaxation: `prepared`'s scenario started
@@ -178,9 +199,7 @@ pub(crate) fn relax(
 /// directory records, whose digest its checkpoints carry).
 pub(crate) fn protocol(prepared: Prepared, state: &Path, base_dir: &Path) -> Result<Prepared, RunError> {
     let sc = prepared.resolved.after_relaxation(state);
-    let loaded = sc
-        .resolve(base_dir, &tessera_plugins::builtin_registry())
-        .map_err(|p| stage_error(p.iter().map(|q| q.to_string()).collect::<Vec<_>>().join("; ")))?;
+    let loaded = resolve_stage(&sc, base_dir)?;
     let mut p = prepare(loaded)?;
     p.resolved = prepared.resolved;
     p.resolved_text = prepared.resolved_text;

@@ -38,6 +38,7 @@ mod quantities;
 mod readings;
 mod reference;
 mod relaxation;
+mod relaxation_shared;
 mod reproduce;
 mod rheology;
 mod slurm;

@@ -18,14 +18,14 @@ use std::path::{Path, PathBuf};
 use tessera_runner::Interrupt;
 use tessera_scenario::{load_str, Overrides, PathKind, Relaxation, SetError};
 
-fn tmp(name: &str) -> PathBuf {
+pub(crate) fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("tessera-relaxation-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
 }
 
-fn states() -> PathBuf {
+pub(crate) fn states() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/states")
 }
 
@@ -34,7 +34,7 @@ fn states() -> PathBuf {
 /// of 24, λ 3 000 instead of 1, k_BT 30 instead of 10), with a fate rule
 /// that would act many times within the stage if it were on (p 0.5 every
 /// 100 acceptances); `relaxation` and `initial` as given.
-fn scenario(relaxation: &str, initial: &str) -> String {
+pub(crate) fn scenario(relaxation: &str, initial: &str) -> String {
     format!(
         r#"Scenario(
     name: "relax",
@@ -55,14 +55,14 @@ fn scenario(relaxation: &str, initial: &str) -> String {
     )
 }
 
-fn shipped_start() -> String {
+pub(crate) fn shipped_start() -> String {
     format!(
         "FromState(path: \"{}\")",
         states().join("homeostatic_area.state.json").display()
     )
 }
 
-fn load(text: &str) -> tessera_scenario::Loaded {
+pub(crate) fn load(text: &str) -> tessera_scenario::Loaded {
     load_str(
         text,
         Path::new("relax.ron"),
@@ -73,7 +73,7 @@ fn load(text: &str) -> tessera_scenario::Loaded {
     .unwrap_or_else(|e| panic!("{e}"))
 }
 
-fn run(text: &str, dir: &Path) {
+pub(crate) fn run(text: &str, dir: &Path) {
     tessera_runner::run(load(text), dir, true, |_| true).unwrap_or_else(|e| panic!("{e}"));
 }
 
@@ -95,7 +95,7 @@ fn column(header: &[String], name: &str) -> usize {
         .unwrap_or_else(|| panic!("{name}: {header:?}"))
 }
 
-const RELAX: &str = "Acceptances(800)";
+pub(crate) const RELAX: &str = "Acceptances(800)";
 
 #[test]
 fn the_stage_holds_the_wall_and_fate_and_relaxes_a_state_made_under_other_mechanics() {

@@ -13,6 +13,7 @@ use tessera_fit::FitOptions;
 use tessera_report::csv::Table;
 use tessera_report::files;
 use tessera_report::summary::observer_summaries;
+use tessera_runner::RelaxationStore;
 use tessera_scenario::Loaded;
 
 fn flatten_summary(dir: &Path, values: &mut BTreeMap<String, f64>) -> Result<(), String> {
@@ -106,10 +107,15 @@ pub(crate) fn load_job(cfg: &Config, job: &Job) -> Result<Loaded, String> {
     }
 }
 
-fn run_plain(cfg: &Config, job: &Job, scenario: &Path, f: f64) -> Result<BTreeMap<String, f64>, String> {
+fn run_plain(
+    cfg: &Config,
+    job: &Job,
+    (scenario, f): (&Path, f64),
+    relaxations: Option<&RelaxationStore>,
+) -> Result<BTreeMap<String, f64>, String> {
     let dir = cfg.out.join(&job.dir);
     let loaded = load_plain(cfg, job, scenario, f)?;
-    match crate::one_run::make(loaded, &dir, cfg.reuse, &cfg.interrupt) {
+    match crate::one_run::make_sharing(loaded, &dir, cfg.reuse, &cfg.interrupt, relaxations) {
         RunStatus::Failed(e) => return Err(e),
         RunStatus::Interrupted => return Err(INTERRUPTED.to_string()),
         RunStatus::Ran | RunStatus::Resumed | RunStatus::Reused => {}
@@ -144,18 +150,20 @@ pub(crate) struct Finished {
     pub(crate) seconds: f64,
 }
 
-pub(crate) fn execute(cfg: &Config, job: &Job) -> Finished {
+pub(crate) fn execute(cfg: &Config, job: &Job, relaxations: Option<&RelaxationStore>) -> Finished {
     let started = Instant::now();
     let (result, fit, variant) = match &job.work {
         Work::Plain { scenario, fraction } => {
-            (run_plain(cfg, job, scenario, *fraction), None, stem(scenario))
+            let r = run_plain(cfg, job, (scenario, *fraction), relaxations);
+            (r, None, stem(scenario))
         }
         Work::Compression(spec) => {
             let variant = match spec.rate {
                 Some(r) => format!("{}_rate{r}", stem(&spec.scenario)),
                 None => stem(&spec.scenario),
             };
-            match rheology::run_and_fit(spec, cfg.reuse, &cfg.interrupt, &FitOptions::default()) {
+            let opts = FitOptions::default();
+            match rheology::run_and_fit_sharing(spec, cfg.reuse, &cfg.interrupt, &opts, relaxations) {
                 Ok(fit) => {
                     let mut values = fit_values(&fit);
                     let ts = std::fs::read_to_string(spec.out.join(files::TIMESERIES)).unwrap_or_default();

@@ -220,7 +220,16 @@ pub struct Config {
     /// Edits applied to every scenario of the set where they apply
     /// ([`edits`]): one parameter set and one reading for every experiment.
     pub edits: Vec<Edit>,
+    /// Compute each distinct relaxation stage once, in
+    /// [`RELAXATIONS_DIR`] under the output directory, and give every run
+    /// its own copy (the run directories are the same either way).
+    pub share_relaxations: bool,
 }
+
+/// The directory under a reproduction's output directory that holds the
+/// relaxation stages its runs share ([`tessera_runner::RelaxationStore`])
+/// while it runs; removed once the report is written.
+pub const RELAXATIONS_DIR: &str = "relaxations";
 
 impl Config {
     /// The defaults of a mode: full 3 replicates (sweep 1), quick and tiny 1.
@@ -236,6 +245,7 @@ impl Config {
             reuse: false,
             interrupt: tessera_runner::Interrupt::default(),
             edits: Vec::new(),
+            share_relaxations: true,
         }
     }
 }
@@ -358,6 +368,18 @@ pub struct Outcome {
     pub files: Vec<String>,
     /// Wall time of the runs and the report.
     pub wall_time: std::time::Duration,
+    /// Relaxation stages computed and taken from the store by this call
+    /// (`None` without [`Config::share_relaxations`]).
+    pub relaxations: Option<Relaxations>,
+}
+
+/// How the runs of a reproduction got their relaxation stages.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct Relaxations {
+    /// Stages computed (from the start or from a checkpoint).
+    pub computed: usize,
+    /// Runs that took a stage another run had computed.
+    pub shared: usize,
 }
 
 /// The report's file name in the output directory.
@@ -421,6 +443,7 @@ pub fn reproduce(cfg: &Config, progress: impl Fn(&Progress) + Sync) -> Result<Ou
             stages: c.clone(),
         });
     };
+    let store = cfg.share_relaxations.then(|| relaxation_store(cfg, &jobs));
     let next = AtomicUsize::new(0);
     let results: Mutex<Vec<Option<Finished>>> = Mutex::new((0..jobs.len()).map(|_| None).collect());
     pool.scope(|s| {
@@ -429,7 +452,7 @@ pub fn reproduce(cfg: &Config, progress: impl Fn(&Progress) + Sync) -> Result<Ou
                 let k = next.fetch_add(1, Ordering::Relaxed);
                 let Some(&i) = queue.get(k) else { break };
                 report_progress(jobs[i].stage, true);
-                let f = execute(cfg, &jobs[i]);
+                let f = execute(cfg, &jobs[i], store.as_ref());
                 if let Ok(mut r) = results.lock() {
                     r[i] = Some(f);
                 }
@@ -449,14 +472,43 @@ pub fn reproduce(cfg: &Config, progress: impl Fn(&Progress) + Sync) -> Result<Ou
             total: jobs.len(),
         });
     }
+    let relaxations = store.as_ref().map(|s| Relaxations {
+        computed: s.computed(),
+        shared: s.shared(),
+    });
     let report = build_report(cfg, &finished);
     let wall_time = started.elapsed();
-    let files = report::write_report(cfg, &report, &finished, wall_time.as_secs_f64())?;
+    let files = report::write_report(cfg, &report, &finished, wall_time.as_secs_f64(), relaxations)?;
+    if let Some(s) = &store {
+        // Every run directory holds its own copy; the shared stages are only
+        // needed while runs may still ask for them.
+        match std::fs::remove_dir_all(s.dir()) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                tracing::warn!(dir = %s.dir().display(), "cannot remove the shared relaxations: {e}")
+            }
+            _ => {}
+        }
+    }
     Ok(Outcome {
         report,
         files,
         wall_time,
+        relaxations,
     })
+}
+
+/// The store of the relaxation stages `jobs` share, every job announced
+/// (a job that cannot be loaded fails when it runs, not here).
+fn relaxation_store(cfg: &Config, jobs: &[plan::Job]) -> tessera_runner::RelaxationStore {
+    let store = tessera_runner::RelaxationStore::new(cfg.out.join(RELAXATIONS_DIR));
+    for job in jobs {
+        if let Ok(loaded) = execute::load_job(cfg, job) {
+            if let Err(e) = store.expect(&loaded.resolved, &loaded.base_dir) {
+                tracing::debug!(dir = %job.dir, "no shared relaxation: {e}");
+            }
+        }
+    }
+    store
 }
 
 /// The jobs of `cfg`, or every problem of its configuration and scenarios.

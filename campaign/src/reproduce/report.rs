@@ -179,6 +179,7 @@ pub(crate) fn write_report(
     report: &Report,
     finished: &[Finished],
     wall: f64,
+    relaxations: Option<super::Relaxations>,
 ) -> Result<Vec<String>, ReproduceError> {
     let mut files: Vec<(Stage, String, String)> = Vec::new();
     let charts = [
@@ -231,8 +232,11 @@ pub(crate) fn write_report(
         .iter()
         .map(|f| serde_json::json!({ "dir": f.record.dir, "seconds": f.seconds }))
         .collect();
-    let timing = serde_json::to_string_pretty(&serde_json::json!({ "wall_seconds": wall, "runs": timing }))
-        .unwrap_or_default();
+    let mut timing = serde_json::json!({ "wall_seconds": wall, "runs": timing });
+    if let Some(r) = relaxations {
+        timing["relaxations"] = serde_json::json!(r);
+    }
+    let timing = serde_json::to_string_pretty(&timing).unwrap_or_default();
     let mut written = Vec::new();
     let mut put = |name: &str, text: &str| -> Result<(), ReproduceError> {
         write_atomic(&cfg.out.join(name), text.as_bytes())?;

@@ -231,10 +231,22 @@ pub fn run_and_fit(
     interrupt: &Interrupt,
     opts: &FitOptions,
 ) -> Result<RunFit, RheologyError> {
+    run_and_fit_sharing(spec, reuse, interrupt, opts, None)
+}
+
+/// [`run_and_fit`], with the relaxation stage taken from `relaxations`
+/// ([`crate::one_run::make_sharing`]).
+pub fn run_and_fit_sharing(
+    spec: &RunSpec,
+    reuse: bool,
+    interrupt: &Interrupt,
+    opts: &FitOptions,
+    relaxations: Option<&tessera_runner::RelaxationStore>,
+) -> Result<RunFit, RheologyError> {
     let loaded = load_spec(spec)?;
     let name = loaded.resolved.name.clone();
     let rate = loaded.resolved.boundary.params.number("rate").unwrap_or(f64::NAN);
-    match crate::one_run::make(loaded, &spec.out, reuse, interrupt) {
+    match crate::one_run::make_sharing(loaded, &spec.out, reuse, interrupt, relaxations) {
         RunStatus::Failed(message) => Err(RheologyError::Run {
             scenario: name,
             seed: spec.seed,
