@@ -925,14 +925,14 @@ impl Engine {
         match self.metropolis(delta) {
             Some(true) => {
                 self.tess.apply_preview();
-                let keep_c = self.keeps_centroids();
+                let (keep_c, keep_t) = (self.keeps_centroids(), self.keeps_term_energies());
                 for k in 0..self.saved.len() {
                     let (id, e) = self.saved[k];
                     self.energies[id as usize] = e;
                     if keep_c {
                         self.update_centroid(id);
                     }
-                    if self.keeps_term_energies() {
+                    if keep_t {
                         self.update_term_energies(id);
                     }
                 }
