@@ -917,10 +917,10 @@ impl Engine {
         self.saved.clear();
         let mut delta = 0.0;
         for (id, g) in self.tess.preview() {
-            let ctx = EnergyContext::new(*id, g, &self.mechanics, self.reference_area);
+            let ctx = EnergyContext::new(id, g, &self.mechanics, self.reference_area);
             let new_e: f64 = self.terms.iter().map(|t| t.cell_energy(&ctx)).sum();
-            delta += new_e - self.energies[*id as usize];
-            self.saved.push((*id, new_e));
+            delta += new_e - self.energies[id as usize];
+            self.saved.push((id, new_e));
         }
         match self.metropolis(delta) {
             Some(true) => {

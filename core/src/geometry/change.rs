@@ -4,7 +4,7 @@
 
 use super::polygon::Polygon;
 use super::vec2::Vec2;
-use super::CellId;
+use super::{CellGeometry, CellId};
 
 /// How [`Tessellation::propose_move`](super::Tessellation::propose_move) went.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -18,6 +18,50 @@ pub enum Proposal {
     /// (commit or revert it).
     Moved,
 }
+
+/// The new polygons of a previewed move, ascending by id
+/// ([`Tessellation::preview`](super::Tessellation::preview)): the polygons
+/// stay where they were computed, and a short list of (id, index) pairs,
+/// sorted, gives the order (cheaper than moving the polygons themselves).
+#[derive(Clone, Debug)]
+pub struct PreviewCells<'a> {
+    cells: &'a [(CellId, CellGeometry)],
+    order: std::slice::Iter<'a, (CellId, u32)>,
+}
+
+impl<'a> PreviewCells<'a> {
+    /// The polygons `cells`, read in the order `order` (indices into `cells`).
+    pub(crate) fn new(cells: &'a [(CellId, CellGeometry)], order: &'a [(CellId, u32)]) -> PreviewCells<'a> {
+        PreviewCells {
+            cells,
+            order: order.iter(),
+        }
+    }
+
+    /// No polygons (no preview is held).
+    pub(crate) fn none() -> PreviewCells<'static> {
+        PreviewCells {
+            cells: &[],
+            order: [].iter(),
+        }
+    }
+}
+
+impl<'a> Iterator for PreviewCells<'a> {
+    type Item = (CellId, &'a CellGeometry);
+
+    #[inline]
+    fn next(&mut self) -> Option<(CellId, &'a CellGeometry)> {
+        let &(id, k) = self.order.next()?;
+        Some((id, &self.cells[k as usize].1))
+    }
+
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        self.order.size_hint()
+    }
+}
+
+impl ExactSizeIterator for PreviewCells<'_> {}
 
 /// Why a change to the tessellation was refused. On error nothing changed.
 #[derive(thiserror::Error, Debug, Clone, PartialEq)]

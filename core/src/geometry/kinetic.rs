@@ -41,7 +41,7 @@ enum GeomUndo {
     /// buffer: a cell keeps its own buffer, sized to its own polygons).
     Whole(u32, CellGeometry),
     /// The three edges around edge `e`, area and perimeter of a slot before
-    /// a patch ([`cell::patch`]).
+    /// a patch ([`cell::plan_patch`]).
     Patch(u32, cell::PatchUndo),
 }
 
@@ -754,7 +754,7 @@ impl KineticTessellation {
     /// cell has kept its star, and only the circumcentres of its triangles
     /// with moved cells changed, so its polygon is patched in the three
     /// edges around the two it shares with each moved neighbour, when
-    /// [`cell::patch`] can do it bit for bit as a rebuild would (rebuilt
+    /// [`cell::plan_patch`] finds it bit for bit as a rebuild would (rebuilt
     /// otherwise).
     fn update_after_moves(&mut self, moved: &[u32]) {
         self.mesh.refresh_dirty(|_| {});
@@ -795,19 +795,22 @@ impl KineticTessellation {
                     id,
                     slot_id(self.mesh.link_a(star[km])),
                 ];
-                let undo = if convex {
-                    cell::patch(&self.domain, &mut self.geom[ju], around, new_a, new_b)
+                let plan = if convex {
+                    cell::plan_patch(&self.domain, &self.geom[ju], around, new_a, new_b)
                 } else {
                     None
                 };
-                match undo {
-                    Some(u) => {
+                match plan {
+                    Some(plan) => {
                         if self.gstamp[ju] < self.txn_start {
                             self.touched.push(j);
                         }
+                        // Saved unless the whole polygon was saved already.
                         if self.gswap[ju] != self.txn_start {
-                            self.gjournal.push(GeomUndo::Patch(j, u));
+                            let undo = cell::PatchUndo::of(&self.geom[ju], &plan);
+                            self.gjournal.push(GeomUndo::Patch(j, undo));
                         }
+                        cell::write_patch(&mut self.geom[ju], &plan, new_a, new_b);
                         self.gstamp[ju] = self.call + 1;
                     }
                     None => self.rebuild_cell(j),

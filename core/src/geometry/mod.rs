@@ -14,7 +14,7 @@ mod spade_tess;
 mod tessellation;
 mod vec2;
 
-pub use change::{KineticCounts, MoveCounts, MoveError, Proposal};
+pub use change::{KineticCounts, MoveCounts, MoveError, PreviewCells, Proposal};
 pub use clip::{clip_cell, BRIDGE_TOL, EDGE_TOL};
 pub use hilbert::{sort_hilbert, sort_hilbert_by};
 pub use polygon::{Polygon, PolygonError, BOUNDARY_TOL};

@@ -61,6 +61,9 @@ pub struct Polygon {
     rect: bool,
     /// Cached bounding-box diagonal (µm), see [`Polygon::scale`].
     scale: f64,
+    /// For a rectangle, the side each edge lies on (0 bottom, 1 right,
+    /// 2 top, 3 left); see [`Polygon::rect_sides`].
+    rect_sides: [u8; 4],
 }
 
 fn orient(a: Vec2, b: Vec2, c: Vec2) -> f64 {
@@ -161,6 +164,21 @@ impl Polygon {
             && vertices
                 .iter()
                 .all(|v| (v.x == lo.x || v.x == hi.x) && (v.y == lo.y || v.y == hi.y));
+        let mut rect_sides = [0; 4];
+        if rect {
+            for (k, side) in rect_sides.iter_mut().enumerate() {
+                let (a, b) = (vertices[k], vertices[(k + 1) % 4]);
+                *side = if a.y == lo.y && b.y == lo.y {
+                    0
+                } else if a.x == hi.x && b.x == hi.x {
+                    1
+                } else if a.y == hi.y && b.y == hi.y {
+                    2
+                } else {
+                    3
+                };
+            }
+        }
         Ok(Polygon {
             vertices,
             area: signed.abs(),
@@ -170,6 +188,7 @@ impl Polygon {
             convex,
             rect,
             scale: (hi - lo).norm(),
+            rect_sides,
         })
     }
 
@@ -236,6 +255,14 @@ impl Polygon {
     /// Whether the polygon is an axis-aligned rectangle.
     pub fn is_rectangle(&self) -> bool {
         self.rect
+    }
+
+    /// For an axis-aligned rectangle, the side edge `k` lies on (0 bottom,
+    /// 1 right, 2 top, 3 left), whatever vertex the rectangle starts at;
+    /// zeros for any other polygon.
+    #[inline]
+    pub(crate) fn rect_sides(&self) -> [u8; 4] {
+        self.rect_sides
     }
 
     /// Length of the bounding-box diagonal (µm): the length scale used for

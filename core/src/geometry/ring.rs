@@ -72,6 +72,12 @@ impl Corner {
         self.kind == CELL && self.index == id
     }
 
+    /// Whether the edge starting here is shared with a cell (not a wall, not a gap).
+    #[inline]
+    pub(crate) fn is_cell_edge(&self) -> bool {
+        self.kind == CELL
+    }
+
     /// Whether this corner is a gap (the end of the edge before it), not an edge.
     #[inline]
     pub(crate) fn is_gap(&self) -> bool {

@@ -1,7 +1,7 @@
 //! The incrementally updated, domain-clipped Voronoi tessellation: one
 //! interface over the triangulation backends.
 
-use super::change::{KineticCounts, MoveCounts, MoveError, Proposal};
+use super::change::{KineticCounts, MoveCounts, MoveError, PreviewCells, Proposal};
 use super::kinetic::KineticTessellation;
 use super::polygon::Polygon;
 use super::spade_tess::SpadeTessellation;
@@ -229,9 +229,9 @@ impl Tessellation {
     /// The new polygons of the previewed move, ascending by id: the moved
     /// cell and every neighbour whose polygon changes (empty when no preview
     /// is held).
-    pub fn preview(&self) -> &[(CellId, CellGeometry)] {
+    pub fn preview(&self) -> PreviewCells<'_> {
         match &self.inner {
-            Inner::Spade(_) => &[],
+            Inner::Spade(_) => PreviewCells::none(),
             Inner::Kinetic(t) => t.preview(),
         }
     }

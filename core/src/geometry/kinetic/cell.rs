@@ -211,7 +211,7 @@ pub(super) fn wall_clipped(
     !out.corners().iter().any(|c| c.is_cell(NIL))
 }
 
-/// What [`patch`] overwrote: the three corners from index `e - 1`, area
+/// What a patch ([`plan_patch`], [`write_patch`]) overwrote: the three corners from index `e - 1`, area
 /// and perimeter.
 #[derive(Clone, Debug)]
 pub(super) struct PatchUndo {
@@ -231,9 +231,16 @@ fn around(e: usize, n: usize) -> (usize, usize) {
 }
 
 impl PatchUndo {
-    /// The index of the edge the patch centred on.
-    pub(super) fn edge(&self) -> usize {
-        self.e as usize
+    /// What the patch `plan` of `g` will overwrite.
+    #[inline]
+    pub(super) fn of(g: &CellGeometry, plan: &PatchPlan) -> PatchUndo {
+        let c = g.corners();
+        PatchUndo {
+            e: plan.e as u32,
+            corners: [c[plan.ep], c[plan.e], c[plan.en]],
+            area: g.area,
+            perimeter: g.perimeter,
+        }
     }
 
     /// Copies what a patch centred on edge `e` changed (the three corners,
@@ -262,7 +269,35 @@ impl PatchUndo {
     }
 }
 
-/// Patches the polygon `g` of a neighbour of the moved cell `moved` (whose
+/// The patch of the polygon `from` (see [`plan_patch`]) written into `out` (`from` unchanged):
+/// the index of the edge it centred on, or `None`, with `out` unchanged,
+/// when it does not apply. For the preview of a move, which keeps no undo.
+pub(super) fn patch_copy(
+    domain: &Polygon,
+    from: &CellGeometry,
+    out: &mut CellGeometry,
+    around: [CellId; 3],
+    new_a: Vec2,
+    new_b: Vec2,
+) -> Option<usize> {
+    let plan = plan_patch(domain, from, around, new_a, new_b)?;
+    out.copy_from(from);
+    write_patch(out, &plan, new_a, new_b);
+    Some(plan.e)
+}
+
+/// Where a patch applies ([`plan_patch`]): the edge with the moved cell
+/// starts at corner `e`, between `ep` and `en`; the three edges' new lengths.
+pub(super) struct PatchPlan {
+    e: usize,
+    ep: usize,
+    en: usize,
+    len_p: f64,
+    len_e: f64,
+    len_n: f64,
+}
+
+/// Whether a patch applies to the polygon `g` of a neighbour of the moved cell `moved` (whose
 /// star kept its triangles): its edge with `moved` becomes
 /// `new_a → new_b`, the edges before and after it, shared with `before`
 /// and `after` (the neighbours around `moved` in the star), end and start
@@ -284,15 +319,16 @@ impl PatchUndo {
 /// The edge with `moved` starts at corner `e`, so the patch writes the
 /// points of corners `e` and `e + 1` and the lengths of `e - 1`, `e`,
 /// `e + 1`. Area and perimeter are then summed again over all edges in the
-/// rebuild's order. Returns what it overwrote, or `None`, having changed
-/// nothing, when it does not apply.
-pub(super) fn patch(
+/// rebuild's order ([`write_patch`]). Returns where and how, or `None`
+/// when it does not apply; [`PatchUndo::of`] saves what it will overwrite.
+#[inline]
+pub(super) fn plan_patch(
     domain: &Polygon,
-    g: &mut CellGeometry,
+    g: &CellGeometry,
     [before, moved, after]: [CellId; 3],
     new_a: Vec2,
     new_b: Vec2,
-) -> Option<PatchUndo> {
+) -> Option<PatchPlan> {
     let c = g.corners();
     let n = c.len();
     if n < 3 {
@@ -300,21 +336,17 @@ pub(super) fn patch(
     }
     let rect = domain.is_rectangle();
     let (lo, hi) = domain.bounding_box();
-    let e = c
-        .iter()
-        .position(|x| x.neighbor() == Some(Neighbor::Cell(moved)))?;
+    let e = c.iter().position(|x| x.is_cell(moved))?;
     let (ep, en) = around(e, n);
     let enn = if en + 1 == n { 0 } else { en + 1 };
-    let (xp, xe, xn) = (c[ep], c[e], c[en]);
-    if xp.neighbor() != Some(Neighbor::Cell(before)) || xn.neighbor() != Some(Neighbor::Cell(after)) {
+    let (xp, xe, xn) = (&c[ep], &c[e], &c[en]);
+    if !xp.is_cell(before) || !xn.is_cell(after) {
         return None;
     }
     // The whole ring closes (a gap anywhere: rebuilt), and outside a
     // rectangle has no wall edge.
     for x in c {
-        let clear_of_walls =
-            rect || (matches!(x.neighbor(), Some(Neighbor::Cell(_))) && strictly_inside(domain, lo, hi, x.a));
-        if x.is_gap() || !clear_of_walls {
+        if x.is_gap() || !(rect || (x.is_cell_edge() && strictly_inside(domain, lo, hi, x.a))) {
             return None;
         }
     }
@@ -331,48 +363,47 @@ pub(super) fn patch(
     if !(len_p > tol && len_e > tol && len_n > tol) {
         return None;
     }
-    let undo = PatchUndo {
-        e: e as u32,
-        corners: [xp, xe, xn],
-        area: g.area,
-        perimeter: g.perimeter,
-    };
+    Some(PatchPlan {
+        e,
+        ep,
+        en,
+        len_p,
+        len_e,
+        len_n,
+    })
+}
+
+/// Writes the patch `plan` into `g`: the two new points and three lengths,
+/// then area and perimeter summed again over all edges in the rebuild's
+/// order (corner 0 the origin, edges from the first).
+#[inline]
+pub(super) fn write_patch(g: &mut CellGeometry, plan: &PatchPlan, new_a: Vec2, new_b: Vec2) {
     let c = g.corners_mut();
-    c[ep].length = len_p;
-    c[e].a = new_a;
-    c[e].length = len_e;
-    c[en].a = new_b;
-    c[en].length = len_n;
-    // Area and perimeter in the rebuild's order.
+    c[plan.ep].length = plan.len_p;
+    c[plan.e].a = new_a;
+    c[plan.e].length = plan.len_e;
+    c[plan.en].a = new_b;
+    c[plan.en].length = plan.len_n;
     let o = c[0].a;
     let (mut area2, mut perimeter) = (0.0, 0.0);
-    for k in 0..n {
-        let b = c[if k + 1 == n { 0 } else { k + 1 }].a;
-        area2 += (c[k].a - o).cross(b - o);
-        perimeter += c[k].length;
+    for w in c.windows(2) {
+        area2 += (w[0].a - o).cross(w[1].a - o);
+        perimeter += w[0].length;
     }
+    let last = &c[c.len() - 1];
+    area2 += (last.a - o).cross(c[0].a - o);
+    perimeter += last.length;
     g.area = (0.5 * area2).max(0.0);
     g.perimeter = perimeter;
-    Some(undo)
 }
 
 /// The domain-edge bitmask of the rectangle's sides in `sides` (bit 0
-/// bottom, 1 right, 2 top, 3 left), whatever vertex the rectangle starts at.
+/// bottom, 1 right, 2 top, 3 left), whatever vertex the rectangle starts at
+/// (each edge's side is found once, when the domain is made).
+#[inline]
 fn rect_wall_mask(domain: &Polygon, sides: u64) -> u64 {
-    let (lo, hi) = domain.bounding_box();
-    let w = domain.vertices();
     let mut m = 0u64;
-    for k in 0..w.len() {
-        let (a, b) = (w[k], w[(k + 1) % w.len()]);
-        let side = if a.y == lo.y && b.y == lo.y {
-            0
-        } else if a.x == hi.x && b.x == hi.x {
-            1
-        } else if a.y == hi.y && b.y == hi.y {
-            2
-        } else {
-            3
-        };
+    for (k, &side) in domain.rect_sides().iter().enumerate() {
         if sides & (1 << side) != 0 {
             m |= 1 << k;
         }

@@ -6,8 +6,8 @@
 
 use super::cell;
 use super::mesh::{self, Moved, NIL, SENTINELS};
-use super::{copy_geometry, KineticTessellation};
-use crate::geometry::change::{MoveError, Proposal};
+use super::KineticTessellation;
+use crate::geometry::change::{MoveError, PreviewCells, Proposal};
 use crate::geometry::clip::ClipScratch;
 use crate::geometry::vec2::Vec2;
 use crate::geometry::{CellGeometry, CellId};
@@ -26,8 +26,11 @@ pub(super) struct Preview {
     q: Vec2,
     tris: Vec<u32>,
     cc: Vec<Vec2>,
-    /// The first `len` entries are the new polygons; the rest are spare buffers.
+    /// The first `len` entries are the new polygons (the moved cell, then
+    /// its neighbours counter-clockwise); the rest are spare buffers.
     cells: Vec<(CellId, CellGeometry)>,
+    /// The first `len` cells' ids with their indices, ascending by id.
+    order: Vec<(CellId, u32)>,
     slots: Vec<u32>,
     /// Per cell: the edge a patch centred on, or `NIL` (computed whole).
     patched: Vec<u32>,
@@ -133,20 +136,20 @@ impl KineticTessellation {
             let kj = next(&mut pv.cells, &mut pv.len, vid[j as usize]);
             pv.slots.push(j);
             let out = &mut pv.cells[kj].1;
-            copy_geometry(&geom[j as usize], out);
-            match cell::patch(domain, out, around, pv.cc[k], pv.cc[km]) {
-                Some(u) => pv.patched.push(u.edge() as u32),
+            match cell::patch_copy(domain, &geom[j as usize], out, around, pv.cc[k], pv.cc[km]) {
+                Some(e) => pv.patched.push(e as u32),
                 None if fast(out, scratch, j) => pv.patched.push(NIL),
                 None => return false,
             }
         }
-        // Ascending ids, the order in which the engine sums the changes.
-        for k in 1..pv.len {
+        // Ascending ids, the order in which the engine sums the changes
+        // (an insertion sort of the few (id, index) pairs).
+        pv.order.clear();
+        for (k, c) in pv.cells[..pv.len].iter().enumerate() {
+            pv.order.push((c.0, k as u32));
             let mut i = k;
-            while i > 0 && pv.cells[i - 1].0 > pv.cells[i].0 {
-                pv.cells.swap(i - 1, i);
-                pv.slots.swap(i - 1, i);
-                pv.patched.swap(i - 1, i);
+            while i > 0 && pv.order[i - 1].0 > pv.order[i].0 {
+                pv.order.swap(i - 1, i);
                 i -= 1;
             }
         }
@@ -156,11 +159,11 @@ impl KineticTessellation {
     }
 
     /// The polygons of the previewed move (ascending ids; empty if none).
-    pub(crate) fn preview(&self) -> &[(CellId, CellGeometry)] {
+    pub(crate) fn preview(&self) -> PreviewCells<'_> {
         if self.preview.ready {
-            &self.preview.cells[..self.preview.len]
+            PreviewCells::new(&self.preview.cells, &self.preview.order)
         } else {
-            &[]
+            PreviewCells::none()
         }
     }
 

@@ -450,7 +450,7 @@ fn a_preview_is_the_committed_move_bit_for_bit() {
             if proposal == Proposal::Moved {
                 // Made the transactional way, reusing the classification.
                 refused += 1;
-                assert!(t.preview().is_empty());
+                assert_eq!(t.preview().len(), 0);
                 assert_eq!(t.affected(), copy.affected(), "step {step}");
                 assert_eq!(bits(&t), bits(&copy), "step {step}");
                 t.commit();
@@ -464,10 +464,10 @@ fn a_preview_is_the_committed_move_bit_for_bit() {
                 "step {step}: a preview changed the tessellation"
             );
             held += 1;
-            let listed: Vec<CellId> = t.preview().iter().map(|c| c.0).collect();
+            let listed: Vec<CellId> = t.preview().map(|c| c.0).collect();
             assert_eq!(listed, copy.affected(), "step {step}");
             for (cid, g) in t.preview() {
-                assert_eq!(g, copy.geometry(*cid), "step {step}: cell {cid}");
+                assert_eq!(g, copy.geometry(cid), "step {step}: cell {cid}");
                 if g.touches_wall() {
                     at_walls += 1;
                 }
