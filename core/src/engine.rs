@@ -917,22 +917,22 @@ impl Engine {
         self.saved.clear();
         let mut delta = 0.0;
         for (id, g) in self.tess.preview() {
-            let ctx = EnergyContext::new(*id, g, &self.mechanics, self.reference_area);
+            let ctx = EnergyContext::new(id, g, &self.mechanics, self.reference_area);
             let new_e: f64 = self.terms.iter().map(|t| t.cell_energy(&ctx)).sum();
-            delta += new_e - self.energies[*id as usize];
-            self.saved.push((*id, new_e));
+            delta += new_e - self.energies[id as usize];
+            self.saved.push((id, new_e));
         }
         match self.metropolis(delta) {
             Some(true) => {
                 self.tess.apply_preview();
-                let keep_c = self.keeps_centroids();
+                let (keep_c, keep_t) = (self.keeps_centroids(), self.keeps_term_energies());
                 for k in 0..self.saved.len() {
                     let (id, e) = self.saved[k];
                     self.energies[id as usize] = e;
                     if keep_c {
                         self.update_centroid(id);
                     }
-                    if self.keeps_term_energies() {
+                    if keep_t {
                         self.update_term_energies(id);
                     }
                 }
