@@ -33,6 +33,7 @@ fn run(m: Mechanics, kt: f64, seed: u64, max: u64, rel: f64) -> String {
         minutes_per_acceptance: 1.5,
         pick: Default::default(),
         tessellation: Default::default(),
+        collective_count: Default::default(),
     };
     let mut e = tessera_plugins::random_box_engine(900, 300.0, m, mc, seed).unwrap();
     let t = Instant::now();

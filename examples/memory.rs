@@ -86,6 +86,7 @@ fn main() -> std::process::ExitCode {
         minutes_per_acceptance: 1.5,
         pick: order,
         tessellation: kind,
+        collective_count: Default::default(),
     };
     let side = (n as f64 * 100.0).sqrt();
     let mut e =

@@ -23,65 +23,13 @@ use crate::geometry::{CellId, MoveError, Polygon, Proposal, Tessellation, Tessel
 use crate::quantity::{self, Quantities, QuantityCounts};
 use crate::SimRng;
 use rand::RngExt;
-use serde::{Deserialize, Serialize};
 
 mod fate_cycle;
 mod reference_area;
+mod scheme;
 pub use crate::status::{FateCounts, FateKind, FateStatus, Stats};
 pub use reference_area::ReferenceArea;
-
-/// How cells are picked for one proposal.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub enum MoveScheme {
-    /// The paper's move: `max(1, round(fraction · N))` distinct cells move together
-    /// and the configuration is accepted or rejected as a whole.
-    Collective {
-        /// Fraction of cells moved per proposal, in (0, 1].
-        fraction: f64,
-    },
-    /// One cell per proposal.
-    Single,
-}
-
-/// The order in which cells are picked for proposals.
-///
-/// Every order picks cells independently of the tissue's state, and each
-/// proposal is a Metropolis step with a symmetric displacement, which
-/// leaves the Boltzmann distribution invariant; so does any sequence of
-/// them. The orders differ in dynamics (how cells take turns) and in speed
-/// (how often the data a proposal reads is still in the caches).
-/// A scenario names one (`monte_carlo.pick: uniform | sweep`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum PickOrder {
-    /// Each proposal picks its cells uniformly at random (the paper's).
-    #[default]
-    Uniform,
-    /// Cells take turns in ascending id order, cyclically (a systematic
-    /// scan): consecutive proposals move neighbouring cells when ids follow
-    /// a space-filling curve, as [`crate::placement::uniform_random`]
-    /// assigns them, so their data stay in the caches. A collective
-    /// proposal moves the next `m` cells in that order.
-    Sweep,
-}
-
-impl PickOrder {
-    /// Every order, in the order of their names.
-    pub const ALL: [PickOrder; 2] = [PickOrder::Uniform, PickOrder::Sweep];
-
-    /// The stable name (`uniform`, `sweep`).
-    pub fn name(self) -> &'static str {
-        match self {
-            PickOrder::Uniform => "uniform",
-            PickOrder::Sweep => "sweep",
-        }
-    }
-
-    /// The order of a name, if any.
-    pub fn from_name(name: &str) -> Option<PickOrder> {
-        PickOrder::ALL.into_iter().find(|k| k.name() == name)
-    }
-}
+pub use scheme::{CollectiveCount, MoveScheme, PickOrder};
 
 /// Monte Carlo parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -98,6 +46,8 @@ pub struct MonteCarloConfig {
     pub pick: PickOrder,
     /// Which triangulation keeps the tessellation up to date.
     pub tessellation: TessellationKind,
+    /// How many cells a collective proposal moves (`rounded` by default).
+    pub collective_count: CollectiveCount,
 }
 
 /// What happened to one proposal.
@@ -712,11 +662,21 @@ impl Engine {
         self.tess.domain()
     }
 
-    fn moves_per_proposal(&self) -> usize {
+    /// The number of cells the next proposal moves ([`CollectiveCount`]);
+    /// `stochastic` draws from the run's stream, `rounded` and `Single` do not.
+    fn moves_per_proposal(&mut self) -> usize {
         let n = self.tess.len();
-        match self.cfg.scheme {
-            MoveScheme::Single => 1,
-            MoveScheme::Collective { fraction } => ((fraction * n as f64).round() as usize).clamp(1, n),
+        match (self.cfg.scheme, self.cfg.collective_count) {
+            (MoveScheme::Single, _) => 1,
+            (MoveScheme::Collective { fraction }, CollectiveCount::Rounded) => {
+                ((fraction * n as f64).round() as usize).clamp(1, n)
+            }
+            (MoveScheme::Collective { fraction }, CollectiveCount::Stochastic) => {
+                let x = fraction * n as f64;
+                let whole = x.floor();
+                let extra = usize::from(self.rng.random::<f64>() < x - whole);
+                (whole as usize + extra).clamp(1, n)
+            }
         }
     }
 

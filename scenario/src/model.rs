@@ -5,8 +5,8 @@ use crate::params::ParamMap;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use tessera_core::cell::Mechanics;
-use tessera_core::engine::PickOrder;
 pub use tessera_core::engine::ReferenceArea;
+use tessera_core::engine::{CollectiveCount, PickOrder};
 use tessera_core::fate::FateConfig;
 use tessera_core::geometry::TessellationKind;
 
@@ -259,6 +259,11 @@ pub struct MonteCarlo {
     /// (left out at its default, like `pick`).
     #[serde(default, skip_serializing_if = "is_default")]
     pub tessellation: TessellationKind,
+    /// How many cells a collective proposal moves: `rounded` (max(1,
+    /// round(fraction · N)), the default) or `stochastic` (⌊fN⌋ or ⌊fN⌋ + 1
+    /// with mean exactly fN); left out at its default, like `pick`.
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub collective_count: CollectiveCount,
 }
 
 fn is_default<T: Default + PartialEq>(v: &T) -> bool {

@@ -277,6 +277,7 @@ impl Scenario {
             minutes_per_acceptance: self.monte_carlo.minutes_per_acceptance,
             pick: self.monte_carlo.pick,
             tessellation: self.monte_carlo.tessellation,
+            collective_count: self.monte_carlo.collective_count,
         };
         for p in monte_carlo.problems() {
             let field = if p.starts_with("temperature") {

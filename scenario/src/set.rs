@@ -6,7 +6,8 @@
 //! (`TracksDomain`, `Fixed`), `fate_cycle.clock` (`Acceptances`,
 //! `Proposals`), `fate_cycle.draw` (`Sequential`, `Exclusive`), the
 //! engine's `monte_carlo.tessellation` (`spade`, `kinetic`) and
-//! `monte_carlo.pick` (`uniform`, `sweep`), and
+//! `monte_carlo.pick` (`uniform`, `sweep`), the reading
+//! `monte_carlo.collective_count` (`rounded`, `stochastic`), and
 //! `reference_means` (`FromInitial`, or `FromState(<path>)` with the path
 //! relative to the scenario's directory), and `relaxation` (`None`,
 //! `Acceptances(<n>)`, `Proposals(<n>)`; only where the scenario starts from
@@ -19,7 +20,7 @@
 //! [`Scenario::resolve`]'s business, which reports it with the same path.
 
 use crate::model::{Initial, MeansSpec, PluginRef, Relaxation, Scenario, Scheme, TypeAssignment};
-use tessera_core::engine::{PickOrder, ReferenceArea};
+use tessera_core::engine::{CollectiveCount, PickOrder, ReferenceArea};
 use tessera_core::fate::{FateClock, FateDraw};
 use tessera_core::geometry::TessellationKind;
 use tessera_core::registry::ParamValue;
@@ -257,6 +258,11 @@ impl Scenario {
                 self.monte_carlo.pick = choice(v, path, &all)?;
                 Ok(PathKind::Choice)
             }
+            ["monte_carlo", "collective_count"] => {
+                let all = CollectiveCount::ALL.map(|k| (k.name(), k));
+                self.monte_carlo.collective_count = choice(v, path, &all)?;
+                Ok(PathKind::Choice)
+            }
             ["monte_carlo", field] => {
                 let mc = &mut self.monte_carlo;
                 let slot = match *field {
@@ -278,6 +284,7 @@ impl Scenario {
                                 "fraction",
                                 "tessellation",
                                 "pick",
+                                "collective_count",
                             ],
                         ))
                     }
@@ -552,6 +559,15 @@ mod tests {
             Ok(PathKind::Choice)
         );
         assert_eq!(s.monte_carlo.pick, PickOrder::Sweep);
+        assert_eq!(
+            s.set_path("monte_carlo.collective_count", &name("stochastic")),
+            Ok(PathKind::Choice)
+        );
+        assert_eq!(s.monte_carlo.collective_count, CollectiveCount::Stochastic);
+        let e = s
+            .set_path("monte_carlo.collective_count", &name("binomial"))
+            .unwrap_err();
+        assert!(e.to_string().contains("`rounded`, `stochastic`"), "{e}");
         // And back: every option of each choice round-trips.
         assert_eq!(
             s.set_path("reference_area", &name("TracksDomain")),

@@ -23,6 +23,7 @@ fn write_box_state(dir: &Path) {
         minutes_per_acceptance: 1.5,
         pick: Default::default(),
         tessellation: Default::default(),
+        collective_count: Default::default(),
     };
     let mech = Mechanics {
         stiffness: 1.0,

@@ -30,6 +30,7 @@ fn engine(params: &[(&str, f64)], n: usize, scheme: MoveScheme, seed: u64) -> En
         minutes_per_acceptance: 1.5,
         pick: Default::default(),
         tessellation: Default::default(),
+        collective_count: Default::default(),
     };
     random_engine(wall(params), n, MECH, mc, seed).unwrap()
 }

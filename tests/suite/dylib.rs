@@ -555,6 +555,7 @@ fn the_engine_rejects_invalid_probabilities_of_any_rule() {
         minutes_per_acceptance: 1.5,
         pick: Default::default(),
         tessellation: Default::default(),
+        collective_count: Default::default(),
     };
     let mut e = tessera_plugins::random_box_engine(40, 60.0, mech, mc, 2).unwrap();
     let means = ReferenceMeans::of(e.tessellation());

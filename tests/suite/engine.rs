@@ -3,7 +3,7 @@
 
 use tessera_core::cell::Mechanics;
 use tessera_core::energy::{EnergyContext, EnergyTerm};
-use tessera_core::engine::{Engine, MonteCarloConfig, MoveScheme, Outcome, PickOrder};
+use tessera_core::engine::{CollectiveCount, Engine, MonteCarloConfig, MoveScheme, Outcome, PickOrder};
 use tessera_core::geometry::{clip_cell, CellGeometry, Polygon, TessellationKind, Vec2};
 
 fn eq1() -> Vec<Box<dyn EnergyTerm>> {
@@ -22,6 +22,7 @@ fn mc(scheme: MoveScheme, temperature: f64, mean_step: f64) -> MonteCarloConfig 
         minutes_per_acceptance: 1.5,
         pick: Default::default(),
         tessellation: Default::default(),
+        collective_count: Default::default(),
     }
 }
 
@@ -127,6 +128,57 @@ fn moves_are_counted_as_in_place_or_retriangulated() {
     let (tiny, large) = (share(0.01), share(2.0));
     assert!(tiny > 0.9, "in place at 0.01 µm: {tiny}");
     assert!(large < 0.5, "in place at 2 µm: {large}");
+}
+
+/// How many cells one accepted collective proposal moved, counted from the
+/// generators that changed (at k_BT = 10⁹ every proposal inside the domain
+/// is accepted).
+fn moved_per_proposal(n: usize, count: CollectiveCount, proposals: usize, seed: u64) -> Vec<usize> {
+    let mut cfg = mc(MoveScheme::Collective { fraction: 0.01 }, 1e9, 0.05);
+    cfg.collective_count = count;
+    let mut e = engine(n, 10.0 * (n as f64).sqrt(), MECH, cfg, seed);
+    let mut out = Vec::new();
+    for _ in 0..proposals {
+        let before: Vec<_> = e
+            .tessellation()
+            .ids()
+            .iter()
+            .map(|&id| e.tessellation().position(id))
+            .collect();
+        if e.step() == Outcome::Accepted {
+            let after = e
+                .tessellation()
+                .ids()
+                .iter()
+                .map(|&id| e.tessellation().position(id));
+            out.push(before.into_iter().zip(after).filter(|(b, a)| b != a).count());
+        }
+    }
+    out
+}
+
+/// `collective_count`: `rounded` moves round(0.01 N) cells (8 just below
+/// N = 850, 9 at 850); `stochastic` moves ⌊fN⌋ or ⌊fN⌋ + 1 with mean fN.
+/// At N = 870 (fN = 8.7) over 2 000 accepted proposals the stochastic mean's
+/// standard error is √(0.7 · 0.3 / 2 000) ≈ 0.010, so 8.7 ± 0.05 is a 5σ
+/// band; `rounded` gives exactly 9 every time, 0.3 outside it.
+#[test]
+fn collective_count_rounded_is_the_nearest_integer_and_stochastic_has_mean_f_n() {
+    let rounded = moved_per_proposal(849, CollectiveCount::Rounded, 200, 1);
+    assert!(
+        rounded.len() > 150 && rounded.iter().all(|&m| m == 8),
+        "N 849: {rounded:?}"
+    );
+    let rounded = moved_per_proposal(850, CollectiveCount::Rounded, 200, 1);
+    assert!(
+        rounded.len() > 150 && rounded.iter().all(|&m| m == 9),
+        "N 850: {rounded:?}"
+    );
+    let s = moved_per_proposal(870, CollectiveCount::Stochastic, 2_100, 2);
+    assert!(s.len() > 2_000, "{} accepted", s.len());
+    assert!(s.iter().all(|&m| m == 8 || m == 9), "only ⌊fN⌋ or ⌊fN⌋ + 1");
+    let mean = s.iter().sum::<usize>() as f64 / s.len() as f64;
+    assert!((mean - 8.7).abs() < 0.05, "stochastic mean {mean}, want 8.7");
 }
 
 /// The identity behind the book's argument that no parameter choice puts

@@ -20,6 +20,7 @@ fn engine(n: usize, side: f64, seed: u64) -> Engine {
         minutes_per_acceptance: 1.5,
         pick: Default::default(),
         tessellation: Default::default(),
+        collective_count: Default::default(),
     };
     tessera_plugins::random_box_engine(n, side, MECH, mc, seed).unwrap()
 }

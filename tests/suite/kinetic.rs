@@ -27,6 +27,7 @@ fn engine(n: usize, scheme: MoveScheme, mean_step: f64, p: f64, seed: u64) -> En
         minutes_per_acceptance: 1.5,
         pick: Default::default(),
         tessellation: Default::default(),
+        collective_count: Default::default(),
     };
     let side = (n as f64 * 100.0).sqrt();
     let mut e = tessera_plugins::random_box_engine(n, side, MECH, mc, seed).unwrap();
@@ -161,6 +162,7 @@ fn the_channel_and_the_moving_wall_stay_exact() {
         minutes_per_acceptance: 1.5,
         pick: Default::default(),
         tessellation: Default::default(),
+        collective_count: Default::default(),
     };
     let shape = ChannelShape {
         width: 120.0,

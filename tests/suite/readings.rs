@@ -46,6 +46,7 @@ fn write_state(dir: &Path, name: &str, seed: u64) -> TissueState {
         minutes_per_acceptance: 1.5,
         pick: Default::default(),
         tessellation: Default::default(),
+        collective_count: Default::default(),
     };
     let mech = Mechanics {
         stiffness: 1.0,

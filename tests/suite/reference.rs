@@ -7,7 +7,7 @@
 use serde_json::Value;
 use std::collections::BTreeSet;
 use std::path::Path;
-use tessera_core::engine::PickOrder;
+use tessera_core::engine::{CollectiveCount, PickOrder};
 use tessera_core::fate::{FateClock, FateConfig, FateDraw};
 use tessera_core::geometry::TessellationKind;
 use tessera_core::registry::{ParamKind, ParamSpec, DIMENSIONLESS};
@@ -144,6 +144,7 @@ fn maximal(initial: Initial, scheme: Scheme, means: MeansSpec, readings: Reading
             // Not the defaults, which are left out when serialised.
             pick: PickOrder::Sweep,
             tessellation: TessellationKind::Kinetic,
+            collective_count: CollectiveCount::Stochastic,
         },
         stop: Stop {
             max_iterations: 1,
@@ -352,8 +353,8 @@ fn documented_defaults_are_what_the_parser_fills_in() {
         .collect();
     // Fields a serialiser leaves out when they hold their default.
     // Named choices at their default are left out too (`monte_carlo.pick`,
-    // `monte_carlo.tessellation`).
-    let omitted = ["None", "false", "\"\"", "()", "uniform", "spade"];
+    // `monte_carlo.tessellation`, `monte_carlo.collective_count`).
+    let omitted = ["None", "false", "\"\"", "()", "uniform", "spade", "rounded"];
     let mut wrong = Vec::new();
     for d in FIELDS.iter().filter(|d| d.default.is_some()) {
         let want = d.default.unwrap_or_default();

@@ -26,6 +26,7 @@ fn engine(n: usize, side: f64, temperature: f64, mean_step: f64, scheme: MoveSch
         minutes_per_acceptance: 1.5,
         pick: Default::default(),
         tessellation: Default::default(),
+        collective_count: Default::default(),
     };
     tessera_plugins::random_box_engine(n, side, MECH, mc, seed).unwrap()
 }
@@ -253,6 +254,7 @@ fn divisions_of_tiny_cells_make_near_duplicate_generators_safely() {
         minutes_per_acceptance: 1.5,
         pick: Default::default(),
         tessellation: Default::default(),
+        collective_count: Default::default(),
     };
     let mut e = tessera_plugins::engine_from_points(Box::new(walls), points, MECH, mc, rng).unwrap();
     let min_area = |e: &Engine| {

@@ -336,6 +336,7 @@ fn monte_carlo(scheme: MoveScheme, temperature: f64, mean_step: f64) -> MonteCar
         minutes_per_acceptance: 1.5,
         pick: Default::default(),
         tessellation: Default::default(),
+        collective_count: Default::default(),
     }
 }
 

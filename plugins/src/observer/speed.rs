@@ -484,6 +484,7 @@ pub(crate) mod tests {
                 minutes_per_acceptance: 1.5,
                 pick: Default::default(),
                 tessellation: Default::default(),
+                collective_count: Default::default(),
             },
             rng,
             reference_area: tessera_core::engine::ReferenceArea::TracksDomain,
