@@ -279,3 +279,52 @@ fn one_worker_runs_one_campaign_point_at_a_time_and_the_claims_land_in_claims_cs
         assert_eq!(n[0], 2, "both points measure both claims: {line}");
     }
 }
+
+/// On Slurm a campaign sweep's task time cannot come from a pilot run (a
+/// point is a whole reproduction, not a scenario): without `--time` the
+/// command says so and exits 2 before anything is submitted; it used to
+/// fail parsing the point file as a scenario ("Unexpected field named
+/// `mode`"). With `--time` the dry run writes the batch script.
+#[test]
+fn a_campaign_sweep_on_slurm_asks_for_time_instead_of_a_pilot() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("tiny_campaign.ron");
+    std::fs::write(
+        &file,
+        format!(
+            r#"Sweep(
+    name: "tiny_campaign",
+    campaign: Reproduce(mode: Tiny, scenarios: "{}"),
+    vary: [(path: "monte_carlo.temperature", values: List([10.0, 20.0]))],
+    collect: ["claims.held"],
+)"#,
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").display()
+        ),
+    )
+    .unwrap();
+    let out = tmp.path().join("out");
+    let args = |dir: &Path| {
+        vec![
+            "sweep".to_string(),
+            file.display().to_string(),
+            "--out".to_string(),
+            dir.display().to_string(),
+            "--executor".to_string(),
+            "slurm".to_string(),
+            "--dry-run".to_string(),
+        ]
+    };
+    let a = args(&out);
+    let o = tessera(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{t}");
+    assert!(t.contains("--time MINUTES") && t.contains("campaigns"), "{t}");
+    assert!(!t.contains("Unexpected field"), "{t}");
+    let given = tmp.path().join("given");
+    let mut a = args(&given);
+    a.extend(["--time".to_string(), "30".to_string()]);
+    let o = tessera(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let script = std::fs::read_to_string(given.join("sweep.sbatch")).unwrap();
+    assert!(script.contains("#SBATCH --time=0-00:30:00\n"), "{script}");
+}

@@ -122,6 +122,16 @@ pub fn estimate_run(scenario: &Path, what: &str, dir: &Path) -> Result<(Duration
 /// (see the module docs); the pilot runs in `<dir>/.pilot`, removed
 /// afterwards.
 pub fn estimate(plan: &Plan, dir: &Path) -> Result<Estimate, SweepError> {
+    if plan.campaign {
+        // A point is a whole campaign (a reproduction of many runs), not a
+        // scenario: no pilot of one scenario says how long it takes.
+        return Err(SweepError::Directory(format!(
+            "sweep {}: its points are campaigns (`campaign: ...`), whose wall time no pilot run \
+             estimates; give each task's time limit with `--time MINUTES` (the longest point's \
+             wall time on one node, with a margin)",
+            plan.name
+        )));
+    }
     let mut longest: Option<(u64, usize)> = None;
     for (i, text) in plan.scenarios.iter().enumerate() {
         let path = dir.join(point_file(&plan.points[i].id));
