@@ -444,6 +444,25 @@ pub(crate) fn clip_ring_by_walls(
     finish(domain, cur, out);
 }
 
+/// Whether every crossing of the bisector of `site` and `gen` with a wall
+/// that [`clip_ring_by_walls`] can compute is the bisector's own, found
+/// from the generators and the wall alone: for every wall, the bisector's
+/// side values at its two ends differ and their difference is finite
+/// (otherwise [`wall_crossing`] interpolates along the ring's edge, whose
+/// ends may move). A polygon's vertex made that way is unchanged by a move
+/// of any vertex of the ring but the edge's own ends.
+pub(crate) fn bisector_meets_walls_alone(domain: &Polygon, site: Vec2, gen: Vec2) -> bool {
+    let bis = Bisector::new(site, gen);
+    let walls = domain.vertices();
+    let mut s0 = bis.side(walls[walls.len() - 1]);
+    walls.iter().all(|&w| {
+        let s1 = bis.side(w);
+        let ok = s0 != s1 && (s0 - s1).is_finite();
+        s0 = s1;
+        ok
+    })
+}
+
 /// Where the ring edge `a → b` (side values `sa`, `sb` against wall `k`)
 /// crosses wall `k`'s line: for a cell edge the crossing of the bisector
 /// with the wall, interpolated along the whole wall from its

@@ -790,11 +790,12 @@ impl KineticTessellation {
                 let new_a = self.mesh.cc[mesh::rt(star[k])];
                 let new_b = self.mesh.cc[mesh::rt(star[km])];
                 let slot_id = |x: u32| if x < SENTINELS { NIL } else { self.vid[x as usize] };
-                let around = [
-                    slot_id(self.mesh.link_b(star[k])),
-                    id,
-                    slot_id(self.mesh.link_a(star[km])),
-                ];
+                let (before, after) = (self.mesh.link_b(star[k]), self.mesh.link_a(star[km]));
+                let around = cell::Around {
+                    ids: [slot_id(before), id, slot_id(after)],
+                    slots: [j, before, after],
+                    pos: &self.mesh.pos,
+                };
                 let plan = if convex {
                     cell::plan_patch(&self.domain, &self.geom[ju], around, new_a, new_b)
                 } else {

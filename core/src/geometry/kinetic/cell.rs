@@ -3,7 +3,9 @@
 //! is the fallback, in the caller).
 
 use super::mesh::{rt, Mesh, NIL, SENTINELS};
-use crate::geometry::clip::{clip_ring_by_walls, vertex_inside, ClipScratch, RingVertex, EDGE_TOL};
+use crate::geometry::clip::{
+    bisector_meets_walls_alone, clip_ring_by_walls, vertex_inside, ClipScratch, RingVertex, EDGE_TOL,
+};
 use crate::geometry::ring::{same_bits, Corner};
 use crate::geometry::{CellGeometry, CellId, Neighbor, Polygon, Vec2};
 
@@ -269,6 +271,17 @@ impl PatchUndo {
     }
 }
 
+/// Where a neighbour's polygon is patched ([`plan_patch`]): the ids of the
+/// cells across its edges before, at and after the patched one (`before`,
+/// the moved cell, `after`), and the vertex slots of the neighbour itself,
+/// `before` and `after` with the generator positions `pos` they index.
+#[derive(Clone, Copy)]
+pub(super) struct Around<'a> {
+    pub(super) ids: [CellId; 3],
+    pub(super) slots: [u32; 3],
+    pub(super) pos: &'a [Vec2],
+}
+
 /// The patch of the polygon `from` (see [`plan_patch`]) written into `out` (`from` unchanged):
 /// the index of the edge it centred on, or `None`, with `out` unchanged,
 /// when it does not apply. For the preview of a move, which keeps no undo.
@@ -276,11 +289,11 @@ pub(super) fn patch_copy(
     domain: &Polygon,
     from: &CellGeometry,
     out: &mut CellGeometry,
-    around: [CellId; 3],
+    cells: Around<'_>,
     new_a: Vec2,
     new_b: Vec2,
 ) -> Option<usize> {
-    let plan = plan_patch(domain, from, around, new_a, new_b)?;
+    let plan = plan_patch(domain, from, cells, new_a, new_b)?;
     out.copy_from(from);
     write_patch(out, &plan, new_a, new_b);
     Some(plan.e)
@@ -309,10 +322,17 @@ pub(super) struct PatchPlan {
 ///   around the one with `moved` are cell edges with `before` and `after`
 ///   (no zero-length edge was dropped there, which the move could
 ///   lengthen);
-/// - the four vertices of those three edges and both new vertices lie
-///   strictly inside the domain, so none of these edges crosses a wall
-///   before or after; in a rectangle that is enough (the crossings
-///   elsewhere lie exactly on the walls and are unchanged), in another
+/// - the two vertices of the edge with `moved` and both new vertices lie
+///   strictly inside the domain, so that edge crosses no wall before or
+///   after; so do the far ends of the edges before and after it, or, in a
+///   rectangle, such a far end is where that edge meets a wall, computed
+///   from its two generators and the wall alone
+///   ([`bisector_meets_walls_alone`] of the cell and `before` or `after`,
+///   at the positions [`Around`] gives)
+///   and so unchanged; in a rectangle that is enough (the crossings
+///   elsewhere lie exactly on the walls and are unchanged, and every
+///   vertex that moves stays strictly inside, so the walls clipped and the
+///   order of the clipped ring stay those of the rebuild), in another
 ///   convex domain every vertex must lie strictly inside (no wall edge);
 /// - the three new lengths exceed the edge tolerance.
 ///
@@ -325,10 +345,11 @@ pub(super) struct PatchPlan {
 pub(super) fn plan_patch(
     domain: &Polygon,
     g: &CellGeometry,
-    [before, moved, after]: [CellId; 3],
+    cells: Around<'_>,
     new_a: Vec2,
     new_b: Vec2,
 ) -> Option<PatchPlan> {
+    let [before, moved, after] = cells.ids;
     let c = g.corners();
     let n = c.len();
     if n < 3 {
@@ -351,10 +372,17 @@ pub(super) fn plan_patch(
         }
     }
     let xn_b = c[enn].a;
-    for p in [new_a, new_b, xp.a, xe.a, xn.a, xn_b] {
+    for p in [new_a, new_b, xe.a, xn.a] {
         if !strictly_inside(domain, lo, hi, p) {
             return None;
         }
+    }
+    let (p_in, n_in) = (
+        strictly_inside(domain, lo, hi, xp.a),
+        strictly_inside(domain, lo, hi, xn_b),
+    );
+    if !(p_in && n_in || rect && far_ends_at_walls_kept(domain, cells, [p_in, n_in])) {
+        return None;
     }
     let tol = EDGE_TOL * domain.scale();
     let len_p = (new_a - xp.a).norm2().sqrt();
@@ -371,6 +399,31 @@ pub(super) fn plan_patch(
         len_e,
         len_n,
     })
+}
+
+/// Whether the far ends of the edges before and after the patched one
+/// that are not strictly inside the rectangle (`inside`: which are) are
+/// crossings a rebuild computes from the cell's and that edge's generators
+/// alone (at the positions `cells` gives; see [`plan_patch`]).
+/// Out of line: most patches have both far ends inside.
+#[cold]
+#[inline(never)]
+fn far_ends_at_walls_kept(domain: &Polygon, cells: Around<'_>, inside: [bool; 2]) -> bool {
+    let Around { pos, slots, .. } = cells;
+    let site = pos[slots[0] as usize];
+    let kept =
+        (0..2).all(|k| inside[k] || bisector_meets_walls_alone(domain, site, pos[slots[k + 1] as usize]));
+    #[cfg(test)]
+    if kept {
+        FAR_ENDS_AT_WALLS.with(|n| n.set(n.get() + 1));
+    }
+    kept
+}
+
+#[cfg(test)]
+thread_local! {
+    /// Tests: patches planned with a far end at a wall (this thread).
+    pub(super) static FAR_ENDS_AT_WALLS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
 }
 
 /// Writes the patch `plan` into `g`: the two new points and three lengths,

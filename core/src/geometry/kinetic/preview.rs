@@ -132,7 +132,12 @@ impl KineticTessellation {
                 continue;
             }
             let km = if k == 0 { d - 1 } else { k - 1 };
-            let around = [slot_id(mesh.link_b(star[k])), id, slot_id(mesh.link_a(star[km]))];
+            let (before, after) = (mesh.link_b(star[k]), mesh.link_a(star[km]));
+            let around = cell::Around {
+                ids: [slot_id(before), id, slot_id(after)],
+                slots: [j, before, after],
+                pos: &mesh.pos,
+            };
             let kj = next(&mut pv.cells, &mut pv.len, vid[j as usize]);
             pv.slots.push(j);
             let out = &mut pv.cells[kj].1;

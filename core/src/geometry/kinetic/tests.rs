@@ -237,6 +237,42 @@ fn a_checkpoint_with_a_tampered_mesh_and_a_fixed_up_checksum_is_an_error() {
     }
 }
 
+/// Moves of `k` distinct random cells of `t` by up to `scale` µm in x and
+/// y, kept in the square `[0, l]²`.
+fn random_moves(
+    t: &KineticTessellation,
+    rng: &mut ChaCha8Rng,
+    k: usize,
+    scale: f64,
+    l: f64,
+) -> Vec<(CellId, Vec2)> {
+    let ids = t.ids();
+    let mut moves = Vec::new();
+    while moves.len() < k {
+        let id = ids[rng.random_range(0..ids.len())];
+        if moves.iter().any(|m: &(CellId, Vec2)| m.0 == id) {
+            continue;
+        }
+        let q = t.position(id).unwrap();
+        let to = q + Vec2::new(rng.random_range(-scale..scale), rng.random_range(-scale..scale));
+        moves.push((id, Vec2::new(to.x.clamp(0.0, l), to.y.clamp(0.0, l))));
+    }
+    moves
+}
+
+/// Asserts that every polygon of `t` is bit for bit what a rebuild of every
+/// polygon from the mesh gives, then commits or reverts (at random).
+fn equals_a_rebuild_then_closes(t: &mut KineticTessellation, rng: &mut ChaCha8Rng, what: &str) {
+    let mut fresh = t.clone();
+    fresh.recompute_all_geometry();
+    assert_eq!(bits(t), bits(&fresh), "{what}");
+    if rng.random_bool(0.5) {
+        t.commit();
+    } else {
+        t.revert();
+    }
+}
+
 /// After every move on a square lattice (cocircular: zero-length edges
 /// dropped, appearing when a cell moves by 1e-9 µm) and every collective
 /// move of five cells, the patched and rebuilt polygons are bit for bit
@@ -247,28 +283,10 @@ fn patches_equal_rebuilds_bit_for_bit_after_every_move() {
     let mut t = KineticTessellation::new(Polygon::rectangle(0.0, 0.0, 120.0, 120.0).unwrap(), &gens).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(17);
     for step in 0..3000 {
-        let ids = t.ids().to_vec();
         let k = if step % 4 == 3 { 5 } else { 1 };
-        let mut moves = Vec::new();
-        while moves.len() < k {
-            let id = ids[rng.random_range(0..ids.len())];
-            if moves.iter().any(|m: &(CellId, Vec2)| m.0 == id) {
-                continue;
-            }
-            let q = t.position(id).unwrap();
-            let scale = [1e-9, 1e-3, 1.0][step % 3];
-            let to = q + Vec2::new(rng.random_range(-scale..scale), rng.random_range(-scale..scale));
-            moves.push((id, Vec2::new(to.x.clamp(0.0, 120.0), to.y.clamp(0.0, 120.0))));
-        }
+        let moves = random_moves(&t, &mut rng, k, [1e-9, 1e-3, 1.0][step % 3], 120.0);
         if t.move_cells(&moves).is_ok() {
-            let mut fresh = t.clone();
-            fresh.recompute_all_geometry();
-            assert_eq!(bits(&t), bits(&fresh), "step {step}: {moves:?}");
-            if rng.random_bool(0.5) {
-                t.commit();
-            } else {
-                t.revert();
-            }
+            equals_a_rebuild_then_closes(&mut t, &mut rng, &format!("step {step}: {moves:?}"));
         }
     }
     assert!(
@@ -276,6 +294,42 @@ fn patches_equal_rebuilds_bit_for_bit_after_every_move() {
         "{:?}",
         t.counts
     );
+}
+
+/// On a random tissue, where a fifth of the cells touch the walls: after
+/// every previewed move written, every move made the transactional way
+/// and every collective move of five cells, each polygon is bit for bit
+/// what a rebuild of every polygon from the mesh gives; many of the
+/// patches kept a far end where an edge meets a wall.
+#[test]
+fn patches_at_the_walls_equal_rebuilds_bit_for_bit() {
+    let l = 100.0;
+    let mut rng = ChaCha8Rng::seed_from_u64(31);
+    let mut t = random_tessellation(&mut rng, 300, l);
+    let at_walls = cell::FAR_ENDS_AT_WALLS.with(|n| n.get());
+    let mut previews = 0;
+    for step in 0..3000 {
+        let k = if step % 4 == 3 { 5 } else { 1 };
+        let moves = random_moves(&t, &mut rng, k, [1e-6, 0.3, 1.0][step % 3], l);
+        let made = if k == 1 {
+            t.propose_move(moves[0].0, moves[0].1)
+        } else {
+            t.move_cells(&moves).map(|()| Proposal::Moved)
+        };
+        match made {
+            Ok(Proposal::Previewed) => {
+                previews += 1;
+                t.apply_preview();
+            }
+            Ok(Proposal::Moved) => {}
+            Err(_) => continue,
+        }
+        equals_a_rebuild_then_closes(&mut t, &mut rng, &format!("step {step}: {moves:?}"));
+    }
+    let at_walls = cell::FAR_ENDS_AT_WALLS.with(|n| n.get()) - at_walls;
+    // Seed 31 gives 1 716 previews and 1 630 patches with a far end at a
+    // wall; the bounds only make sure that both paths ran.
+    assert!(previews > 1000 && at_walls > 300, "{previews} {at_walls}");
 }
 
 /// A re-layout after every commit changes nothing: two copies making the
