@@ -1,8 +1,11 @@
 //! One run directory of a campaign, made or finished in this process: the
 //! in-process executor that every campaign shares (a sweep's local executor,
 //! `reproduce`, the rheology campaigns). A finished run of the same resolved
-//! scenario is reused when the caller asks; an interrupted one is resumed
-//! from its checkpoint; anything else is run (again) into the directory,
+//! scenario from the same start state is reused when the caller asks (the
+//! reuse rule, [`tessera_runner::provenance`]: the state file's bytes are
+//! compared too, since the resolved scenario names it by path only); an
+//! interrupted one is resumed from its checkpoint (unless its start state
+//! changed since it started); anything else is run (again) into the directory,
 //! which is the campaign's own. Every run leaves the done marker `tessera
 //! run` leaves ([`tessera_runner::ending`]), and a directory's state is read
 //! from it as the Slurm executor reads it ([`is_finished`]), so a run
@@ -69,13 +72,11 @@ pub fn make_sharing(
         return RunStatus::Interrupted;
     }
     if is_finished(dir) {
-        let same =
-            std::fs::read_to_string(dir.join(files::RESOLVED)).is_ok_and(|t| t == loaded.resolved_ron());
-        if reuse && same {
-            return RunStatus::Reused;
-        }
         if reuse {
-            tracing::warn!(dir = %dir.display(), "the run directory holds another scenario's run: running it again");
+            match tessera_runner::provenance::holds_run_of(dir, &loaded) {
+                Ok(()) => return RunStatus::Reused,
+                Err(why) => tracing::warn!(dir = %dir.display(), "{why}: running it again"),
+            }
         }
     } else if tessera_runner::is_resumable(dir) {
         let options = tessera_runner::ResumeOptions::default();

@@ -20,6 +20,8 @@
 //!                               while the relaxation stage is not finished
 //! <out>/done.json               how the last `tessera run`/`resume` in it ended
 //!                               (exit code, status: crate::done)
+//! <out>/start_state.json        the start state's length and FNV-1a digest, for a
+//!                               run from a state file (`tessera_runner::provenance`)
 //! <out>/.tessera.lock           while a process writes it (crate::lock)
 //! ```
 
@@ -50,6 +52,9 @@ pub const RESUME: &str = "resume.json";
 pub const LOCK: &str = ".tessera.lock";
 /// The done marker: how the last process that ran here ended (`crate::done`).
 pub const DONE: &str = "done.json";
+/// The bytes a run from a state file started from: their length and FNV-1a
+/// digest (`tessera_runner::provenance`; absent for a generated start).
+pub const START_STATE: &str = "start_state.json";
 /// N / N_start vs time.
 pub const POPULATION: &str = "population.svg";
 /// Cumulative deaths and divisions vs time.

@@ -26,6 +26,16 @@
 //! ([`RunError::is_disk_full`]) that leaves the directory resumable. It never prints (errors are [`RunError`], logs go through
 //! `tracing`).
 //!
+//! **Architecture invariant:** a finished run directory holds the run of a
+//! scenario only if its resolved scenario is the scenario's and its start
+//! state's bytes are those the run started from ([`provenance`]: a run from
+//! a state file records their length and FNV-1a digest, the digest the
+//! [`RelaxationStore`] keys by, in `start_state.json`; a directory without
+//! the record counts while the state file is not modified after its
+//! `scenario.resolved.ron`). Campaigns reuse a run directory by this rule
+//! alone ([`provenance::holds_run_of`]), and [`resume`] refuses a run whose
+//! start state changed since it started (`tests/suite/reuse.rs`).
+//!
 //! ```no_run
 //! use std::path::Path;
 //! let loaded = tessera_scenario::load(Path::new("scenarios/initial_optimization.ron"))?;
@@ -38,6 +48,7 @@ pub mod ending;
 mod execute;
 mod frames;
 mod plugins;
+pub mod provenance;
 mod relaxation;
 mod relaxation_store;
 mod sink;
@@ -328,6 +339,7 @@ pub fn run_sharing(
     // The resume file last: it is what makes the directory resumable, and
     // what it needs is then in place.
     write_atomic(&out_dir.join(files::RESOLVED), prepared.resolved_text.as_bytes())?;
+    provenance::record(out_dir, &prepared.resolved, &info.base_dir)?;
     write_resume_info(out_dir, &info)?;
     let mut progress = progress;
     let stage = Stage {
@@ -483,6 +495,12 @@ pub fn resume_sharing(
     let mut changes = plugins::changes(&before, &loaded.resolved, &loaded.libraries);
     let d = dir.display();
     let again = format!("or start again: `tessera run <your scenario> --out {d} --force`");
+    if let Err(m) = provenance::start_state_unchanged(dir, &before, &info.base_dir) {
+        return Err(RunError::Resume(format!(
+            "{m}: the run cannot be continued bit for bit; start it again: \
+             `tessera run <your scenario> --out {d} --force`"
+        )));
+    }
     if let Some(failure) = &info.stopped {
         if changes.is_empty() {
             return Err(RunError::Resume(format!(

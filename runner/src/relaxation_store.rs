@@ -10,7 +10,8 @@
 //! stage's resolved RON without what its engine is not built from (name,
 //! description, boundary: the stage holds the state's own domain; the fate
 //! cycle: the stage has no fate rule; the output options), the state path
-//! replaced by the bytes' length and FNV-1a digest — and its digest. Runs
+//! replaced by the bytes' length and FNV-1a digest ([`StateDigest`], what a
+//! run directory records of its start state) — and its digest. Runs
 //! that differ only in their protocol (fate rule and cycle, wall, protocol
 //! length, observers, sampling) share a key.
 //!
@@ -29,6 +30,7 @@
 //! runs beforehand, so that the one computation is sampled at the greatest
 //! common divisor of their intervals.
 
+use crate::provenance::StateDigest;
 use crate::relaxation::{resolve_stage, run_stage, RELAXATION_STREAM};
 use crate::{Interrupt, RunError};
 use std::collections::BTreeMap;
@@ -110,9 +112,8 @@ fn key_of(mut stage: Scenario, base_dir: &Path) -> Result<RelaxationKey, RunErro
     };
     Ok(RelaxationKey {
         text: format!(
-            "stream: {RELAXATION_STREAM}\nstate: {} bytes, FNV-1a {:016x}\n{}",
-            bytes.len(),
-            fnv1a(&bytes),
+            "stream: {RELAXATION_STREAM}\nstate: {}\n{}",
+            StateDigest::of(&bytes),
             stage.to_ron()
         ),
     })

@@ -40,6 +40,7 @@ mod reference;
 mod relaxation;
 mod relaxation_shared;
 mod reproduce;
+mod reuse;
 mod rheology;
 mod slurm;
 mod snapshots;

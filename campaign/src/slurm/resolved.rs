@@ -13,7 +13,6 @@
 use super::{SlurmError, Task};
 use crate::one_run::is_finished;
 use std::path::{Path, PathBuf};
-use tessera_report::files;
 use tessera_report::out_dir::{create_dir, write_atomic};
 use tessera_scenario::Loaded;
 
@@ -33,11 +32,11 @@ pub struct PlannedRun {
 
 /// Whether `run`'s directory holds its finished run (so that the campaign's
 /// local path reuses it instead of running it): finished, of the same
-/// resolved scenario.
+/// resolved scenario from the same start state
+/// ([`tessera_runner::provenance::holds_run_of`], the rule the local path
+/// applies).
 pub fn reusable(run: &PlannedRun) -> bool {
-    is_finished(&run.dir)
-        && std::fs::read_to_string(run.dir.join(files::RESOLVED))
-            .is_ok_and(|t| t == run.loaded.resolved_ron())
+    is_finished(&run.dir) && tessera_runner::provenance::holds_run_of(&run.dir, &run.loaded).is_ok()
 }
 
 /// Write each run's resolved scenario to `<campaign>/tasks/<index>.ron` and

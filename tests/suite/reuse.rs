@@ -1,0 +1,203 @@
+//! The reuse rule (ARCHITECTURE.md, `tessera_runner::provenance`): a campaign
+//! reuses a finished run directory only when it holds the run of the same
+//! resolved scenario from the same start-state bytes, since the resolved
+//! scenario names a start state by its path only (issue 22, point 4: a
+//! regenerated state at the same path must be run again).
+//!
+//! 1. A finished run is reused when nothing changed; when the state file's
+//!    bytes change at the same path it is run again, from the new bytes
+//!    (its cells are the new state's, its files those of a fresh run from
+//!    them); the Slurm path's `reusable` says the same.
+//! 2. A directory written before start states were recorded is reused
+//!    while its state file is not modified after it, and run again once it is.
+//! 3. An interrupted run whose start state changed is not resumed
+//!    (`tessera resume` refuses it) but run again.
+//! 4. A run from a generated start records nothing and is reused as before.
+
+use crate::relaxation::{load, scenario, states, tmp};
+use crate::run_dirs::{assert_same_files, files_of};
+use std::path::Path;
+use tessera_campaign::one_run::{make, RunStatus};
+use tessera_runner::provenance::{self, StateDigest};
+use tessera_runner::Interrupt;
+
+/// The area-rule state (924 cells) and the no-fate state (900 cells): two
+/// contents for one path.
+const AREA: &str = "homeostatic_area.state.json";
+const NONE: &str = "homeostatic_none.state.json";
+
+/// A short compression from the state file `state`, with no fate rule, so
+/// that the run ends with the start state's cells.
+fn text(initial: &str) -> String {
+    let t = scenario("None", initial);
+    let fate = r#"(name: "area", params: (p: 0.5, death_form: logistic))"#;
+    assert!(t.contains(fate) && t.contains("Some(600)"));
+    t.replace(fate, r#"(name: "none")"#)
+        .replace("Some(600)", "Some(60)")
+}
+
+fn from_state(state: &Path) -> String {
+    text(&format!("FromState(path: \"{}\")", state.display()))
+}
+
+fn put(state: &Path, shipped: &str) {
+    std::fs::copy(states().join(shipped), state).unwrap();
+}
+
+fn run_in(t: &str, dir: &Path) -> RunStatus {
+    make(load(t), dir, true, &Interrupt::new())
+}
+
+fn n_cells(dir: &Path) -> u64 {
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    s["n_cells"].as_u64().unwrap()
+}
+
+/// A directory `name` with a state file holding the area state, the
+/// scenario from it and the run directory to make.
+struct Setup {
+    dir: std::path::PathBuf,
+    state: std::path::PathBuf,
+    text: String,
+    run: std::path::PathBuf,
+}
+
+fn setup(name: &str) -> Setup {
+    let dir = tmp(name);
+    let state = dir.join("start.state.json");
+    put(&state, AREA);
+    Setup {
+        text: from_state(&state),
+        run: dir.join("run"),
+        state,
+        dir,
+    }
+}
+
+#[test]
+fn a_finished_run_is_reused_only_from_the_same_start_state_bytes() {
+    let Setup {
+        dir,
+        state,
+        text: t,
+        run,
+    } = setup("reuse-bytes");
+    assert_eq!(run_in(&t, &run), RunStatus::Ran);
+    assert_eq!(n_cells(&run), 924, "the area state's cells, none died");
+    let area_final = std::fs::read(run.join("final.state.json")).unwrap();
+    assert_eq!(
+        provenance::recorded(&run).unwrap(),
+        Some(StateDigest::of(&std::fs::read(states().join(AREA)).unwrap()))
+    );
+    assert_eq!(run_in(&t, &run), RunStatus::Reused, "nothing changed");
+
+    // The same path, other bytes: a regenerated state. The resolved text is
+    // the same (it names the path), the run is not.
+    put(&state, NONE);
+    assert_eq!(
+        load(&t).resolved_ron(),
+        std::fs::read_to_string(run.join("scenario.resolved.ron")).unwrap()
+    );
+    let planned = tessera_campaign::slurm::PlannedRun {
+        dir: run.clone(),
+        loaded: load(&t),
+        cost: 1.0,
+    };
+    assert!(
+        !tessera_campaign::slurm::reusable(&planned),
+        "the Slurm path's rule"
+    );
+    assert_eq!(run_in(&t, &run), RunStatus::Ran, "the start state changed");
+    assert_eq!(n_cells(&run), 900, "it started from the new bytes");
+    assert!(std::fs::read(run.join("final.state.json")).unwrap() != area_final);
+    assert_eq!(
+        provenance::recorded(&run).unwrap(),
+        Some(StateDigest::of(&std::fs::read(states().join(NONE)).unwrap()))
+    );
+    // Byte for byte the run a fresh directory makes from the new bytes.
+    let fresh = dir.join("fresh");
+    assert_eq!(run_in(&t, &fresh), RunStatus::Ran);
+    assert_same_files(&files_of(&run), &files_of(&fresh), "rerun against fresh");
+    assert_eq!(run_in(&t, &run), RunStatus::Reused, "and reused from then on");
+    let planned = tessera_campaign::slurm::PlannedRun {
+        dir: run.clone(),
+        loaded: load(&t),
+        cost: 1.0,
+    };
+    assert!(tessera_campaign::slurm::reusable(&planned));
+}
+
+#[test]
+fn a_directory_without_a_digest_is_reused_until_its_start_state_is_modified() {
+    let Setup {
+        state, text: t, run, ..
+    } = setup("reuse-legacy");
+    assert_eq!(run_in(&t, &run), RunStatus::Ran);
+    // What a build before start-state digests left.
+    std::fs::remove_file(run.join("start_state.json")).unwrap();
+    assert_eq!(
+        run_in(&t, &run),
+        RunStatus::Reused,
+        "the state is older than the run"
+    );
+    assert!(
+        !run.join("start_state.json").exists(),
+        "a reused directory is left as it is"
+    );
+    // The state written again after the run (a regeneration, a checkout):
+    // its bytes may differ, so the run is made again (here with the same
+    // bytes: the rule cannot tell, and does not guess).
+    let resolved = std::fs::metadata(run.join("scenario.resolved.ron"))
+        .unwrap()
+        .modified()
+        .unwrap();
+    std::fs::File::options()
+        .write(true)
+        .open(&state)
+        .unwrap()
+        .set_modified(resolved + std::time::Duration::from_secs(60))
+        .unwrap();
+    assert_eq!(
+        run_in(&t, &run),
+        RunStatus::Ran,
+        "the state is newer than the run"
+    );
+    assert!(run.join("start_state.json").is_file(), "recorded from now on");
+    assert_eq!(run_in(&t, &run), RunStatus::Reused);
+}
+
+#[test]
+fn an_interrupted_run_whose_start_state_changed_is_run_again_not_resumed() {
+    let Setup {
+        state, text: t, run, ..
+    } = setup("reuse-resume");
+    let stop = Interrupt::new();
+    stop.request();
+    let r = tessera_runner::run_with(load(&t), &run, true, &stop, |_| true);
+    assert!(
+        matches!(r, Err(tessera_runner::RunError::Interrupted { .. })),
+        "{:?}",
+        r.err()
+    );
+    assert!(tessera_runner::is_resumable(&run));
+    put(&state, NONE);
+    let e = tessera_runner::resume(&run, |_| true).unwrap_err().to_string();
+    assert!(
+        e.contains("changed since the run started") && e.contains("--force"),
+        "{e}"
+    );
+    assert_eq!(run_in(&t, &run), RunStatus::Ran, "run again, not resumed");
+    assert_eq!(n_cells(&run), 900);
+}
+
+#[test]
+fn a_run_from_a_generated_start_records_nothing_and_is_reused() {
+    let dir = tmp("reuse-generated");
+    let t = text(r#"Random(count: 400, cell_type: "epithelial")"#);
+    let run = dir.join("run");
+    assert_eq!(run_in(&t, &run), RunStatus::Ran);
+    assert!(!run.join("start_state.json").exists());
+    assert_eq!(provenance::recorded(&run).unwrap(), None);
+    assert_eq!(run_in(&t, &run), RunStatus::Reused);
+}
