@@ -112,7 +112,12 @@ pub fn run(args: RunArgs) -> ExitCode {
     );
     let interrupt = crate::signals::interrupt();
     let result = catch_panic(|| {
-        tessera_runner::run_with(loaded, &out, args.force, &interrupt, |s| {
+        let options = tessera_runner::RunOptions {
+            force: args.force,
+            interrupt,
+            relaxations: None,
+        };
+        tessera_runner::run_with(loaded, &out, &options, |s| {
             progress.sample(s);
             true
         })
@@ -136,9 +141,11 @@ pub fn resume(dir: &Path, accept_changed_plugin: bool) -> ExitCode {
     let interrupt = crate::signals::interrupt();
     let options = tessera_runner::ResumeOptions {
         accept_changed_plugin,
+        interrupt,
+        relaxations: None,
     };
     let result = catch_panic(|| {
-        tessera_runner::resume_with(dir, options, &interrupt, |s| {
+        tessera_runner::resume_with(dir, &options, |s| {
             progress.sample(s);
             true
         })

@@ -53,35 +53,47 @@ pub fn is_finished(dir: &Path) -> bool {
         || dir.join(REPORT_JSON).is_file()
 }
 
-/// Make the run of `loaded` in `dir` (see the module docs); `reuse`: a
-/// finished run of the same resolved scenario is kept.
-pub fn make(loaded: Loaded, dir: &Path, reuse: bool, interrupt: &Interrupt) -> RunStatus {
-    make_sharing(loaded, dir, reuse, interrupt, None)
+/// How [`make`] makes a run directory; the default reuses nothing, is never
+/// interrupted and computes its own relaxation stage.
+#[derive(Clone, Debug, Default)]
+pub struct MakeOptions<'a> {
+    /// Keep a finished run of the same resolved scenario from the same start
+    /// state (the reuse rule, [`tessera_runner::provenance`]) instead of
+    /// running it again.
+    pub reuse: bool,
+    /// Stops the run with a checkpoint ([`RunStatus::Interrupted`]; the next
+    /// call resumes it).
+    pub interrupt: Interrupt,
+    /// The campaign's store of shared relaxation stages (the run
+    /// directory's files are the same).
+    pub relaxations: Option<&'a RelaxationStore>,
 }
 
-/// [`make`], with the relaxation stage taken from `relaxations` (the
-/// campaign's store of shared stages; the run directory's files are the same).
-pub fn make_sharing(
-    loaded: Loaded,
-    dir: &Path,
-    reuse: bool,
-    interrupt: &Interrupt,
-    relaxations: Option<&RelaxationStore>,
-) -> RunStatus {
+/// Make the run of `loaded` in `dir` with `options` (see the module docs).
+pub fn make(loaded: Loaded, dir: &Path, options: &MakeOptions) -> RunStatus {
+    let MakeOptions {
+        reuse,
+        interrupt,
+        relaxations,
+    } = options;
     if interrupt.is_requested() {
         return RunStatus::Interrupted;
     }
     if is_finished(dir) {
-        if reuse {
+        if *reuse {
             match tessera_runner::provenance::holds_run_of(dir, &loaded) {
                 Ok(()) => return RunStatus::Reused,
                 Err(why) => tracing::warn!(dir = %dir.display(), "{why}: running it again"),
             }
         }
     } else if tessera_runner::is_resumable(dir) {
-        let options = tessera_runner::ResumeOptions::default();
+        let options = tessera_runner::ResumeOptions {
+            interrupt: interrupt.clone(),
+            relaxations: *relaxations,
+            ..Default::default()
+        };
         match marked(dir, RunStatus::Resumed, || {
-            tessera_runner::resume_sharing(dir, options, interrupt, relaxations, |_| true)
+            tessera_runner::resume_with(dir, &options, |_| true)
         }) {
             Ok(status) => return status,
             Err(e) if e.is_disk_full() => return RunStatus::Failed(e.to_string()),
@@ -90,8 +102,13 @@ pub fn make_sharing(
             }
         }
     }
+    let options = tessera_runner::RunOptions {
+        force: true,
+        interrupt: interrupt.clone(),
+        relaxations: *relaxations,
+    };
     marked(dir, RunStatus::Ran, || {
-        tessera_runner::run_sharing(loaded, dir, true, interrupt, relaxations, |_| true)
+        tessera_runner::run_with(loaded, dir, &options, |_| true)
     })
     .unwrap_or_else(|e| RunStatus::Failed(e.to_string()))
 }

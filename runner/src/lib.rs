@@ -5,6 +5,10 @@
 //! from the [`Loaded`] scenario, drives `tessera_core::run::run_from` with a
 //! sink that appends the time series in whole rows and writes checkpoints,
 //! and writes every end-of-run file (the layout is `tessera_report::files`).
+//! [`run_with`] and [`resume_with`] take one options struct each
+//! ([`RunOptions`], [`ResumeOptions`]: `--force`, an [`Interrupt`], a
+//! campaign's [`RelaxationStore`], a changed plugin accepted), with
+//! `Default` the common case that [`run`] and [`resume`] are.
 //!
 //! **May depend on:** `tessera-core`, `tessera-plugins` (the registry a
 //! resumed run re-resolves against), `tessera-scenario` (its input) and
@@ -210,14 +214,34 @@ struct ResumeInfo {
     plugin_changes: Vec<tessera_report::summary::PluginChange>,
 }
 
-/// How [`resume_with`] treats plugin libraries that changed since the run started.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct ResumeOptions {
+/// How [`run_with`] makes a run; the default is [`run`]'s with `force`
+/// off: nothing stops it early and it computes its own relaxation stage.
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions<'a> {
+    /// Write into a non-empty directory (`--force`); without it one is refused.
+    pub force: bool,
+    /// Stops the run early with a checkpoint ([`RunError::Interrupted`];
+    /// [`resume`] continues it).
+    pub interrupt: Interrupt,
+    /// The campaign's store of shared relaxation stages: the run takes its
+    /// stage from it (computed there if no run has yet); the run
+    /// directory's files are the same.
+    pub relaxations: Option<&'a RelaxationStore>,
+}
+
+/// How [`resume_with`] continues a run; the default is [`resume`]'s.
+#[derive(Clone, Debug, Default)]
+pub struct ResumeOptions<'a> {
     /// Continue with a library whose SHA-256 changed (recorded in
     /// `summary.json`'s `plugin_changes`); without it such a resume is
     /// refused. A run stopped by a plugin (`plugin_failed`) is resumed only
     /// with this and a changed library.
     pub accept_changed_plugin: bool,
+    /// Stops the run early with a checkpoint, as [`RunOptions::interrupt`].
+    pub interrupt: Interrupt,
+    /// A relaxation stage not yet begun in the run directory is taken from
+    /// this store, as [`RunOptions::relaxations`].
+    pub relaxations: Option<&'a RelaxationStore>,
 }
 
 fn write_resume_info(dir: &Path, info: &ResumeInfo) -> Result<(), RunError> {
@@ -279,39 +303,32 @@ impl RunOutcome {
 /// (return `false` to cancel; the run still writes its files). With
 /// `output.checkpoint_every > 0`, once `output.checkpoint_after_seconds` have
 /// passed, a checkpoint is written every that many acceptances, so that
-/// [`resume`] can continue the run after a crash or a kill.
+/// [`resume`] can continue the run after a crash or a kill. [`run_with`]
+/// takes the other options (an [`Interrupt`], a [`RelaxationStore`]).
 pub fn run(
     loaded: Loaded,
     out_dir: &Path,
     force: bool,
     progress: impl FnMut(&Sample) -> bool,
 ) -> Result<RunOutcome, RunError> {
-    run_with(loaded, out_dir, force, &Interrupt::default(), progress)
+    let options = RunOptions {
+        force,
+        ..RunOptions::default()
+    };
+    run_with(loaded, out_dir, &options, progress)
 }
 
-/// [`run`], stopped early by `interrupt` with a checkpoint
-/// ([`RunError::Interrupted`]; [`resume`] continues it).
+/// [`run`] with `options`: `force`, stopped early by `options.interrupt`
+/// with a checkpoint ([`RunError::Interrupted`]; [`resume`] continues it),
+/// the relaxation stage taken from `options.relaxations`.
 pub fn run_with(
     loaded: Loaded,
     out_dir: &Path,
-    force: bool,
-    interrupt: &Interrupt,
+    options: &RunOptions,
     progress: impl FnMut(&Sample) -> bool,
 ) -> Result<RunOutcome, RunError> {
-    run_sharing(loaded, out_dir, force, interrupt, None, progress)
-}
-
-/// [`run_with`], taking the relaxation stage from `relaxations` (computed
-/// there if no run has yet; the run directory's files are the same).
-pub fn run_sharing(
-    loaded: Loaded,
-    out_dir: &Path,
-    force: bool,
-    interrupt: &Interrupt,
-    relaxations: Option<&RelaxationStore>,
-    progress: impl FnMut(&Sample) -> bool,
-) -> Result<RunOutcome, RunError> {
-    check_out_dir(out_dir, force)?;
+    let interrupt = &options.interrupt;
+    check_out_dir(out_dir, options.force)?;
     let base_dir = loaded.base_dir.clone();
     let prepared = prepare(loaded)?;
     std::fs::create_dir_all(out_dir).map_err(io_err(out_dir))?;
@@ -347,7 +364,7 @@ pub fn run_sharing(
         dir: out_dir,
         resume: false,
         interrupt,
-        relaxations,
+        relaxations: options.relaxations,
     };
     let prepared = relax_if_asked(prepared, &stage, &mut progress)?;
     let outcome = execute(prepared, out_dir, None, interrupt, progress);
@@ -410,7 +427,7 @@ pub fn is_resumable(dir: &Path) -> bool {
 /// finished run's files are byte-identical to those of an uninterrupted run.
 /// A plugin library that changed since the run started is refused.
 pub fn resume(dir: &Path, progress: impl FnMut(&Sample) -> bool) -> Result<RunOutcome, RunError> {
-    resume_with(dir, ResumeOptions::default(), &Interrupt::default(), progress)
+    resume_with(dir, &ResumeOptions::default(), progress)
 }
 
 fn describe_changes(changes: &[tessera_report::summary::PluginChange]) -> String {
@@ -426,29 +443,19 @@ fn describe_changes(changes: &[tessera_report::summary::PluginChange]) -> String
         .join("; ")
 }
 
-/// [`resume`], and with `options.accept_changed_plugin` also with plugin
-/// libraries that changed since the run started — the way to continue a run
-/// that a plugin stopped (`plugin_failed`) once the plugin is fixed; the
-/// summary records every library accepted so (`plugin_changes`). Stopped
-/// early by `interrupt` with a checkpoint.
+/// [`resume`] with `options`: with `options.accept_changed_plugin` also
+/// with plugin libraries that changed since the run started — the way to
+/// continue a run that a plugin stopped (`plugin_failed`) once the plugin is
+/// fixed; the summary records every library accepted so (`plugin_changes`).
+/// Stopped early by `options.interrupt` with a checkpoint; a relaxation
+/// stage not yet begun in `dir` is taken from `options.relaxations` (as
+/// [`run_with`]).
 pub fn resume_with(
     dir: &Path,
-    options: ResumeOptions,
-    interrupt: &Interrupt,
+    options: &ResumeOptions,
     progress: impl FnMut(&Sample) -> bool,
 ) -> Result<RunOutcome, RunError> {
-    resume_sharing(dir, options, interrupt, None, progress)
-}
-
-/// [`resume_with`], taking a relaxation stage not yet begun in `dir` from
-/// `relaxations` (as [`run_sharing`]).
-pub fn resume_sharing(
-    dir: &Path,
-    options: ResumeOptions,
-    interrupt: &Interrupt,
-    relaxations: Option<&RelaxationStore>,
-    progress: impl FnMut(&Sample) -> bool,
-) -> Result<RunOutcome, RunError> {
+    let interrupt = &options.interrupt;
     let lock = if dir.is_dir() {
         Some(DirLock::acquire(dir)?)
     } else {
@@ -547,7 +554,7 @@ pub fn resume_sharing(
         dir,
         resume: true,
         interrupt,
-        relaxations,
+        relaxations: options.relaxations,
     };
     let mut prepared = relax_if_asked(prepared, &stage, &mut progress)?;
     let cp_path = dir.join(files::CHECKPOINT);

@@ -203,9 +203,18 @@ fn run_interrupted(text: &str, dir: &Path, after: usize, resume: bool) -> bool {
         true
     };
     let result = if resume {
-        tessera_runner::resume_with(dir, Default::default(), &interrupt, progress)
+        let options = tessera_runner::ResumeOptions {
+            interrupt,
+            ..Default::default()
+        };
+        tessera_runner::resume_with(dir, &options, progress)
     } else {
-        tessera_runner::run_with(load(text), dir, true, &interrupt, progress)
+        let options = tessera_runner::RunOptions {
+            force: true,
+            interrupt,
+            relaxations: None,
+        };
+        tessera_runner::run_with(load(text), dir, &options, progress)
     };
     match result {
         Ok(_) => false,

@@ -20,7 +20,7 @@ use crate::run_dirs::{assert_same_files, files_of, tree_of};
 use std::path::Path;
 use std::process::Command;
 use tessera_campaign::reproduce::{planned_runs, reproduce, Config, Edit, Mode};
-use tessera_runner::{relaxation_key, Interrupt, RelaxationStore};
+use tessera_runner::{relaxation_key, Interrupt, RelaxationStore, ResumeOptions, RunOptions};
 
 fn key(text: &str) -> u64 {
     let l = load(text);
@@ -132,8 +132,12 @@ fn two_parallel_runs_needing_one_stage_compute_it_once_with_the_files_each_write
             s.spawn(move || {
                 let loaded = load(t);
                 barrier.wait();
-                tessera_runner::run_sharing(loaded, &d, true, &Interrupt::new(), Some(store), |_| true)
-                    .unwrap_or_else(|e| panic!("{e}"));
+                let options = RunOptions {
+                    force: true,
+                    relaxations: Some(store),
+                    ..Default::default()
+                };
+                tessera_runner::run_with(loaded, &d, &options, |_| true).unwrap_or_else(|e| panic!("{e}"));
             });
         }
     });
@@ -177,7 +181,12 @@ fn a_run_interrupted_in_a_shared_stage_resumes_it_from_its_checkpoint_to_the_sam
                 std::thread::sleep(std::time::Duration::from_millis(1));
             }
         });
-        let r = tessera_runner::run_sharing(load(&text), &b, true, &interrupt, Some(&store), |_| true);
+        let options = RunOptions {
+            force: true,
+            interrupt: interrupt.clone(),
+            relaxations: Some(&store),
+        };
+        let r = tessera_runner::run_with(load(&text), &b, &options, |_| true);
         done.store(true, std::sync::atomic::Ordering::Relaxed);
         r
     });
@@ -194,8 +203,11 @@ fn a_run_interrupted_in_a_shared_stage_resumes_it_from_its_checkpoint_to_the_sam
         "interrupted in the stage"
     );
     assert_eq!(store.computed(), 0);
-    tessera_runner::resume_sharing(&b, Default::default(), &Interrupt::new(), Some(&store), |_| true)
-        .unwrap_or_else(|e| panic!("{e}"));
+    let options = ResumeOptions {
+        relaxations: Some(&store),
+        ..Default::default()
+    };
+    tessera_runner::resume_with(&b, &options, |_| true).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(store.computed(), 1);
     let a = dir.join("a");
     run(&text, &a);

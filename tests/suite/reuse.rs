@@ -17,9 +17,8 @@
 use crate::relaxation::{load, scenario, states, tmp};
 use crate::run_dirs::{assert_same_files, files_of};
 use std::path::Path;
-use tessera_campaign::one_run::{make, RunStatus};
+use tessera_campaign::one_run::{make, MakeOptions, RunStatus};
 use tessera_runner::provenance::{self, StateDigest};
-use tessera_runner::Interrupt;
 
 /// The area-rule state (924 cells) and the no-fate state (900 cells): two
 /// contents for one path.
@@ -45,7 +44,11 @@ fn put(state: &Path, shipped: &str) {
 }
 
 fn run_in(t: &str, dir: &Path) -> RunStatus {
-    make(load(t), dir, true, &Interrupt::new())
+    let options = MakeOptions {
+        reuse: true,
+        ..Default::default()
+    };
+    make(load(t), dir, &options)
 }
 
 fn n_cells(dir: &Path) -> u64 {
@@ -172,9 +175,12 @@ fn an_interrupted_run_whose_start_state_changed_is_run_again_not_resumed() {
     let Setup {
         state, text: t, run, ..
     } = setup("reuse-resume");
-    let stop = Interrupt::new();
-    stop.request();
-    let r = tessera_runner::run_with(load(&t), &run, true, &stop, |_| true);
+    let options = tessera_runner::RunOptions {
+        force: true,
+        ..Default::default()
+    };
+    options.interrupt.request();
+    let r = tessera_runner::run_with(load(&t), &run, &options, |_| true);
     assert!(
         matches!(r, Err(tessera_runner::RunError::Interrupted { .. })),
         "{:?}",

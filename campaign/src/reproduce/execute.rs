@@ -4,7 +4,7 @@
 
 use super::plan::{read_scenario, stem, Job, Work};
 use super::{Config, RunRecord};
-use crate::one_run::RunStatus;
+use crate::one_run::{MakeOptions, RunStatus};
 use crate::rheology::{self, RunFit};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -111,11 +111,11 @@ fn run_plain(
     cfg: &Config,
     job: &Job,
     (scenario, f): (&Path, f64),
-    relaxations: Option<&RelaxationStore>,
+    make: &MakeOptions,
 ) -> Result<BTreeMap<String, f64>, String> {
     let dir = cfg.out.join(&job.dir);
     let loaded = load_plain(cfg, job, scenario, f)?;
-    match crate::one_run::make_sharing(loaded, &dir, cfg.reuse, &cfg.interrupt, relaxations) {
+    match crate::one_run::make(loaded, &dir, make) {
         RunStatus::Failed(e) => return Err(e),
         RunStatus::Interrupted => return Err(INTERRUPTED.to_string()),
         RunStatus::Ran | RunStatus::Resumed | RunStatus::Reused => {}
@@ -152,9 +152,14 @@ pub(crate) struct Finished {
 
 pub(crate) fn execute(cfg: &Config, job: &Job, relaxations: Option<&RelaxationStore>) -> Finished {
     let started = Instant::now();
+    let make = MakeOptions {
+        reuse: cfg.reuse,
+        interrupt: cfg.interrupt.clone(),
+        relaxations,
+    };
     let (result, fit, variant) = match &job.work {
         Work::Plain { scenario, fraction } => {
-            let r = run_plain(cfg, job, (scenario, *fraction), relaxations);
+            let r = run_plain(cfg, job, (scenario, *fraction), &make);
             (r, None, stem(scenario))
         }
         Work::Compression(spec) => {
@@ -163,7 +168,7 @@ pub(crate) fn execute(cfg: &Config, job: &Job, relaxations: Option<&RelaxationSt
                 None => stem(&spec.scenario),
             };
             let opts = FitOptions::default();
-            match rheology::run_and_fit_sharing(spec, cfg.reuse, &cfg.interrupt, &opts, relaxations) {
+            match rheology::run_and_fit(spec, &make, &opts) {
                 Ok(fit) => {
                     let mut values = fit_values(&fit);
                     let ts = std::fs::read_to_string(spec.out.join(files::TIMESERIES)).unwrap_or_default();

@@ -222,31 +222,19 @@ pub fn fit_run(spec: &RunSpec, rate: f64, opts: &FitOptions) -> Result<RunFit, R
 }
 
 /// Run one compression and fit it, in its directory, through the campaigns'
-/// executor ([`crate::one_run::make`]): `reuse` fits a finished run of the
-/// same scenario again instead of running it; an interrupted run is resumed
-/// from its checkpoint; `interrupt` stops it with one.
+/// executor ([`crate::one_run::make`] with `make`): `make.reuse` fits a
+/// finished run of the same scenario again instead of running it; an
+/// interrupted run is resumed from its checkpoint; `make.interrupt` stops it
+/// with one; `make.relaxations` shares its relaxation stage.
 pub fn run_and_fit(
     spec: &RunSpec,
-    reuse: bool,
-    interrupt: &Interrupt,
+    make: &crate::one_run::MakeOptions,
     opts: &FitOptions,
-) -> Result<RunFit, RheologyError> {
-    run_and_fit_sharing(spec, reuse, interrupt, opts, None)
-}
-
-/// [`run_and_fit`], with the relaxation stage taken from `relaxations`
-/// ([`crate::one_run::make_sharing`]).
-pub fn run_and_fit_sharing(
-    spec: &RunSpec,
-    reuse: bool,
-    interrupt: &Interrupt,
-    opts: &FitOptions,
-    relaxations: Option<&tessera_runner::RelaxationStore>,
 ) -> Result<RunFit, RheologyError> {
     let loaded = load_spec(spec)?;
     let name = loaded.resolved.name.clone();
     let rate = loaded.resolved.boundary.params.number("rate").unwrap_or(f64::NAN);
-    match crate::one_run::make_sharing(loaded, &spec.out, reuse, interrupt, relaxations) {
+    match crate::one_run::make(loaded, &spec.out, make) {
         RunStatus::Failed(message) => Err(RheologyError::Run {
             scenario: name,
             seed: spec.seed,
@@ -294,10 +282,15 @@ pub fn run_all<F: Fn(usize, usize) + Sync>(
     progress: F,
 ) -> Vec<Result<RunFit, RheologyError>> {
     let done = AtomicUsize::new(0);
+    let make = crate::one_run::MakeOptions {
+        reuse,
+        interrupt: interrupt.clone(),
+        relaxations: None,
+    };
     specs
         .par_iter()
         .map(|s| {
-            let r = run_and_fit(s, reuse, interrupt, opts);
+            let r = run_and_fit(s, &make, opts);
             progress(done.fetch_add(1, Ordering::Relaxed) + 1, specs.len());
             r
         })

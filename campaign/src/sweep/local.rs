@@ -110,5 +110,10 @@ fn run_task(plan: &Plan, dir: &Path, task: &Task, opts: &LocalOptions) -> RunSta
         Ok(l) => l,
         Err(e) => return RunStatus::Failed(e.to_string()),
     };
-    crate::one_run::make(loaded, &rd, true, &opts.interrupt)
+    let make = crate::one_run::MakeOptions {
+        reuse: true,
+        interrupt: opts.interrupt.clone(),
+        relaxations: None,
+    };
+    crate::one_run::make(loaded, &rd, &make)
 }
