@@ -13,6 +13,9 @@
 //! 3. An interrupted run whose start state changed is not resumed
 //!    (`tessera resume` refuses it) but run again.
 //! 4. A run from a generated start records nothing and is reused as before.
+//! 5. A finished campaign sweep point (its `report.json` written) is reused
+//!    while its runs' start states hold; when one changes, the point's
+//!    reproduction runs that run again and reuses the others.
 
 use crate::relaxation::{load, scenario, states, tmp};
 use crate::run_dirs::{assert_same_files, files_of};
@@ -206,4 +209,104 @@ fn a_run_from_a_generated_start_records_nothing_and_is_reused() {
     assert!(!run.join("start_state.json").exists());
     assert_eq!(provenance::recorded(&run).unwrap(), None);
     assert_eq!(run_in(&t, &run), RunStatus::Reused);
+}
+
+#[test]
+fn a_finished_campaign_point_runs_again_only_the_runs_whose_start_state_changed() {
+    let tmp = tempfile::tempdir().unwrap();
+    // A copy of the shipped scenarios, whose states the test rewrites.
+    let scenarios = tmp.path().join("scenarios");
+    std::fs::create_dir_all(scenarios.join("states")).unwrap();
+    let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    for sub in ["", "states"] {
+        for e in std::fs::read_dir(shipped.join(sub)).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_file() {
+                std::fs::copy(&p, scenarios.join(sub).join(p.file_name().unwrap())).unwrap();
+            }
+        }
+    }
+    let file = tmp.path().join("point.ron");
+    std::fs::write(
+        &file,
+        format!(
+            r#"Sweep(
+    name: "one_point",
+    campaign: Reproduce(mode: Tiny, scenarios: "{}"),
+    vary: [(path: "monte_carlo.temperature", values: List([10.0]))],
+    collect: ["claims.held"],
+)"#,
+            scenarios.display()
+        ),
+    )
+    .unwrap();
+    let out = tmp.path().join("out");
+    let sweep = |args: &[&str]| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_tessera"))
+            .args(args)
+            .output()
+            .unwrap();
+        let text = format!(
+            "{}{}",
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(o.status.success(), "{text}");
+        text
+    };
+    let (f, o) = (file.to_str().unwrap(), out.to_str().unwrap());
+    sweep(&["sweep", f, "--out", o]);
+    let point = std::fs::read_dir(out.join("runs"))
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path();
+    let changed = point.join("table3/runs/compression_none_half_s1");
+    let kept = point.join("table3/runs/compression_area_half_s1");
+    let modified = |d: &Path| {
+        std::fs::metadata(d.join("summary.json"))
+            .unwrap()
+            .modified()
+            .unwrap()
+    };
+    let (changed_at, kept_at) = (modified(&changed), modified(&kept));
+    let text = sweep(&["sweep", "--resume", o]);
+    assert!(
+        text.contains("1 reused"),
+        "nothing changed: the point is reused\n{text}"
+    );
+    assert_eq!(modified(&changed), changed_at);
+
+    // The one state only that run starts from, rewritten with other bytes
+    // (the same tissue: a newline more).
+    let state = scenarios.join("states/homeostatic_none_half.state.json");
+    let mut bytes = std::fs::read(&state).unwrap();
+    bytes.push(b'\n');
+    std::fs::write(&state, &bytes).unwrap();
+    let text = sweep(&["sweep", "--resume", o]);
+    assert!(
+        !text.contains("1 reused"),
+        "the point is not reused as it is\n{text}"
+    );
+    assert!(
+        text.contains("homeostatic_none_half.state.json changed since the run started"),
+        "the log says why\n{text}"
+    );
+    assert_eq!(
+        provenance::recorded(&changed).unwrap(),
+        Some(StateDigest::of(&bytes)),
+        "the run from the rewritten state ran again"
+    );
+    assert!(modified(&changed) > changed_at);
+    assert_eq!(
+        modified(&kept),
+        kept_at,
+        "a run from an unchanged state is reused"
+    );
+    let text = sweep(&["sweep", "--resume", o]);
+    assert!(
+        text.contains("1 reused"),
+        "and the point is reused from then on\n{text}"
+    );
 }

@@ -563,6 +563,24 @@ pub fn planned_runs(cfg: &Config) -> Result<Vec<crate::slurm::PlannedRun>, Repro
     }
 }
 
+/// The finished runs of the reproduction in `cfg.out` whose start state is
+/// not the one they ran from (the reuse rule,
+/// [`tessera_runner::provenance`]), each as its directory and why: what a
+/// finished reproduction must run again (a campaign sweep's point, whose
+/// `report.json` says it is finished). Runs not finished, or of another
+/// resolved scenario, are not listed.
+pub fn changed_start_states(cfg: &Config) -> Result<Vec<String>, ReproduceError> {
+    use tessera_runner::provenance::{holds_run_of, Mismatch};
+    Ok(planned_runs(cfg)?
+        .iter()
+        .filter(|r| crate::one_run::is_finished(&r.dir))
+        .filter_map(|r| match holds_run_of(&r.dir, &r.loaded) {
+            Ok(()) | Err(Mismatch::Scenario) => None,
+            Err(m) => Some(format!("{}: {m}", r.dir.display())),
+        })
+        .collect())
+}
+
 fn build_report(cfg: &Config, finished: &[Finished]) -> Report {
     let runs: Vec<RunRecord> = finished.iter().map(|f| f.record.clone()).collect();
     let fits_of = |stage: Stage| -> Vec<RunFit> {

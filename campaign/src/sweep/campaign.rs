@@ -159,12 +159,12 @@ pub(super) fn problems(
 }
 
 /// What became of one point's reproduction in `rd`: reused if its
-/// `report.json` is there; an interrupted reproduction keeps its finished
-/// runs, and the next call finishes it.
+/// `report.json` is there and every finished run of it still has its start
+/// state (the reuse rule, [`reproduce::changed_start_states`]; a state file
+/// regenerated since is run again, the other runs are reused and the report
+/// is written again); an interrupted reproduction keeps its finished runs,
+/// and the next call finishes it.
 pub(super) fn run_point(text: &str, rd: &Path, interrupt: &tessera_runner::Interrupt) -> RunStatus {
-    if rd.join(reproduce::REPORT_JSON).is_file() {
-        return RunStatus::Reused;
-    }
     let body: String = text
         .lines()
         .filter(|l| !l.starts_with("//"))
@@ -176,6 +176,22 @@ pub(super) fn run_point(text: &str, rd: &Path, interrupt: &tessera_runner::Inter
     };
     let mut cfg = point.config(rd);
     cfg.interrupt = interrupt.clone();
+    if rd.join(reproduce::REPORT_JSON).is_file() {
+        match reproduce::changed_start_states(&cfg) {
+            Ok(changed) if changed.is_empty() => return RunStatus::Reused,
+            Ok(changed) => tracing::warn!(
+                point = %rd.display(),
+                runs = changed.len(),
+                "the finished point's start states changed ({}): reproducing it again, \
+                 its other runs reused",
+                changed.join("; ")
+            ),
+            Err(e) => {
+                tracing::warn!(point = %rd.display(), "cannot plan the finished point ({e}): kept as it is");
+                return RunStatus::Reused;
+            }
+        }
+    }
     match reproduce::reproduce(&cfg, |_| {}) {
         Ok(_) => RunStatus::Ran,
         Err(reproduce::ReproduceError::Interrupted { .. }) => RunStatus::Interrupted,
