@@ -353,10 +353,12 @@ pub fn run_with(
     ] {
         remove_if_present(&out_dir.join(stale))?;
     }
-    // The resume file last: it is what makes the directory resumable, and
-    // what it needs is then in place.
-    write_atomic(&out_dir.join(files::RESOLVED), prepared.resolved_text.as_bytes())?;
+    // The start state's record before the resolved scenario, so that an
+    // earlier run's record never stands beside this run's scenario. The
+    // resume file last: it is what makes the directory resumable, and what
+    // it needs is then in place.
     provenance::record(out_dir, &prepared.resolved, &info.base_dir)?;
+    write_atomic(&out_dir.join(files::RESOLVED), prepared.resolved_text.as_bytes())?;
     write_resume_info(out_dir, &info)?;
     let mut progress = progress;
     let stage = Stage {
