@@ -344,8 +344,11 @@ pub fn run_with(
         plugin_changes: Vec::new(),
     };
     // A stale checkpoint or relaxed state of an earlier run in a --force'd
-    // directory must not be resumed, nor its relaxation's rows be taken for this run's.
+    // directory must not be resumed, nor its relaxation's rows be taken for
+    // this run's, nor its summary make the directory look finished (and so
+    // reusable, `provenance::holds_run_of`) before this run ends.
     for stale in [
+        files::SUMMARY,
         files::CHECKPOINT,
         files::RELAXATION_CSV,
         files::RELAXATION_CHECKPOINT,
@@ -353,10 +356,9 @@ pub fn run_with(
     ] {
         remove_if_present(&out_dir.join(stale))?;
     }
-    // The start state's record before the resolved scenario, so that an
-    // earlier run's record never stands beside this run's scenario. The
-    // resume file last: it is what makes the directory resumable, and what
-    // it needs is then in place.
+    // The resume file last: it is what makes the directory resumable, and
+    // what it needs (the resolved scenario, the start state's record) is
+    // then in place.
     provenance::record(out_dir, &prepared.resolved, &info.base_dir)?;
     write_atomic(&out_dir.join(files::RESOLVED), prepared.resolved_text.as_bytes())?;
     write_resume_info(out_dir, &info)?;
