@@ -219,6 +219,11 @@ fn prepare(args: &SweepArgs) -> Result<(Plan, PathBuf, tessera_report::lock::Dir
     }
     let path = args.sweep.as_deref().unwrap_or(Path::new(""));
     let plan = sweep::plan(path, &tessera_plugins::builtin_registry()).map_err(bad)?;
+    if args.executor == Executor::Slurm && !args.slurm.time_given() {
+        // Before the directory is created: the same command with --time
+        // must then work without --force.
+        sweep::estimable(&plan).map_err(bad)?;
+    }
     let dir = args
         .out
         .clone()

@@ -44,6 +44,13 @@ pub struct SlurmArgs {
     poll: f64,
 }
 
+impl SlurmArgs {
+    /// Whether `--time` gave the tasks' limit (else it is estimated).
+    pub fn time_given(&self) -> bool {
+        self.time.is_some()
+    }
+}
+
 /// Every problem with the flags, before anything is written; and that
 /// `sbatch` is on PATH unless it is a dry run.
 pub fn check(a: &SlurmArgs) -> Vec<String> {

@@ -25,6 +25,27 @@ fn text(o: &Output) -> String {
     )
 }
 
+/// A campaign sweep file `<dir>/<name>.ron`: two points (k_BT 10 and 20),
+/// each a tiny reproduction of the shipped scenarios, collecting `collect`
+/// (the RON list's items).
+fn tiny_campaign(dir: &Path, name: &str, collect: &str) -> std::path::PathBuf {
+    let file = dir.join(format!("{name}.ron"));
+    std::fs::write(
+        &file,
+        format!(
+            r#"Sweep(
+    name: "{name}",
+    campaign: Reproduce(mode: Tiny, scenarios: "{}"),
+    vary: [(path: "monte_carlo.temperature", values: List([10.0, 20.0]))],
+    collect: [{collect}],
+)"#,
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").display()
+        ),
+    )
+    .unwrap();
+    file
+}
+
 #[test]
 fn the_shipped_screen_plans_256_seeded_reproductions() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/calibration_screen.ron");
@@ -66,20 +87,11 @@ fn the_shipped_screen_plans_256_seeded_reproductions() {
 #[test]
 fn a_campaign_point_is_a_reproduction_scored_by_the_claims() {
     let tmp = tempfile::tempdir().unwrap();
-    let file = tmp.path().join("tiny_campaign.ron");
-    std::fs::write(
-        &file,
-        format!(
-            r#"Sweep(
-    name: "tiny_campaign",
-    campaign: Reproduce(mode: Tiny, scenarios: "{}"),
-    vary: [(path: "monte_carlo.temperature", values: List([10.0, 20.0]))],
-    collect: ["claims.held", "claims.not_measured", "runs.failed", "claims.H1"],
-)"#,
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").display()
-        ),
-    )
-    .unwrap();
+    let file = tiny_campaign(
+        tmp.path(),
+        "tiny_campaign",
+        r#""claims.held", "claims.not_measured", "runs.failed", "claims.H1""#,
+    );
     let out = tmp.path().join("out");
     let o = tessera(&[
         "sweep",
@@ -188,20 +200,7 @@ fn one_worker_runs_one_campaign_point_at_a_time_and_the_claims_land_in_claims_cs
     // screen started at once whatever `--jobs` said. With one worker, no
     // other unfinished point may have a directory when a point finishes.
     let tmp = tempfile::tempdir().unwrap();
-    let file = tmp.path().join("two_points.ron");
-    std::fs::write(
-        &file,
-        format!(
-            r#"Sweep(
-    name: "two_points",
-    campaign: Reproduce(mode: Tiny, scenarios: "{}"),
-    vary: [(path: "monte_carlo.temperature", values: List([10.0, 20.0]))],
-    collect: ["claims.held"],
-)"#,
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").display()
-        ),
-    )
-    .unwrap();
+    let file = tiny_campaign(tmp.path(), "two_points", r#""claims.held""#);
     let out = tmp.path().join("out");
     let registry = tessera_plugins::builtin_registry();
     let plan = sweep::plan(&file, &registry).unwrap_or_else(|e| panic!("{e}"));
@@ -288,20 +287,7 @@ fn one_worker_runs_one_campaign_point_at_a_time_and_the_claims_land_in_claims_cs
 #[test]
 fn a_campaign_sweep_on_slurm_asks_for_time_instead_of_a_pilot() {
     let tmp = tempfile::tempdir().unwrap();
-    let file = tmp.path().join("tiny_campaign.ron");
-    std::fs::write(
-        &file,
-        format!(
-            r#"Sweep(
-    name: "tiny_campaign",
-    campaign: Reproduce(mode: Tiny, scenarios: "{}"),
-    vary: [(path: "monte_carlo.temperature", values: List([10.0, 20.0]))],
-    collect: ["claims.held"],
-)"#,
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").display()
-        ),
-    )
-    .unwrap();
+    let file = tiny_campaign(tmp.path(), "tiny_campaign", r#""claims.held""#);
     let out = tmp.path().join("out");
     let args = |dir: &Path| {
         vec![
@@ -320,6 +306,7 @@ fn a_campaign_sweep_on_slurm_asks_for_time_instead_of_a_pilot() {
     assert_eq!(o.status.code(), Some(2), "{t}");
     assert!(t.contains("--time MINUTES") && t.contains("campaigns"), "{t}");
     assert!(!t.contains("Unexpected field"), "{t}");
+    assert!(!out.exists(), "refused before the sweep directory is created");
     let given = tmp.path().join("given");
     let mut a = args(&given);
     a.extend(["--time".to_string(), "30".to_string()]);

@@ -27,6 +27,21 @@ pub const PILOT_ITERATIONS: u64 = 5_000;
 /// [`PILOT_ITERATIONS`] proposals (a large tissue).
 pub const PILOT_SECONDS: f64 = 3.0;
 
+/// Whether [`estimate`] can time `plan`'s runs: not when its points are
+/// campaigns (`campaign: ...`), each a reproduction of many runs, which no
+/// pilot of one scenario times; the error says to give a limit instead.
+pub fn estimable(plan: &Plan) -> Result<(), SweepError> {
+    if !plan.campaign {
+        return Ok(());
+    }
+    Err(SweepError::Directory(format!(
+        "sweep {}: its points are campaigns (`campaign: ...`), whose wall time no pilot run \
+         estimates; give each task's time limit with `--time MINUTES` (the longest point's \
+         wall time on one node, with a margin)",
+        plan.name
+    )))
+}
+
 /// An estimate of one run's wall time and how it was made.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Estimate {
@@ -122,16 +137,7 @@ pub fn estimate_run(scenario: &Path, what: &str, dir: &Path) -> Result<(Duration
 /// (see the module docs); the pilot runs in `<dir>/.pilot`, removed
 /// afterwards.
 pub fn estimate(plan: &Plan, dir: &Path) -> Result<Estimate, SweepError> {
-    if plan.campaign {
-        // A point is a whole campaign (a reproduction of many runs), not a
-        // scenario: no pilot of one scenario says how long it takes.
-        return Err(SweepError::Directory(format!(
-            "sweep {}: its points are campaigns (`campaign: ...`), whose wall time no pilot run \
-             estimates; give each task's time limit with `--time MINUTES` (the longest point's \
-             wall time on one node, with a margin)",
-            plan.name
-        )));
-    }
+    estimable(plan)?;
     let mut longest: Option<(u64, usize)> = None;
     for (i, text) in plan.scenarios.iter().enumerate() {
         let path = dir.join(point_file(&plan.points[i].id));

@@ -36,7 +36,7 @@ pub mod sobol;
 pub mod tradeoffs;
 
 pub use dir::{check_dir, lock, read_plan, write_plan};
-pub use estimate::{estimate, estimate_run, Estimate};
+pub use estimate::{estimable, estimate, estimate_run, Estimate};
 pub use file::{Campaign, CampaignMode, Design, Item, SweepFile, Values, Vary};
 pub use local::{run_local, LocalOptions, RunStatus, TaskOutcome};
 pub use output::write_results;
