@@ -586,3 +586,52 @@ fn two_sweeps_of_one_directory_refuse_each_other() {
     let o = sweep(&["--resume", d]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
 }
+
+#[test]
+fn a_zip_design_plans_the_listed_points_and_refuses_lists_of_unequal_length() {
+    let tmp = tempfile::tempdir().unwrap();
+    let registry = tessera_plugins::builtin_registry();
+    let write = |name: &str, temperatures: &str| {
+        let path = tmp.path().join(format!("{name}.ron"));
+        std::fs::write(
+            &path,
+            format!(
+                r#"Sweep(
+    name: "{name}",
+    base: "{}",
+    vary: [
+        (path: "cell_types.epithelial.adhesion", values: List([1.0, 2.0, 3.0])),
+        (path: "monte_carlo.temperature", values: {temperatures}),
+    ],
+    design: Zip,
+)
+"#,
+                tiny()
+            ),
+        )
+        .unwrap();
+        path
+    };
+    // Three points, pairs in list order: not the 3 × 3 grid of the same lists.
+    let plan =
+        tessera_campaign::sweep::plan(&write("zip", "Linear(from: 0.5, to: 1.5, count: 3)"), &registry)
+            .unwrap_or_else(|e| panic!("{e}"));
+    let n = tessera_campaign::sweep::Item::Number;
+    let values: Vec<_> = plan.points.iter().map(|p| p.values.clone()).collect();
+    assert_eq!(
+        values,
+        vec![vec![n(1.0), n(0.5)], vec![n(2.0), n(1.0)], vec![n(3.0), n(1.5)]]
+    );
+    assert!(!plan.grid, "a zip is not a grid: no heat map of it");
+    // Lists of different lengths: every length named, exit 2, nothing made.
+    let bad = write("unequal", "List([1.0, 2.0])");
+    let out = tmp.path().join("out");
+    let o = sweep(&[bad.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{t}");
+    assert!(
+        t.contains("design: `Zip` takes the i-th value of every parameter, so every list must be equally long; they have 3 for `cell_types.epithelial.adhesion`, 2 for `monte_carlo.temperature`"),
+        "{t}"
+    );
+    assert!(!out.exists());
+}

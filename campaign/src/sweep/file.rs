@@ -172,6 +172,10 @@ pub enum Design {
         /// Seed of the draw.
         seed: u64,
     },
+    /// Chosen points: the i-th point takes the i-th value of every
+    /// parameter (each a `List`, or a range with `count`; all equally
+    /// long), as a confirmation stage lists the points a search picked.
+    Zip,
     /// The first `points` points of the Sobol sequence over the ranges;
     /// with a `seed`, digitally shifted by a random shift drawn with it (a
     /// scrambled design that keeps the sequence's balance).

@@ -4,7 +4,7 @@
 //! seed). Every problem is collected before anything is written.
 
 use super::design::{grid, latin_hypercube, map_unit, spaced};
-use super::file::{self, Design, Item, SweepFile, Values};
+use super::file::{self, Design, Item, SweepFile, Values, Vary};
 use super::sobol::{shifted, sobol, MAX_DIMENSIONS};
 use super::{Located, SweepError};
 use serde::{Deserialize, Serialize};
@@ -547,7 +547,7 @@ fn check_vary(sweep: &SweepFile, base: Option<&Scenario>, ck: &mut Checker<'_>) 
         );
         return None;
     }
-    let sampled = !matches!(sweep.design, Design::Grid);
+    let sampled = !matches!(sweep.design, Design::Grid | Design::Zip);
     let before = ck.problems.len();
     let mut paths = BTreeSet::new();
     // Grid: each parameter's list; sampled: each parameter's range.
@@ -665,6 +665,8 @@ fn check_vary(sweep: &SweepFile, base: Option<&Scenario>, ck: &mut Checker<'_>) 
                 })
                 .collect()
         }
+        Design::Zip if ck.problems.len() > before => return None,
+        Design::Zip => zipped(&lists, &sweep.vary, ck)?,
         Design::LatinHypercube { points, .. } | Design::Sobol { points, .. } => {
             let dims = sweep.vary.len();
             if points == 0 {
@@ -706,6 +708,39 @@ fn check_vary(sweep: &SweepFile, base: Option<&Scenario>, ck: &mut Checker<'_>) 
         }
     };
     (ck.problems.len() == before).then_some(points)
+}
+
+/// The points of a `Zip` design: the i-th value of every list, or the
+/// problem when the lists are not equally long (every length named).
+fn zipped(lists: &[Vec<Item>], vary: &[Vary], ck: &mut Checker<'_>) -> Option<Vec<Vec<Item>>> {
+    let n = lists.first().map_or(0, Vec::len);
+    if lists.iter().any(|l| l.len() != n) {
+        let lengths: Vec<String> = lists
+            .iter()
+            .zip(vary)
+            .map(|(l, v)| format!("{} for `{}`", l.len(), v.path))
+            .collect();
+        ck.push(
+            "design",
+            format!(
+                "`Zip` takes the i-th value of every parameter, so every list must be equally long; they have {}",
+                lengths.join(", ")
+            ),
+        );
+        return None;
+    }
+    if n == 0 {
+        return None;
+    }
+    if n > MAX_RUNS {
+        ck.push("design", format!("more than {MAX_RUNS} points"));
+        return None;
+    }
+    Some(
+        (0..n)
+            .map(|i| lists.iter().map(|l| l[i].clone()).collect())
+            .collect(),
+    )
 }
 
 /// One dimension of a sampled design: a range, or a list of categories.
