@@ -23,8 +23,9 @@ pub struct ReproduceArgs {
     /// A few hundred acceptances per run, two rules: a smoke test (seconds).
     #[arg(long, hide = true, conflicts_with = "quick")]
     tiny: bool,
-    /// A calibration screen point: --quick's lengths, compressions of
-    /// 3 × 10⁴ Iter, the fate cycle not shortened (book, "Calibration").
+    /// A calibration screen point: --quick's lengths, but homeostasis at
+    /// full length, compressions of 3 × 10⁴ Iter and the fate cycle not
+    /// shortened (book, "Calibration").
     #[arg(long, conflicts_with_all = ["quick", "tiny"])]
     screen: bool,
     /// Set PATH=VALUE in every scenario of the set that has it

@@ -139,9 +139,11 @@ pub enum Mode {
     /// run: a smoke test of the pipeline (seconds, also in a debug build).
     Tiny,
     /// A calibration screen point (issue 22): `Quick`'s lengths, but the
-    /// Table 3 compressions 3 × 10⁴ Iter (long enough to saturate) and the
-    /// fate cycle *not* shortened, so that the one schedule a search sets
-    /// holds in every experiment.
+    /// homeostasis runs at full length (5 × 10⁵ acceptances: H1's drift
+    /// under turnover shows only over the paper's length, and these runs
+    /// are cheap), the Table 3 compressions 3 × 10⁴ Iter (long enough to
+    /// saturate) and the fate cycle *not* shortened, so that the one
+    /// schedule a search sets holds in every experiment.
     Screen,
 }
 
@@ -161,6 +163,7 @@ impl Mode {
             (Mode::Tiny, Stage::Table3) => 0.004,
             (Mode::Tiny, Stage::Sweep) => 0.04,
             (Mode::Tiny, _) => 0.003,
+            (Mode::Screen, Stage::Homeostasis) => 1.0,
             (Mode::Screen, Stage::Table3) => 0.6,
             (Mode::Screen, s) => Mode::Quick.fraction(s),
         }

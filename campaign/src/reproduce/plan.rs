@@ -332,6 +332,29 @@ mod tests {
     }
 
     #[test]
+    fn the_screen_runs_homeostasis_at_full_length_and_the_other_plain_stages_reduced() {
+        use super::super::{Mode, Stage};
+        let screen = jobs(Mode::Screen, &[]);
+        let plain = |stage: Stage| -> Vec<f64> {
+            screen
+                .iter()
+                .filter(|j| j.stage == stage)
+                .filter_map(|j| match &j.work {
+                    Work::Plain { fraction, .. } => Some(*fraction),
+                    Work::Compression(_) => None,
+                })
+                .collect()
+        };
+        // The paper's 5 × 10⁵ acceptances: the turnover's drift of N (the
+        // random rule's ≈ 3p² per cycle) is invisible over 3 % of them.
+        let h = plain(Stage::Homeostasis);
+        assert_eq!(h, vec![1.0; 5], "five rules, full length");
+        for stage in [Stage::Channel, Stage::Demixing, Stage::Mixing] {
+            assert!(plain(stage).iter().all(|&f| f == 0.05), "{stage:?}");
+        }
+    }
+
+    #[test]
     fn the_screen_reduction_keeps_the_cycle() {
         let text = std::fs::read_to_string(concat!(
             env!("CARGO_MANIFEST_DIR"),
