@@ -95,3 +95,25 @@ for x in rows:
         print('%s  %s  %s  %2s   %.4f %6d %-12s %.2e %9.0f %+.3f %.3f %.3f' % x)
 print(f'{len(rows)} points; {sum(x[-1] > 0.5 for x in rows)} with P > 0.5; C5 points: '
       + ', '.join(f'{x[0]} {x[-1]:.3f}' for x in rows if x[1] == '1'))
+
+print('\n# Part 3: every fate rule, net growth per expected death mark of a cell, (divisions - deaths)/N0 / (p k)')
+groups = {}
+for d in sys.argv[1:]:
+    for rule in ['area', 'perimeter', 'random', 'shape']:
+        for f in glob.glob(f'{d}/runs/*-s*/homeostasis/homeostasis_{rule}_s*/summary.json'):
+            s = json.load(open(f)); pop = s['observers']['population']
+            ron = open(f.rsplit('/', 1)[0] + '/scenario.resolved.ron').read()
+            params = re.search(r'fate: \(\s*name: "%s",\s*params: \(([^)]*)\)' % rule, ron).group(1)
+            p = float(re.search(r'p: ([0-9.e-]+)', params).group(1))
+            form = re.search(r'death_form: (\w+)', params)
+            p0 = re.search(r'p0: (\w+)', params)
+            cycle = int(re.search(r' cycle: (\d+)', ron).group(1))
+            ticks = s['acceptances'] if 'clock: Acceptances' in ron else s['stats']['proposals']
+            k = ticks // cycle
+            if p * k == 0 or not 0.51 < pop['final_rel'] < 1.49:
+                continue  # no fate event, or stopped at the band
+            key = (rule, form.group(1) if form else '-', p0.group(1) if p0 else '-')
+            groups.setdefault(key, []).append((pop['divisions'] - pop['deaths']) / pop['n_start'] / (p * k))
+for key, v in sorted(groups.items()):
+    q = st.quantiles(v, n=4) if len(v) > 1 else [v[0]] * 3
+    print('%-10s form %-12s p0 %-12s %3d runs: median %+.3f, quartiles %+.3f .. %+.3f' % (*key, len(v), st.median(v), q[0], q[2]))
