@@ -22,3 +22,11 @@ for pt, r in sorted(rows.items(), key=lambda x: x[1].get('rate', 0)):
     cells = [r[k][0] + ('' if r[k][1] else ' ✗') for k in ['area', 'perimeter', 'random', 'shape']]
     allok = all(r[k][1] for k in ['area', 'perimeter', 'random', 'shape'])
     print('| `%s…` | %.1f × 10⁻⁶ | %s | %s |' % (pt, r['rate'] * 1e6, ' | '.join(cells), 'holds' if allok else 'fails'))
+
+# The shape rule's runs: mean interior shape index at the start and over the run's second half.
+import csv, statistics
+print('\n| point | S at the start | S over the second half |')
+print('|---|---:|---:|')
+for f in sorted(glob.glob(sys.argv[1] + '/out/*_shape_s1/timeseries.csv')):
+    S = [float(x['interior_mean_shape']) for x in csv.DictReader(open(f))]
+    print('| `%s…` | %.3f | %.3f |' % (f.split('/')[-2].split('_')[0], S[0], statistics.mean(S[len(S) // 2:])))
