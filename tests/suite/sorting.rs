@@ -203,3 +203,49 @@ fn a_two_type_run_writes_sorting_columns_and_per_type_summaries() {
     assert!(s["speed.soft"].as_f64().unwrap() > 0.0, "{s}");
     assert!(s["speed.stiff"].as_f64().unwrap() > 0.0, "{s}");
 }
+
+/// `speed_late.<type>` is the mean over the later half of the speed
+/// intervals. With a row after every proposal, the timeseries'
+/// `speed_type<t>` changes exactly when an interval closes, so its runs of
+/// equal values list the intervals: an independent way to the same mean.
+#[test]
+fn the_late_speeds_are_the_mean_of_the_later_half_of_the_intervals() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    let text = scenario(
+        r#"Segregated(first: "stiff", second: "soft", fraction: 0.5)"#,
+        r#"[(name: "sorting", params: (interval: 20))]"#,
+        "(max_iterations: 100000, max_acceptances: Some(300))",
+    )
+    .replace("sample_every: 100", "sample_every: 1");
+    assert!(text.contains("sample_every: 1,"), "{text}");
+    tessera_runner::run(load(&text), &dir, false, |_| true).unwrap();
+    let csv = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|c| *c == name).unwrap();
+    let (c0, c1) = (col("speed_type0"), col("speed_type1"));
+    let mut speeds: Vec<[f64; 2]> = Vec::new();
+    for l in lines {
+        let r: Vec<f64> = l.split(',').map(|v| v.parse().unwrap()).collect();
+        let pair = [r[c0], r[c1]];
+        if pair[0].is_finite() && speeds.last() != Some(&pair) {
+            speeds.push(pair);
+        }
+    }
+    // 300 acceptances in intervals of 20: 15 intervals; the later half of
+    // n intervals is the last n − ⌊n/2⌋.
+    assert_eq!(speeds.len(), 15, "intervals");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let s = &json["observers"]["sorting"];
+    // Type-table order is by name: soft (0), stiff (1).
+    let late = &speeds[speeds.len() / 2..];
+    for (t, name) in [(0, "soft"), (1, "stiff")] {
+        let want = late.iter().map(|r| r[t]).sum::<f64>() / late.len() as f64;
+        let got = s[format!("speed_late.{name}")].as_f64().unwrap();
+        assert!((got - want).abs() <= 1e-12 * want, "{name}: {got} against {want}");
+        let all = s[format!("speed.{name}")].as_f64().unwrap();
+        assert_ne!(got, all, "the later half is not the whole run");
+    }
+}

@@ -80,26 +80,29 @@ pub(super) fn claims(ev: &Evidence) -> Vec<Claim> {
         ours: format!("soft : stiff de-mixing {}; mixing {}", list(&d), list(&m)),
         outcome: Outcome::of(ok_d && ok_m, d.iter().chain(&m).all(|(_, v)| *v > 1.0)),
     });
-    let faster = |stage: &str| {
+    // `speed` is the run's mean, `speed_late` the mean over the later half
+    // of its intervals (the sorting observer's summary).
+    let faster = |stage: &str, key: &str| {
         per_rule(&ALL, |r| {
-            ev.mean(stage, r, "sorting.speed.soft") / ev.mean(stage, r, "sorting.speed.stiff")
+            ev.mean(stage, r, &format!("sorting.{key}.soft"))
+                / ev.mean(stage, r, &format!("sorting.{key}.stiff"))
         })
     };
-    let (seg_speed, ok) = faster(MIX);
+    let (seg_speed, ok) = faster(MIX, "speed");
     out.push(Claim {
         id: "S7",
         stage: MIX,
         paper: "separated populations of softer cells showed high motility compared to separated populations of stiffer cells. This trend was observed irrespective of the various death and division rules, or an absence of death and division",
-        criterion: "in the initially segregated tissue, soft cells are faster than stiff ones at the end under every rule and none",
+        criterion: "in the initially segregated tissue, soft cells are faster than stiff ones over the whole run (the paper: “all time points”) under every rule and none",
         ours: format!("soft/stiff speed: {}", list(&seg_speed)),
         outcome: Outcome::of(ok, seg_speed.iter().all(|(_, v)| *v > 1.0)),
     });
-    let (mixed_speed, ok) = faster(DEMIX);
+    let (mixed_speed, ok) = faster(DEMIX, "speed_late");
     out.push(Claim {
         id: "S8",
         stage: DEMIX,
         paper: "An initially mixed system segregated into soft, fast-moving cells and stiff, slow-moving cells",
-        criterion: "in the initially mixed tissue, soft cells are faster than stiff ones at the end under every rule with death and division",
+        criterion: "in the initially mixed tissue, soft cells are faster than stiff ones at the end (over the later half of the run's speed intervals; the paper: “later time points”) under every rule with death and division",
         ours: format!("soft/stiff speed: {}", list(&mixed_speed)),
         outcome: Outcome::of(
             ok,
@@ -144,6 +147,8 @@ mod tests {
             f.set(s, "sorting.speed.soft", &ALL.map(|r| (r, 3.0)));
             f.set(s, "sorting.speed.stiff", &ALL.map(|r| (r, 2.0)));
         }
+        f.set("demixing", "sorting.speed_late.soft", &ALL.map(|r| (r, 3.0)));
+        f.set("demixing", "sorting.speed_late.stiff", &ALL.map(|r| (r, 2.0)));
         f
     }
 
@@ -178,9 +183,12 @@ mod tests {
         let mut f = paper_like();
         f.set("mixing", "sorting.speed.soft", &[("none", 2.0)]);
         assert_eq!(f.outcome("S7"), Outcome::Fails);
-        f.set("demixing", "sorting.speed.soft", &[("none", 1.0)]); // none is not part of S8
+        f.set("demixing", "sorting.speed_late.soft", &[("none", 1.0)]); // none is not part of S8
         assert_eq!(f.outcome("S8"), Outcome::Holds);
+        // S8 reads the later half, not the run's mean.
         f.set("demixing", "sorting.speed.soft", &[("area", 1.0)]);
+        assert_eq!(f.outcome("S8"), Outcome::Holds);
+        f.set("demixing", "sorting.speed_late.soft", &[("area", 1.0)]);
         assert_eq!(f.outcome("S8"), Outcome::Fails);
     }
 }

@@ -30,7 +30,10 @@
 //! per-type mean speed over the last `interval` acceptances of type-table
 //! entries 0 and 1, computed as by the `speed` observer). Summary: the final
 //! `segregation`, `unlike_fraction`, `interface_length`, `type_ratio`,
-//! `count.<type>` and the per-type mean speeds `speed.<type>` over the run.
+//! `count.<type>`, the per-type mean speeds `speed.<type>` over the run
+//! (the paper's "all time points") and `speed_late.<type>` over the later
+//! half of its speed intervals (the last ⌈n/2⌉ of n; the paper's "later
+//! time points", when an initially mixed tissue has de-mixed).
 
 use crate::observer::speed::{integer_param, Speed};
 use tessera_core::geometry::Neighbor;
@@ -150,6 +153,15 @@ fn type_ratio(ctx: &ObserverContext<'_>, m: &Mixing) -> f64 {
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Sorting {
     speed: Speed,
+    /// Every completed speed interval's per-type speeds (µm/h, by type-table
+    /// index; NaN for a type with no cell tracked), for `speed_late`.
+    #[serde(default)]
+    intervals: Vec<Vec<f64>>,
+    /// False for a state restored from a checkpoint written before
+    /// `intervals` was kept: its early intervals are missing, so the later
+    /// half is not known and `speed_late` is left out.
+    #[serde(default)]
+    complete: bool,
 }
 
 impl Sorting {
@@ -157,7 +169,26 @@ impl Sorting {
     pub fn new(interval: u64) -> Self {
         Sorting {
             speed: Speed::new(interval),
+            intervals: Vec::new(),
+            complete: true,
         }
+    }
+
+    /// Per type (by type-table index), the mean speed over the last ⌈n/2⌉ of
+    /// the `n` completed intervals, over the intervals where it is finite.
+    fn late_means(&self) -> Vec<f64> {
+        let late = &self.intervals[self.intervals.len() / 2..];
+        let types = late.iter().map(Vec::len).max().unwrap_or(0);
+        (0..types)
+            .map(|t| {
+                let v: Vec<f64> = late
+                    .iter()
+                    .filter_map(|i| i.get(t).copied())
+                    .filter(|v| v.is_finite())
+                    .collect();
+                v.iter().sum::<f64>() / v.len() as f64
+            })
+            .collect()
     }
 }
 
@@ -197,7 +228,11 @@ impl Observer for Sorting {
     }
 
     fn on_accept(&mut self, ctx: &ObserverContext<'_>) {
+        let before = self.speed.mean().1;
         self.speed.on_accept(ctx);
+        if self.speed.mean().1 > before {
+            self.intervals.push(self.speed.last_per_type().to_vec());
+        }
     }
 
     fn summary(&self, ctx: &ObserverContext<'_>) -> Vec<(String, f64)> {
@@ -218,6 +253,14 @@ impl Observer for Sorting {
         for (k, v) in self.speed.summary(ctx) {
             if let Some(name) = k.strip_prefix("mean.") {
                 out.push((format!("speed.{name}"), v));
+            }
+        }
+        if self.complete {
+            let late = self.late_means();
+            for (t, ty) in types.iter().enumerate().filter(|(_, t)| !t.phantom) {
+                if let Some(&v) = late.get(t) {
+                    out.push((format!("speed_late.{}", ty.name), v));
+                }
             }
         }
         out.retain(|(_, v)| v.is_finite());

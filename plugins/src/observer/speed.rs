@@ -306,6 +306,12 @@ impl Speed {
         self.last_per_type.get(t).copied().unwrap_or(f64::NAN)
     }
 
+    /// Every type's speed over the last completed interval (µm/h, by
+    /// type-table index; NaN for a type with no cell tracked).
+    pub fn last_per_type(&self) -> &[f64] {
+        &self.last_per_type
+    }
+
     /// Mean over completed intervals (µm/h) and their number.
     pub fn mean(&self) -> (Option<f64>, u64) {
         (self.all.mean(), self.all.n)
