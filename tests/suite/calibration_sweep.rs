@@ -315,3 +315,55 @@ fn a_campaign_sweep_on_slurm_asks_for_time_instead_of_a_pilot() {
     let script = std::fs::read_to_string(given.join("sweep.sbatch")).unwrap();
     assert!(script.contains("#SBATCH --time=0-00:30:00\n"), "{script}");
 }
+
+#[test]
+fn the_shipped_confirmation_runs_each_chosen_point_as_it_is_and_with_both_controls() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/calibration_confirm.ron");
+    let registry = tessera_plugins::builtin_registry();
+    let plan = sweep::plan(&path, &registry).unwrap_or_else(|e| panic!("{e}"));
+    assert!(plan.campaign && !plan.grid);
+    let col = |name: &str| plan.parameters.iter().position(|p| p == name).unwrap();
+    let (area, means) = (col("reference_area"), col("reference_means"));
+    let n = plan.points.len() / 3;
+    assert!(
+        n >= 1 && plan.points.len() == 3 * n,
+        "{} points",
+        plan.points.len()
+    );
+    let name = |s: &str| sweep::Item::Name(s.into());
+    let relaxed = name("FromState(states/relaxed.state.json)");
+    for k in 0..n {
+        // As it is, then the reference-area control, then the reference-means control.
+        let [as_is, tracks, state] = [k, n + k, 2 * n + k].map(|i| &plan.points[i].values);
+        assert_eq!(
+            (&as_is[area], &as_is[means]),
+            (&name("Fixed"), &name("FromInitial"))
+        );
+        assert_eq!(
+            (&tracks[area], &tracks[means]),
+            (&name("TracksDomain"), &name("FromInitial"))
+        );
+        assert_eq!((&state[area], &state[means]), (&name("Fixed"), &relaxed));
+        for j in (0..plan.parameters.len()).filter(|&j| j != area && j != means) {
+            assert_eq!(
+                (&tracks[j], &state[j]),
+                (&as_is[j], &as_is[j]),
+                "{}",
+                plan.parameters[j]
+            );
+        }
+    }
+    for t in &plan.tasks {
+        assert_eq!(t.args[0], "reproduce");
+        assert!(
+            !t.args.iter().any(|a| a == "--screen" || a == "--quick"),
+            "the full protocol: {:?}",
+            t.args
+        );
+        assert!(
+            t.args.windows(2).any(|w| w == ["--replicates", "3"]),
+            "{:?}",
+            t.args
+        );
+    }
+}
