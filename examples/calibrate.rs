@@ -85,6 +85,7 @@ fn run(m: Mechanics, kt: f64, seed: u64, max: u64, rel: f64) -> String {
 }
 
 fn main() {
+    tessera_runner::ending::closed_stdout_ends_process();
     let args: Vec<String> = std::env::args().skip(1).collect();
     let mut sets = Vec::new();
     let mut seeds = 1;

@@ -311,6 +311,7 @@ fn table(dir: &Path) -> Result<(), String> {
 }
 
 fn main() -> std::process::ExitCode {
+    tessera_runner::ending::closed_stdout_ends_process();
     let args: Vec<String> = std::env::args().skip(1).collect();
     let result = match args.as_slice() {
         [cmd, scenario, kind, seed, out] if cmd == "run" => {

@@ -53,6 +53,7 @@ fn peak_bytes() -> Option<f64> {
 }
 
 fn main() -> std::process::ExitCode {
+    tessera_runner::ending::closed_stdout_ends_process();
     let mut kind = TessellationKind::default();
     let mut order = PickOrder::Uniform;
     let mut nums = Vec::new();

@@ -15,6 +15,7 @@ use std::path::Path;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
+    tessera_runner::ending::closed_stdout_ends_process();
     let dirs: Vec<String> = std::env::args().skip(1).collect();
     if dirs.is_empty() {
         eprintln!("usage: replot RUN_DIR [RUN_DIR ...]");

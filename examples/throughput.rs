@@ -59,6 +59,7 @@ fn parse(args: &[String]) -> Option<Args> {
 }
 
 fn main() -> std::process::ExitCode {
+    tessera_runner::ending::closed_stdout_ends_process();
     let args: Vec<String> = std::env::args().skip(1).collect();
     let Some(Args {
         n,

@@ -127,6 +127,7 @@ fn honour_slurm_cpus() {
 }
 
 fn main() -> ExitCode {
+    tessera_runner::ending::closed_stdout_ends_process();
     honour_slurm_cpus();
     let cli = match Cli::try_parse() {
         Ok(c) => c,

@@ -74,6 +74,24 @@ pub fn mark(dir: &Path, ending: Ending) -> Result<(), OutputError> {
     }
 }
 
+/// Let a closed standard output end the process as it ends `yes | head`:
+/// quietly, killed by SIGPIPE (the shell's status 141), instead of a panic
+/// "failed printing to stdout: Broken pipe" at the next `println!`.
+///
+/// Rust starts every program with SIGPIPE ignored, so a write to a pipe
+/// whose reader has gone returns an error, which `print!` turns into a
+/// panic. This puts back the default action. Call it first thing in `main`
+/// of a program that prints its results (the CLI, the examples); a program
+/// that writes into a pipe it must survive losing should not.
+pub fn closed_stdout_ends_process() {
+    #[cfg(unix)]
+    // SAFETY: `signal` with `SIG_DFL` installs no handler of ours; it only
+    // resets the disposition Rust's runtime set before `main`.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 /// Whether `e` is a full disk or an exceeded quota.
 pub(crate) fn is_storage_full(e: &std::io::Error) -> bool {
     matches!(

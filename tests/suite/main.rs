@@ -22,6 +22,7 @@ mod calibration_sweep;
 mod channel;
 mod checkpoint;
 mod cli;
+mod closed_pipe;
 mod compression;
 mod disk_full;
 mod dylib;
