@@ -7,6 +7,7 @@ use crate::{fail, fail_all};
 use clap::Args;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use tessera_campaign::reproduce::{Plan, ReproduceError};
 use tessera_report::lock::DirLock;
 
 #[derive(Args, Debug)]
@@ -104,15 +105,15 @@ pub fn run(a: &ReproduceArgs) -> ExitCode {
     } else {
         take_local(&cfg, &a.slurm)
     };
-    let _lock = match taken {
-        Ok(lock) => lock,
+    let (lock, plan) = match taken {
+        Ok(taken) => taken,
         Err(code) => return code,
     };
     let out = cfg.out.clone();
     eprintln!("reproducing the paper ({mode:?}) into {}", out.display());
     let progress = RunsProgress::new(RUNS);
     let result = progress.around(|| {
-        reproduce::reproduce(&cfg, |p| {
+        reproduce::reproduce_planned(&cfg, &plan, &lock, |p| {
             progress.set_message(p.running());
             progress.set(p.done, p.total);
         })
@@ -156,20 +157,28 @@ pub fn run(a: &ReproduceArgs) -> ExitCode {
 }
 
 /// Every problem of `cfg` first (nothing created), then the output
-/// directory checked, created and locked for this process.
+/// directory checked, created and locked for this process; the plan is the
+/// one the run goes by.
 fn take_local(
     cfg: &tessera_campaign::reproduce::Config,
     slurm: &crate::sweep_slurm::SlurmArgs,
-) -> Result<DirLock, ExitCode> {
+) -> Result<(DirLock, Plan), ExitCode> {
     let mut problems = crate::sweep_slurm::local_problems(slurm);
-    problems.extend(tessera_campaign::reproduce::check(cfg));
-    if !problems.is_empty() {
+    let plan = match Plan::new(cfg) {
+        Ok(plan) => Some(plan),
+        Err(ReproduceError::Config(p)) => {
+            problems.extend(p);
+            None
+        }
+        Err(e) => return Err(fail(&e, e.is_bad_input())),
+    };
+    let Some(plan) = plan.filter(|_| problems.is_empty()) else {
         return Err(fail_all(&problems));
-    }
+    };
     if let Err(e) = tessera_report::check_out_dir(&cfg.out, cfg.force) {
         return Err(fail(&e, e.is_bad_input()));
     }
-    lock_out(&cfg.out)
+    Ok((lock_out(&cfg.out)?, plan))
 }
 
 /// Create `out` and take its lock ([`DirLock`]): a second reproduction
@@ -186,17 +195,17 @@ fn lock_out(out: &std::path::Path) -> Result<DirLock, ExitCode> {
 fn on_slurm(
     cfg: &mut tessera_campaign::reproduce::Config,
     a: &crate::sweep_slurm::SlurmArgs,
-) -> Result<DirLock, ExitCode> {
-    use tessera_campaign::reproduce;
+) -> Result<(DirLock, Plan), ExitCode> {
     let problems = crate::sweep_slurm::check(a);
     if !problems.is_empty() {
         return Err(fail_all(&problems));
     }
     // The tasks run elsewhere: the run directories are named absolutely.
     cfg.out = crate::sweep_slurm::absolute(&cfg.out)?;
-    let runs = match reproduce::planned_runs(cfg) {
-        Ok(r) => r,
-        Err(reproduce::ReproduceError::Config(problems)) => return Err(fail_all(&problems)),
+    let planned = Plan::new(cfg).and_then(|plan| plan.runs(cfg).map(|runs| (plan, runs)));
+    let (plan, runs) = match planned {
+        Ok(p) => p,
+        Err(ReproduceError::Config(problems)) => return Err(fail_all(&problems)),
         Err(e) => return Err(fail(&e, e.is_bad_input())),
     };
     if let Err(e) = tessera_report::check_out_dir(&cfg.out, cfg.force) {
@@ -212,5 +221,5 @@ fn on_slurm(
     crate::sweep_slurm::run_campaign("reproduce", &cfg.out, &runs, a, &crate::signals::resume_command())?;
     cfg.force = true;
     cfg.reuse = true;
-    Ok(lock)
+    Ok((lock, plan))
 }

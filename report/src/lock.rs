@@ -54,6 +54,11 @@ impl DirLock {
         }
         Err(OutputError::Locked(dir.to_path_buf()))
     }
+
+    /// The directory locked (as given to [`DirLock::acquire`]).
+    pub fn dir(&self) -> &Path {
+        self.path.parent().unwrap_or(Path::new(""))
+    }
 }
 
 impl Drop for DirLock {

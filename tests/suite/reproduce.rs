@@ -171,6 +171,34 @@ fn copy_dir(from: &Path, to: &Path) {
     }
 }
 
+/// The number of times the reproduction in `stderr` was planned (the
+/// library's debug event, logged with [`PLAN_LOG`]).
+pub fn plannings(stderr: &str) -> usize {
+    stderr.matches("planned the reproduction").count()
+}
+
+/// `RUST_LOG` that logs each planning of a reproduction and nothing else.
+pub const PLAN_LOG: &str = "tessera_campaign::reproduce::plan=debug";
+
+/// `tessera reproduce` plans the set once: the CLI finds every problem
+/// before it locks the output directory and then runs that plan, neither
+/// planning again nor checking the directory again.
+#[test]
+fn the_cli_plans_a_reproduction_once() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_tessera"))
+        .args(["reproduce", "--tiny", "--out"])
+        .arg(tmp.path().join("r"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env("RUST_LOG", PLAN_LOG)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(tmp.path().join("r/report.json").is_file(), "{err}");
+    assert_eq!(plannings(&err), 1, "{err}");
+}
+
 #[test]
 fn a_non_empty_output_directory_is_refused_without_force() {
     let tmp = tempfile::tempdir().unwrap();

@@ -643,9 +643,25 @@ fn campaigns_through_slurm_equal_local(root: &Path) {
     }
 
     // The tiny reproduction (two rules, every stage: 15 runs).
+    // Each planning of the set logged: the Slurm path plans once too.
     let reproduce = |out: &Path, extra: &[&str]| {
         let o = out.display().to_string();
-        tessera(&[&["reproduce", "--tiny", "--scenarios", &sc, "--out", &o], extra].concat())
+        let args = [&["reproduce", "--tiny", "--scenarios", &sc, "--out", &o], extra].concat();
+        let out = Command::new(TESSERA)
+            .args(args)
+            .env("RUST_LOG", crate::reproduce::PLAN_LOG)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(crate::reproduce::plannings(&err), 1, "{err}");
+        (
+            out.status.code(),
+            format!(
+                "{:?}\n{}\n{err}",
+                out.status.code(),
+                String::from_utf8_lossy(&out.stdout)
+            ),
+        )
     };
     let (local, slurm) = (root.join("reproduce-local"), root.join("reproduce-slurm"));
     let (code, text) = reproduce(&local, &["--jobs", "2"]);

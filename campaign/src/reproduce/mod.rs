@@ -53,6 +53,7 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
+use tessera_report::lock::DirLock;
 use tessera_report::out_dir::{check_out_dir, create_dir};
 use tessera_report::OutputError;
 
@@ -401,13 +402,124 @@ pub fn check(cfg: &Config) -> Vec<String> {
     plan::plan(cfg).err().unwrap_or_default()
 }
 
+/// A reproduction planned: every problem of its configuration and scenarios
+/// found ([`Plan::new`]), its jobs ready for [`reproduce_planned`] and, for a
+/// batch system, its runs ([`Plan::runs`]). Planning reads and resolves every
+/// scenario of the set, so a caller that checks before it commits (the CLI:
+/// the problems, then the locked output directory) plans once and runs that.
+pub struct Plan {
+    jobs: Vec<plan::Job>,
+    /// The output directory the jobs were planned under (`Config::out`).
+    out: PathBuf,
+}
+
+impl std::fmt::Debug for Plan {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Plan")
+            .field("runs", &self.jobs.len())
+            .field("out", &self.out)
+            .finish()
+    }
+}
+
+impl Plan {
+    /// The jobs of `cfg`, or every problem [`reproduce`] would refuse it for
+    /// ([`ReproduceError::Config`]). Nothing is run or written.
+    pub fn new(cfg: &Config) -> Result<Plan, ReproduceError> {
+        Ok(Plan {
+            jobs: checked_jobs(cfg)?,
+            out: cfg.out.clone(),
+        })
+    }
+
+    /// The number of runs.
+    pub fn len(&self) -> usize {
+        self.jobs.len()
+    }
+
+    /// Whether there is no run.
+    pub fn is_empty(&self) -> bool {
+        self.jobs.is_empty()
+    }
+
+    /// The runs for a batch system ([`crate::slurm::campaign_tasks`]): each
+    /// job's resolved scenario — the one [`reproduce_planned`] runs — and its
+    /// run directory under `cfg.out`; or every job that cannot be loaded.
+    pub fn runs(&self, cfg: &Config) -> Result<Vec<crate::slurm::PlannedRun>, ReproduceError> {
+        self.check_config(cfg)?;
+        let mut runs = Vec::with_capacity(self.jobs.len());
+        let mut problems = Vec::new();
+        for job in &self.jobs {
+            match execute::load_job(cfg, job) {
+                Ok(loaded) => runs.push(crate::slurm::PlannedRun {
+                    dir: cfg.out.join(&job.dir),
+                    loaded,
+                    cost: job.cost,
+                }),
+                Err(e) => problems.push(format!("{}: {e}", job.dir)),
+            }
+        }
+        if problems.is_empty() {
+            Ok(runs)
+        } else {
+            Err(ReproduceError::Config(problems))
+        }
+    }
+
+    /// `cfg` is the configuration this plan was made from (its output directory).
+    fn check_config(&self, cfg: &Config) -> Result<(), ReproduceError> {
+        if self.out == cfg.out {
+            Ok(())
+        } else {
+            Err(ReproduceError::Config(vec![format!(
+                "the plan is of the output directory {}, not {}",
+                self.out.display(),
+                cfg.out.display()
+            )]))
+        }
+    }
+}
+
 /// Run the whole set and write the report into `cfg.out`: `report.md`,
 /// `report.json` (deterministic: same configuration, same bytes),
-/// `timing.json` (wall times) and the figures (`*.svg`).
+/// `timing.json` (wall times) and the figures (`*.svg`). Plans ([`Plan::new`]),
+/// checks and creates the output directory, and runs the plan
+/// ([`reproduce_planned`] without the lock).
 pub fn reproduce(cfg: &Config, progress: impl Fn(&Progress) + Sync) -> Result<Outcome, ReproduceError> {
-    let jobs = checked_jobs(cfg)?;
+    let plan = Plan::new(cfg)?;
     check_out_dir(&cfg.out, cfg.force)?;
     create_dir(&cfg.out)?;
+    run_plan(cfg, &plan.jobs, progress)
+}
+
+/// [`reproduce`] of a plan made from `cfg` ([`Plan::new`]) into the output
+/// directory the caller has checked, created and locked (`lock`, on
+/// `cfg.out`): nothing is planned or checked again. `cfg` may differ from the
+/// planned configuration in `force` and `reuse` (the Slurm path reads the
+/// runs the cluster made) and its interrupt.
+pub fn reproduce_planned(
+    cfg: &Config,
+    plan: &Plan,
+    lock: &DirLock,
+    progress: impl Fn(&Progress) + Sync,
+) -> Result<Outcome, ReproduceError> {
+    plan.check_config(cfg)?;
+    if lock.dir() != cfg.out {
+        return Err(ReproduceError::Config(vec![format!(
+            "the lock held is of {}, not of the output directory {}",
+            lock.dir().display(),
+            cfg.out.display()
+        )]));
+    }
+    run_plan(cfg, &plan.jobs, progress)
+}
+
+/// The runs of `jobs` into `cfg.out` (which exists) and the report.
+fn run_plan(
+    cfg: &Config,
+    jobs: &[plan::Job],
+    progress: impl Fn(&Progress) + Sync,
+) -> Result<Outcome, ReproduceError> {
     let started = Instant::now();
     let threads = cfg.jobs.unwrap_or_else(rayon::current_num_threads).max(1);
     let pool = rayon::ThreadPoolBuilder::new()
@@ -446,7 +558,7 @@ pub fn reproduce(cfg: &Config, progress: impl Fn(&Progress) + Sync) -> Result<Ou
             stages: c.clone(),
         });
     };
-    let store = cfg.share_relaxations.then(|| relaxation_store(cfg, &jobs));
+    let store = cfg.share_relaxations.then(|| relaxation_store(cfg, jobs));
     let next = AtomicUsize::new(0);
     let results: Mutex<Vec<Option<Finished>>> = Mutex::new((0..jobs.len()).map(|_| None).collect());
     pool.scope(|s| {
@@ -542,28 +654,10 @@ fn checked_jobs(cfg: &Config) -> Result<Vec<plan::Job>, ReproduceError> {
 }
 
 /// The runs of `cfg` for a batch system ([`crate::slurm::campaign_tasks`]):
-/// each job's resolved scenario — the one [`reproduce`] runs — and its run
-/// directory under `cfg.out`; or every problem [`reproduce`] would refuse
-/// `cfg` for. Nothing is run or written.
+/// [`Plan::new`] and [`Plan::runs`]; or every problem [`reproduce`] would
+/// refuse `cfg` for. Nothing is run or written.
 pub fn planned_runs(cfg: &Config) -> Result<Vec<crate::slurm::PlannedRun>, ReproduceError> {
-    let jobs = checked_jobs(cfg)?;
-    let mut runs = Vec::with_capacity(jobs.len());
-    let mut problems = Vec::new();
-    for job in &jobs {
-        match execute::load_job(cfg, job) {
-            Ok(loaded) => runs.push(crate::slurm::PlannedRun {
-                dir: cfg.out.join(&job.dir),
-                loaded,
-                cost: job.cost,
-            }),
-            Err(e) => problems.push(format!("{}: {e}", job.dir)),
-        }
-    }
-    if problems.is_empty() {
-        Ok(runs)
-    } else {
-        Err(ReproduceError::Config(problems))
-    }
+    Plan::new(cfg)?.runs(cfg)
 }
 
 /// The finished runs of the reproduction in `cfg.out` whose start state is

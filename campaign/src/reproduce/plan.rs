@@ -109,7 +109,14 @@ fn rule_of_scenario(p: &Path) -> String {
 /// is read, parsed and resolved against the built-in plugins once, so that
 /// all problems are found before the first run).
 pub(crate) fn plan(cfg: &Config) -> Result<Vec<Job>, Vec<String>> {
-    plan_jobs(cfg).map_err(|e| e.into_iter().map(|e| e.to_string()).collect())
+    let planned = plan_jobs(cfg).map_err(|e| e.into_iter().map(|e| e.to_string()).collect());
+    // One event per planning (the CLI plans once: `tests/suite/reproduce.rs` counts them).
+    tracing::debug!(
+        out = %cfg.out.display(),
+        jobs = planned.as_ref().map_or(0, Vec::len),
+        "planned the reproduction"
+    );
+    planned
 }
 
 /// A problem of the set: a scenario's, or one of the edits'.
