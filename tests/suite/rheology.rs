@@ -107,8 +107,15 @@ fn table_runs_every_scenario_and_puts_the_paper_beside_ours() {
             "the wall moved: {run}"
         );
     }
-    // Each run directory is a normal run directory.
+    // Each run directory is a normal run directory, named relative to the
+    // campaign directory (which can be moved).
     assert!(out.join("runs/compression_area_s1/final.state.json").is_file());
+    assert!(
+        runs.iter()
+            .any(|r| r["spec"]["out"] == "runs/compression_area_s1"),
+        "{:?}",
+        runs.iter().map(|r| &r["spec"]["out"]).collect::<Vec<_>>()
+    );
 
     // A second campaign into the same directory is refused.
     let again = tessera(&[
@@ -151,19 +158,24 @@ fn table_runs_every_scenario_and_puts_the_paper_beside_ours() {
 #[test]
 fn sweep_writes_curves_for_every_rule_and_rate() {
     let (tmp, out) = campaign("sweep");
-    let (sc, o) = (tmp.path().to_str().unwrap(), out.to_str().unwrap());
+    let sc = tmp.path().to_str().unwrap();
     // --quick scales the run length (100 µm of wall travel / rate) by 0.1, at least 200 Iter.
-    let r = tessera(&[
-        "rheology",
-        "sweep",
-        "--scenarios",
-        sc,
-        "--out",
-        o,
-        "--rates",
-        "20,40",
-        "--quick",
-    ]);
+    let sweep = |out: &Path, extra: &[&str]| {
+        let o = out.to_str().unwrap();
+        let args = [
+            "rheology",
+            "sweep",
+            "--scenarios",
+            sc,
+            "--out",
+            o,
+            "--rates",
+            "20,40",
+            "--quick",
+        ];
+        tessera(&[&args[..], extra].concat())
+    };
+    let r = sweep(&out, &[]);
     assert!(r.status.success(), "{}", show(&r));
     let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 5 * 2, "{csv}");
@@ -173,6 +185,37 @@ fn sweep_writes_curves_for_every_rule_and_rate() {
         let problems = tessera_report::chart::inspect::inspect(&svg);
         assert!(problems.is_empty(), "{f}:\n{}", problems.join("\n"));
     }
+    // sweep.json names each run directory relative to the sweep directory:
+    // moved elsewhere, the directory reads the same, and re-collecting it
+    // there (`--force --reuse`: every run reused) writes the same bytes.
+    let json_text = std::fs::read_to_string(out.join("sweep.json")).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&json_text).unwrap();
+    let runs = json["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 10);
+    let moved = tmp.path().join("moved");
+    std::fs::rename(&out, &moved).unwrap();
+    for run in runs {
+        let dir = Path::new(run["spec"]["out"].as_str().unwrap());
+        assert!(dir.is_relative(), "{}", run["spec"]);
+        assert!(moved.join(dir).join("summary.json").is_file(), "{}", run["spec"]);
+    }
+    let summary = moved
+        .join(runs[0]["spec"]["out"].as_str().unwrap())
+        .join("summary.json");
+    let before = std::fs::metadata(&summary).unwrap().modified().unwrap();
+    let r = sweep(&moved, &["--force", "--reuse"]);
+    assert!(r.status.success(), "{}", show(&r));
+    assert_eq!(
+        std::fs::metadata(&summary).unwrap().modified().unwrap(),
+        before,
+        "not re-run"
+    );
+    assert_eq!(
+        std::fs::read_to_string(moved.join("sweep.json")).unwrap(),
+        json_text,
+        "sweep.json of the moved directory"
+    );
+
     // Bad flags and a broken scenario are reported together, before any
     // run, and nothing is created.
     std::fs::write(tmp.path().join("compression_shape.ron"), "Scenario(").unwrap();

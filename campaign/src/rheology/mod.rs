@@ -128,6 +128,24 @@ pub struct RunFit {
     pub fits: Vec<ModelFit>,
 }
 
+/// `fits` as a campaign's files record them (`sweep.json`, `table3.json`):
+/// each run directory (`spec.out`) relative to the campaign directory `out`
+/// that holds the file, so the directory reads the same wherever it is moved
+/// or copied. A reader joins the path to the file's directory, which also
+/// resolves the absolute paths that files written before held. A run
+/// outside `out` keeps its path.
+pub(crate) fn recorded_fits(out: &Path, fits: &[RunFit]) -> Vec<RunFit> {
+    fits.iter()
+        .cloned()
+        .map(|mut f| {
+            if let Ok(rel) = f.spec.out.strip_prefix(out) {
+                f.spec.out = rel.to_path_buf();
+            }
+            f
+        })
+        .collect()
+}
+
 /// The resolved scenario of `spec`, as [`run_and_fit`] runs it: the scenario
 /// with the edits, the scaled fate cycle, the seed, the rate, the length and
 /// the sampling of the spec.

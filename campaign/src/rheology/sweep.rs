@@ -139,7 +139,8 @@ pub fn sweep_charts(points: &[SweepPoint]) -> Vec<(&'static str, String)> {
 }
 
 /// Write `sweep.csv` (one row per rule and rate), `sweep.json` (the points
-/// and every run's fits) and the three charts of [`sweep_charts`] into
+/// and every run's fits, its run directory relative to `out`,
+/// so the directory can be moved) and the three charts of [`sweep_charts`] into
 /// `out`; returns the CSV text.
 pub fn write_sweep(out: &Path, fits: &[RunFit], rates: &[f64]) -> Result<String, OutputError> {
     let points = sweep_points(fits, rates);
@@ -150,7 +151,8 @@ pub fn write_sweep(out: &Path, fits: &[RunFit], rates: &[f64]) -> Result<String,
             p.rule, p.rate, p.mu.0, p.mu.1, p.eta.0, p.eta.1, p.tau_r.0, p.tau_r.1, p.accepted, p.replicates
         ));
     }
-    let json = serde_json::to_string_pretty(&serde_json::json!({ "points": points, "runs": fits }))
+    let runs = super::recorded_fits(out, fits);
+    let json = serde_json::to_string_pretty(&serde_json::json!({ "points": points, "runs": runs }))
         .unwrap_or_default();
     write_atomic(&out.join("sweep.csv"), csv.as_bytes())?;
     write_atomic(&out.join("sweep.json"), json.as_bytes())?;

@@ -176,7 +176,8 @@ pub fn table3_markdown(entries: &[Table3Entry]) -> String {
 
 /// Write `table3.md` (ours beside the paper's, with the replicate count,
 /// whether the runs were `quick`, and the campaign's `wall_seconds`) and
-/// `table3.json` (the entries and every run's fits) into `out`; returns
+/// `table3.json` (the entries and every run's fits, its run directory
+/// relative to `out`, so the directory can be moved) into `out`; returns
 /// the Markdown.
 pub fn write_table3(
     out: &Path,
@@ -194,7 +195,8 @@ pub fn write_table3(
         wall_seconds,
         table3_markdown(&entries)
     );
-    let json = serde_json::json!({ "entries": entries, "runs": fits });
+    let runs = super::recorded_fits(out, fits);
+    let json = serde_json::json!({ "entries": entries, "runs": runs });
     let json = serde_json::to_string_pretty(&json).unwrap_or_default();
     write_atomic(&out.join("table3.md"), md.as_bytes())?;
     write_atomic(&out.join("table3.json"), json.as_bytes())?;
