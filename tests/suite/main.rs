@@ -23,6 +23,7 @@ mod channel;
 mod checkpoint;
 mod cli;
 mod closed_pipe;
+mod compare_reproductions;
 mod compression;
 mod disk_full;
 mod dylib;
