@@ -95,40 +95,125 @@ pub fn duration(d: Duration) -> String {
     }
 }
 
+/// What a run's relaxation stage counts (the scenario's `relaxation`), when
+/// the run relaxes before its protocol.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Relaxing {
+    /// `Acceptances(n)`.
+    Acceptances(u64),
+    /// `Proposals(n)`.
+    Proposals(u64),
+}
+
+impl Relaxing {
+    /// The stage of `relaxation`, if it has one.
+    pub fn of(relaxation: &tessera_scenario::Relaxation) -> Option<Relaxing> {
+        match *relaxation {
+            tessera_scenario::Relaxation::None => None,
+            tessera_scenario::Relaxation::Acceptances(n) => Some(Relaxing::Acceptances(n)),
+            tessera_scenario::Relaxation::Proposals(n) => Some(Relaxing::Proposals(n)),
+        }
+    }
+}
+
+/// The bar of a run's protocol; `label` names the phase when there are two.
+fn run_template(label: &str) -> String {
+    format!("{{spinner}} [{{elapsed_precise}}] {label}{{wide_bar}} {{human_pos}}/{{human_len}} it (eta {{eta}}) {{msg}}")
+}
+
 /// The progress of one run: a bar on a terminal, a plain line about every
-/// 30 s otherwise.
+/// 30 s otherwise. A run with a relaxation stage shows two phases, each
+/// labelled: "relaxing" (the stage's acceptances or proposals, of its
+/// count), then "running" (the protocol, from 0: its counters start there).
+/// Two phases rather than one bar over both: the stage and the protocol count
+/// different things at different rates, so one bar would mix units and give
+/// a wrong ETA. Without a terminal, the start of each phase is a line too.
 pub struct RunProgress {
     bar: ProgressBar,
     clock: LineClock,
     max_iterations: u64,
     max_acceptances: Option<u64>,
     first: Option<(Duration, u64, u64)>,
+    /// The run has a relaxation stage (the phases are labelled).
+    phases: bool,
+    /// `Some` while the relaxation stage runs.
+    relaxing: Option<Relaxing>,
+    /// The last sample's iteration and acceptances: the protocol's first
+    /// sample counts from 0 again, which is how its start is seen.
+    last: Option<(u64, u64)>,
 }
 
 impl RunProgress {
     /// For a run of at most `max_iterations` iterations and, if given,
-    /// `max_acceptances` acceptances.
-    pub fn new(max_iterations: u64, max_acceptances: Option<u64>) -> RunProgress {
-        RunProgress {
-            bar: progress_bar(
-                max_iterations,
-                "{spinner} [{elapsed_precise}] {wide_bar} {human_pos}/{human_len} it (eta {eta}) {msg}",
+    /// `max_acceptances` acceptances, after the relaxation stage `relaxing`
+    /// if it still has one to run.
+    pub fn new(max_iterations: u64, max_acceptances: Option<u64>, relaxing: Option<Relaxing>) -> RunProgress {
+        let (len, template) = match relaxing {
+            Some(Relaxing::Acceptances(n)) => (
+                n,
+                "{spinner} [{elapsed_precise}] relaxing {wide_bar} {human_pos}/{human_len} acc (eta {eta}) {msg}"
+                    .to_string(),
             ),
+            Some(Relaxing::Proposals(n)) => (
+                n,
+                "{spinner} [{elapsed_precise}] relaxing {wide_bar} {human_pos}/{human_len} proposals (eta {eta}) {msg}"
+                    .to_string(),
+            ),
+            None => (max_iterations, run_template("")),
+        };
+        RunProgress {
+            bar: progress_bar(len, &template),
             clock: LineClock::new(),
             max_iterations,
             max_acceptances,
             first: None,
+            phases: relaxing.is_some(),
+            relaxing,
+            last: None,
         }
+    }
+
+    /// A line of its own when stderr is not a terminal (the bar's label says it otherwise).
+    fn announce(&self, what: &str) {
+        if !on_terminal() {
+            eprintln!("{} {what}", self.clock.stamp());
+        }
+    }
+
+    /// The protocol starts: the bar counts its iterations from 0, its rates
+    /// from now.
+    fn start_protocol(&mut self) {
+        self.relaxing = None;
+        self.first = None;
+        // A new bar rather than the old one restyled: no frame mixes the two.
+        self.bar.finish_and_clear();
+        self.bar = progress_bar(self.max_iterations, &run_template("running "));
+        self.announce(&format!(
+            "relaxed; running the protocol (at most {} iterations)",
+            self.max_iterations
+        ));
     }
 
     /// Show one sample.
     pub fn sample(&mut self, s: &Sample) {
-        self.bar.set_position(s.iteration);
+        match (self.relaxing, self.last) {
+            (Some(r), None) => self.announce(&match r {
+                Relaxing::Acceptances(n) => format!("relaxing: {n} acceptances before the protocol"),
+                Relaxing::Proposals(n) => format!("relaxing: {n} proposals before the protocol"),
+            }),
+            (Some(_), Some((it, acc))) if s.iteration < it || s.acceptances < acc => self.start_protocol(),
+            _ => {}
+        }
+        self.last = Some((s.iteration, s.acceptances));
+        self.bar.set_position(match self.relaxing {
+            Some(Relaxing::Acceptances(_)) => s.acceptances,
+            _ => s.iteration,
+        });
         self.bar
             .set_message(format!("acc {} · E {:.2} ε", s.acceptances, s.energy));
         let now = self.clock.elapsed();
-        // Rates count from the first sample this process saw (a resumed run
-        // starts from its checkpoint's counters).
+        // Rates count from the first sample of the phase this process saw (a
+        // resumed run starts from its checkpoint's counters).
         let (t0, it0, acc0) = *self.first.get_or_insert((now, s.iteration, s.acceptances));
         if !self.clock.due() {
             return;
@@ -139,8 +224,10 @@ impl RunProgress {
         // The fraction done of whichever cap binds first (the run stops at
         // the first it reaches; a convergence test may stop it earlier).
         let by_iterations = (s.iteration, self.max_iterations, "iterations", it_rate);
-        let (done, of, what, rate) = match self.max_acceptances {
-            Some(m)
+        let (done, of, what, rate) = match (self.relaxing, self.max_acceptances) {
+            (Some(Relaxing::Acceptances(n)), _) => (s.acceptances, n, "acceptances", acc_rate),
+            (Some(Relaxing::Proposals(n)), _) => (s.iteration, n, "proposals", it_rate),
+            (None, Some(m))
                 if (s.acceptances as f64 / m.max(1) as f64)
                     > (s.iteration as f64 / self.max_iterations.max(1) as f64) =>
             {
@@ -156,8 +243,13 @@ impl RunProgress {
         } else {
             "ETA unknown".to_string()
         };
+        let phase = match (self.phases, self.relaxing) {
+            (false, _) => "",
+            (true, Some(_)) => "relaxing: ",
+            (true, None) => "running: ",
+        };
         eprintln!(
-            "{} {} acceptances, {} iterations ({:.1} % of {of} {what}), {:.1} h, E {:.6e} ε, {:.0} acceptances/s, {eta}",
+            "{} {phase}{} acceptances, {} iterations ({:.1} % of {of} {what}), {:.1} h, E {:.6e} ε, {:.0} acceptances/s, {eta}",
             self.clock.stamp(),
             s.acceptances,
             s.iteration,

@@ -2,7 +2,7 @@
 //! (`tessera_scenario`, `tessera_runner`).
 
 use crate::fail;
-use crate::progress::RunProgress;
+use crate::progress::{Relaxing, RunProgress};
 use clap::Args;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -109,6 +109,7 @@ pub fn run(args: RunArgs) -> ExitCode {
     let mut progress = RunProgress::new(
         loaded.run_config.max_iterations,
         loaded.run_config.max_acceptances,
+        Relaxing::of(&loaded.resolved.relaxation),
     );
     let interrupt = crate::signals::interrupt();
     let result = catch_panic(|| {
@@ -130,13 +131,19 @@ pub fn run(args: RunArgs) -> ExitCode {
 pub fn resume(dir: &Path, accept_changed_plugin: bool) -> ExitCode {
     // The bar's length is read from the resolved scenario when it exists; a
     // missing one is reported by `resume` itself.
-    let stop = std::fs::read_to_string(dir.join(tessera_report::files::RESOLVED))
+    let resolved = std::fs::read_to_string(dir.join(tessera_report::files::RESOLVED))
         .ok()
-        .and_then(|t| scenario::parse_str(&t, dir).ok())
-        .map(|s| s.stop);
+        .and_then(|t| scenario::parse_str(&t, dir).ok());
+    let stop = resolved.as_ref().map(|s| s.stop);
+    // The relaxation stage is still to run (or to finish) until its state is written.
+    let relaxing = resolved
+        .as_ref()
+        .and_then(|s| Relaxing::of(&s.relaxation))
+        .filter(|_| !dir.join(tessera_report::files::RELAXATION_STATE).is_file());
     let mut progress = RunProgress::new(
         stop.map_or(0, |s| s.max_iterations),
         stop.and_then(|s| s.max_acceptances),
+        relaxing,
     );
     let interrupt = crate::signals::interrupt();
     let options = tessera_runner::ResumeOptions {

@@ -328,3 +328,45 @@ fn a_relaxation_of_proposals_counts_proposals() {
     let relaxed = tessera_scenario::read_state(&dir.join("relaxation.state.json")).unwrap();
     assert_eq!((relaxed.iterations, relaxed.acceptances as f64), (500, accepted));
 }
+
+/// `tessera run` of a scenario with a relaxation stage shows its progress in
+/// two labelled phases: without a terminal, a line when the stage starts
+/// ("relaxing: 800 acceptances before the protocol"), the stage's lines
+/// counting its acceptances of 800, a line when the protocol starts, then
+/// the protocol's lines ("running: …"), never again "relaxing".
+#[test]
+fn the_cli_labels_the_relaxation_and_the_protocol_progress() {
+    let dir = tmp("progress");
+    let file = dir.join("relax.ron");
+    std::fs::write(&file, scenario(RELAX, &shipped_start())).unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_tessera"))
+        .arg("run")
+        .arg(&file)
+        .arg("--out")
+        .arg(dir.join("run"))
+        .env("TESSERA_PROGRESS_SECONDS", "0.001")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    let lines: Vec<&str> = err.lines().collect();
+    let at = |what: &str| {
+        let found: Vec<usize> = (0..lines.len()).filter(|&i| lines[i].contains(what)).collect();
+        assert_eq!(found.len(), 1, "{what:?} once:\n{err}");
+        found[0]
+    };
+    let start = at("relaxing: 800 acceptances before the protocol");
+    let switch = at("relaxed; running the protocol (at most 1000000 iterations)");
+    assert!(start < switch, "{err}");
+    for (i, line) in lines.iter().enumerate() {
+        if line.contains("relaxing: ") && line.contains("acceptances/s") {
+            assert!(
+                start < i && i < switch && line.contains("% of 800 acceptances"),
+                "{line}\n{err}"
+            );
+        }
+        if line.contains("running: ") {
+            assert!(i > switch, "{line}\n{err}");
+        }
+    }
+}
