@@ -156,16 +156,26 @@ fn segregation_of_hand_built_lattices() {
     assert!((m.random_unlike_fraction() - 2.0 * x * (1.0 - x)).abs() < 1e-12);
 }
 
-#[test]
-fn a_two_type_run_writes_sorting_columns_and_per_type_summaries() {
+/// A 300-acceptance run of a segregated stiff/soft tissue with the
+/// `sorting` observer at speed interval `interval`, a row every
+/// `sample_every` proposals; its directory (kept while the guard lives).
+fn segregated_run(interval: u64, sample_every: u64) -> (tempfile::TempDir, std::path::PathBuf) {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("run");
     let text = scenario(
         r#"Segregated(first: "stiff", second: "soft", fraction: 0.5)"#,
-        r#"[(name: "sorting", params: (interval: 50))]"#,
+        &format!(r#"[(name: "sorting", params: (interval: {interval}))]"#),
         "(max_iterations: 100000, max_acceptances: Some(300))",
-    );
+    )
+    .replace("sample_every: 100", &format!("sample_every: {sample_every}"));
+    assert!(text.contains(&format!("sample_every: {sample_every},")), "{text}");
     tessera_runner::run(load(&text), &dir, false, |_| true).unwrap();
+    (tmp, dir)
+}
+
+#[test]
+fn a_two_type_run_writes_sorting_columns_and_per_type_summaries() {
+    let (_tmp, dir) = segregated_run(50, 100);
     let csv = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
@@ -210,16 +220,7 @@ fn a_two_type_run_writes_sorting_columns_and_per_type_summaries() {
 /// equal values list the intervals: an independent way to the same mean.
 #[test]
 fn the_late_speeds_are_the_mean_of_the_later_half_of_the_intervals() {
-    let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path().join("run");
-    let text = scenario(
-        r#"Segregated(first: "stiff", second: "soft", fraction: 0.5)"#,
-        r#"[(name: "sorting", params: (interval: 20))]"#,
-        "(max_iterations: 100000, max_acceptances: Some(300))",
-    )
-    .replace("sample_every: 100", "sample_every: 1");
-    assert!(text.contains("sample_every: 1,"), "{text}");
-    tessera_runner::run(load(&text), &dir, false, |_| true).unwrap();
+    let (_tmp, dir) = segregated_run(20, 1);
     let csv = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
