@@ -46,11 +46,15 @@ fn tiny_campaign(dir: &Path, name: &str, collect: &str) -> std::path::PathBuf {
     file
 }
 
+/// The plan of a shipped sweep file, `sweeps/<name>`.
+fn shipped(name: &str) -> sweep::plan::Plan {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps").join(name);
+    sweep::plan(&path, &tessera_plugins::builtin_registry()).unwrap_or_else(|e| panic!("{e}"))
+}
+
 #[test]
 fn the_shipped_screen_plans_256_seeded_reproductions() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/calibration_screen.ron");
-    let registry = tessera_plugins::builtin_registry();
-    let plan = sweep::plan(&path, &registry).unwrap_or_else(|e| panic!("{e}"));
+    let plan = shipped("calibration_screen.ron");
     assert!(plan.campaign);
     assert_eq!((plan.points.len(), plan.tasks.len()), (256, 256));
     let col = |name: &str| plan.parameters.iter().position(|p| p == name).unwrap();
@@ -80,7 +84,7 @@ fn the_shipped_screen_plans_256_seeded_reproductions() {
     );
     let ids: std::collections::BTreeSet<&str> = plan.points.iter().map(|p| p.id.as_str()).collect();
     assert_eq!(ids.len(), 256);
-    let again = sweep::plan(&path, &registry).unwrap();
+    let again = shipped("calibration_screen.ron");
     assert_eq!(again.points, plan.points, "the design is seeded");
 }
 
@@ -318,9 +322,7 @@ fn a_campaign_sweep_on_slurm_asks_for_time_instead_of_a_pilot() {
 
 #[test]
 fn the_shipped_confirmation_runs_each_chosen_point_as_it_is_and_with_both_controls() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/calibration_confirm.ron");
-    let registry = tessera_plugins::builtin_registry();
-    let plan = sweep::plan(&path, &registry).unwrap_or_else(|e| panic!("{e}"));
+    let plan = shipped("calibration_confirm.ron");
     assert!(plan.campaign && !plan.grid);
     let col = |name: &str| plan.parameters.iter().position(|p| p == name).unwrap();
     let (area, means) = (col("reference_area"), col("reference_means"));
@@ -366,4 +368,48 @@ fn the_shipped_confirmation_runs_each_chosen_point_as_it_is_and_with_both_contro
             t.args
         );
     }
+}
+
+#[test]
+fn the_shipped_small_p_confirmation_is_the_books_screened_schedule_in_full_with_3_replicates() {
+    // The book's "Small p, short cycles" screened this point with these
+    // edits (the `--set` list of its command, with the cycle-1 schedule's
+    // p and cycle); the confirmation must run exactly them, with the full
+    // protocol and 3 replicates.
+    let plan = shipped("calibration_confirm_small_p.ron");
+    assert!(plan.campaign && !plan.grid);
+    assert_eq!((plan.points.len(), plan.tasks.len()), (1, 1));
+    let args = &plan.tasks[0].args;
+    assert_eq!(args[0], "reproduce");
+    assert!(
+        !args.iter().any(|a| a == "--screen" || a == "--quick"),
+        "the full protocol: {args:?}"
+    );
+    assert!(args.windows(2).any(|w| w == ["--replicates", "3"]), "{args:?}");
+    let sets: std::collections::BTreeSet<&str> = args
+        .windows(2)
+        .filter(|w| w[0] == "--set")
+        .map(|w| w[1].as_str())
+        .collect();
+    let book: std::collections::BTreeSet<&str> = [
+        "fate[perimeter].params.death_form=logistic",
+        "fate[perimeter].params.p0=mean_circle",
+        "fate[shape].params.death_form=logistic",
+        "fate_cycle.clock=Acceptances",
+        "fate_cycle.draw=Sequential",
+        "monte_carlo.tessellation=kinetic",
+        "reference_area=Fixed",
+        "relaxation=Acceptances(10000)",
+        "cell_types.*.adhesion=25.05027841590345",
+        "cell_types.*.pressure=3572.287704483553",
+        "monte_carlo.temperature=31.138258623749785",
+        "fate_cycle.transition=45",
+        "fate_cycle.dying_pressure=-2402.08582081832",
+        "cell_types.phantom.pressure=-1616.357643646188",
+        "fate.params.p=0.00000033",
+        "fate_cycle.cycle=1",
+    ]
+    .into_iter()
+    .collect();
+    assert_eq!(sets, book);
 }
