@@ -24,9 +24,9 @@ The compression is the shipped one unless told: the box loses a third of its
 width (F = 1/3) over T = 5 × 10⁴ acceptances (2 nm/Iter on a 300 µm box);
 the screen's compressions are T = 30000, F = 0.2.
 """
+import argparse
 import json
 import math
-import sys
 
 T = 50_000          # acceptances of the compression window (--window)
 LOSS = 1.0 / 3.0    # fraction of the box the wall removes over T (--loss)
@@ -63,17 +63,17 @@ def rates(p, dev, scale):
     return d / len(dev), v / len(dev)
 
 
-def compress(p, cycle, dev):
+def compress(p, cycle, dev, window=T, loss=LOSS):
     n = 1.0
     half = None
-    for k in range(1, T // cycle + 1):
+    for k in range(1, window // cycle + 1):
         t = k * cycle
-        domain = 1.0 - LOSS * t / T
+        domain = 1.0 - loss * t / window
         d, v = rates(p, dev, domain / n)
         n *= 1.0 + v - d
-        if half is None and t >= T / 2:
-            half = n / (1.0 - LOSS * t / T)
-    domain = 1.0 - LOSS
+        if half is None and t >= window / 2:
+            half = n / (1.0 - loss * t / window)
+    domain = 1.0 - loss
     density = n / domain
     rise = density - 1.0
     strain_rise = 1.0 / domain - 1.0
@@ -82,23 +82,16 @@ def compress(p, cycle, dev):
 
 
 def main():
-    global T, LOSS
-    args = sys.argv[1:]
-    for flag in ("--window", "--loss"):
-        if flag in args:
-            i = args.index(flag)
-            value = float(args[i + 1])
-            del args[i : i + 2]
-            if flag == "--window":
-                T = int(value)
-            else:
-                LOSS = value
-    if not args:
-        sys.exit(__doc__)
-    dev = deviations(args[0])
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("state")
+    parser.add_argument("points", nargs="*")
+    parser.add_argument("--window", type=int, default=T)
+    parser.add_argument("--loss", type=float, default=LOSS)
+    a = parser.parse_args()
+    dev = deviations(a.state)
     sd = math.sqrt(sum(x * x for x in dev) / len(dev))
     print(f"{len(dev)} cells, sd of A/A_m: {sd:.3f}")
-    points = args[1:] or ["0.01:5000", "0.005:2500", "0.002:1000", "0.001:500", "0.0003:150", "0.0001:50"]
+    points = a.points or ["0.01:5000", "0.005:2500", "0.002:1000", "0.001:500", "0.0003:150", "0.0001:50"]
     print("| p | cycle | p/cycle | turnover at rest / random's | N(T)/N_start | density share | density rise ratio |")
     print("|---:|---:|---:|---:|---:|---:|---:|")
     for spec in points:
@@ -106,8 +99,8 @@ def main():
         p, cycle = float(p), int(cycle)
         d, v = rates(p, dev, 1.0)
         at_rest = (d + v) / (2 * p)
-        n, share, second = compress(p, cycle, dev)
-        print(f"| {p:g} | {cycle} | {p / cycle:.2e} | {at_rest:.2f} | {n:.3f} | {share:.2f} | {second:.2f} |")
+        n, share, ratio = compress(p, cycle, dev, a.window, a.loss)
+        print(f"| {p:g} | {cycle} | {p / cycle:.2e} | {at_rest:.2f} | {n:.3f} | {share:.2f} | {ratio:.2f} |")
 
 
 if __name__ == "__main__":

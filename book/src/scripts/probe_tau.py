@@ -24,8 +24,10 @@ def rows_of(run):
 
 
 def value_at(rows, column, t):
-    best = min(rows, key=lambda r: abs(float(r["acceptances"]) - t))
-    return float(best[column])
+    """The last sample at or before `t` acceptances, as the campaign's
+    `at_acceptances` (`campaign/src/reproduce/execute.rs`) takes it."""
+    before = [r for r in rows if float(r["acceptances"]) <= t]
+    return float(before[-1][column])
 
 
 def tau_from_rise(r, window):
