@@ -32,6 +32,13 @@ pub struct RunArgs {
     /// observer reports) instead of the shape index; overrides output.colour.
     #[arg(long, value_name = "QUANTITY")]
     colour: Option<String>,
+    /// Set PATH=VALUE in the scenario before it runs, with the paths of `tessera reproduce --set`
+    /// (`monte_carlo.temperature=30`, `cell_types.*.adhesion=20`, `fate.params.p=0.02`,
+    /// `reference_area=Fixed`); repeatable. Edits scoped to other scenarios (`fate[<rule>].…` of another rule,
+    /// a `fate.params.<name>` this rule lacks, `cell_types.phantom.…` without phantoms) are skipped with a note,
+    /// so one candidate set fits every scenario. The run's scenario.resolved.ron holds the edited values.
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    set: Vec<String>,
 }
 
 /// Check a scenario and print what it holds: everything `run` checks
@@ -87,13 +94,10 @@ pub fn run(args: RunArgs) -> ExitCode {
         max_iterations: args.iterations,
         frames: args.frames,
     };
-    let mut loaded =
-        match scenario::load_with(&args.scenario, &overrides, &tessera_plugins::builtin_registry()) {
-            Ok(l) => l,
-            Err(e) => {
-                return fail(&e, true);
-            }
-        };
+    let mut loaded = match load_edited(&args.scenario, &overrides, &args.set) {
+        Ok(l) => l,
+        Err(code) => return code,
+    };
     if args.colour.is_some() {
         loaded.resolved.output.colour = args.colour.clone();
     }
@@ -125,6 +129,42 @@ pub fn run(args: RunArgs) -> ExitCode {
     });
     progress.finish();
     report_run(result, &out)
+}
+
+/// The scenario at `path` with `overrides` and the `--set` edits applied,
+/// or the exit code after every problem is printed. Without edits it is
+/// [`scenario::load_with`]: the same bytes as before `--set` existed.
+fn load_edited(path: &Path, overrides: &Overrides, set: &[String]) -> Result<scenario::Loaded, ExitCode> {
+    use tessera_campaign::edits::{self, Edit};
+    let registry = tessera_plugins::builtin_registry();
+    if set.is_empty() {
+        return scenario::load_with(path, overrides, &registry).map_err(|e| fail(&e, true));
+    }
+    let (edits, bad): (Vec<_>, Vec<_>) = set.iter().map(|s| Edit::parse(s)).partition(Result::is_ok);
+    let mut problems: Vec<String> = bad.into_iter().filter_map(Result::err).collect();
+    let edits: Vec<Edit> = edits.into_iter().filter_map(Result::ok).collect();
+    let text = scenario::read_text(path).map_err(|e| fail(&e, true))?;
+    let parsed = scenario::parse_str(&text, path).map_err(|e| fail(&e, true))?;
+    let checked = edits::check_one(&parsed, &edits, &registry);
+    problems.extend(
+        checked
+            .problems
+            .iter()
+            .map(|p| format!("{}: {p}", path.display())),
+    );
+    if !problems.is_empty() {
+        return Err(crate::fail_all(&problems));
+    }
+    for note in &checked.skipped {
+        eprintln!("note: {note}");
+    }
+    let base = path.parent().unwrap_or(Path::new("."));
+    scenario::load_str_edited(&text, path, base, &registry, |s| {
+        s.apply(overrides);
+        // Checked above: every edit applies.
+        let _ = edits::apply(s, &edits, &registry);
+    })
+    .map_err(|e| fail(&e, true))
 }
 
 /// Continue an interrupted run.

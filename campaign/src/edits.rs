@@ -153,6 +153,73 @@ pub fn check(scenarios: &[&Scenario], edits: &[Edit], registry: &Registry) -> Ve
     problems
 }
 
+/// What [`check_one`] found: the problems, and the edits left out because
+/// they are scoped to other scenarios.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct OneCheck {
+    /// Errors: a malformed or unknown path, a refused value, a path set twice.
+    pub problems: Vec<String>,
+    /// Edits that name another kind of scenario and so do not apply here:
+    /// `fate[<rule>].…` of another rule, `fate.params.<name>` that this
+    /// scenario's rule lacks but another built-in rule has, and
+    /// `cell_types.phantom.…` without phantoms. [`apply`] leaves them out.
+    pub skipped: Vec<String>,
+}
+
+/// `edits` checked against one scenario (`tessera run --set`). A candidate
+/// parameter set is one list of edits for every experiment, so an edit
+/// scoped to another kind of scenario is skipped, not refused; anything
+/// else that does not apply is a problem that says what is valid there.
+pub fn check_one(sc: &Scenario, edits: &[Edit], registry: &Registry) -> OneCheck {
+    let mut out = OneCheck::default();
+    for (i, e) in edits.iter().enumerate() {
+        if edits[..i].iter().any(|o| o.path == e.path) {
+            out.problems
+                .push(format!("--set `{}`: the path is set twice", e.path));
+            continue;
+        }
+        match target(sc, e, registry) {
+            Ok(Some(_)) => {}
+            Err(m) => out.problems.push(format!("--set `{}`: {m}", e.arg())),
+            Ok(None) => {
+                let rule = &sc.fate.name;
+                let scoped = if let Some((other, _)) =
+                    e.path.strip_prefix("fate[").and_then(|r| r.split_once(']'))
+                {
+                    Some(format!(
+                        "it is for the `{other}` rule; this scenario's rule is `{rule}`"
+                    ))
+                } else if let Some(name) = e.path.strip_prefix("fate.params.") {
+                    let someone_has = registry.all().iter().any(|(kind, info)| {
+                        *kind == tessera_core::registry::PluginKind::Fate
+                            && info.params.iter().any(|p| p.name == name)
+                    });
+                    someone_has.then(|| format!("this scenario's rule `{rule}` has no parameter `{name}`"))
+                } else if e.path.starts_with("cell_types.phantom.") && !sc.cell_types.contains_key("phantom")
+                {
+                    Some("this scenario has no phantom cells".to_string())
+                } else {
+                    None
+                };
+                match scoped {
+                    Some(why) => out.skipped.push(format!("--set `{}` skipped: {why}", e.arg())),
+                    None => {
+                        let why = match Scenario::clone(sc).set_path(&e.path, &e.param()) {
+                            Err(err) => err.to_string(),
+                            Ok(_) => format!("`{}`: no rule has this parameter", e.path),
+                        };
+                        out.problems.push(format!(
+                            "--set `{}` does not apply to this scenario: {why}",
+                            e.arg()
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -272,5 +339,57 @@ mod tests {
         assert_eq!(edit(" a.b = 3 ").arg(), "a.b=3");
         assert_eq!(edit("a=3").param(), ParamValue::Number(3.0));
         assert_eq!(edit("a=Fixed").param(), ParamValue::Name("Fixed".into()));
+    }
+
+    #[test]
+    fn one_scenarios_bad_edits_are_all_reported_and_other_scenarios_edits_skipped() {
+        let reg = tessera_plugins::builtin_registry();
+        let area = shipped("homeostasis_area");
+        let c = check_one(
+            &area,
+            &[
+                edit("monte_carlo.temprature=30"),
+                edit("fate[perimeter].params.p0=mean_circle"),
+                edit("fate[perimetr].params.p0=mean_circle"),
+                edit("fate.params.q=1"),
+                edit("reference_area=Fxed"),
+                edit("fate.params.p=0.02"),
+                edit("fate.params.p=0.03"),
+                edit("cell_types.phantom.pressure=-5"),
+                edit("cell_types.stiff.pressure=-5"),
+            ],
+            &reg,
+        );
+        assert_eq!(c.problems.len(), 6, "{c:#?}");
+        assert!(c.problems[0].contains("does not apply") && c.problems[0].contains("`temperature`"));
+        assert!(c.problems[1].contains("no rule `perimetr`; valid:"));
+        assert!(
+            c.problems[2].contains("`fate.params.q=1` does not apply"),
+            "{}",
+            c.problems[2]
+        );
+        assert!(c.problems[3].contains("valid: `TracksDomain`, `Fixed`"));
+        assert!(c.problems[4].contains("set twice"));
+        assert!(
+            c.problems[5].contains("no cell type `stiff`"),
+            "{}",
+            c.problems[5]
+        );
+        assert_eq!(c.skipped.len(), 2, "{c:#?}");
+        assert!(c.skipped[0].contains("for the `perimeter` rule; this scenario's rule is `area`"));
+        assert!(c.skipped[1].contains("no phantom cells"));
+        // `p` belongs to the rules with death and division, not to `none`.
+        let none = shipped("homeostasis_none");
+        let c = check_one(&none, &[edit("fate.params.p=0.02")], &reg);
+        assert!(
+            c.problems.is_empty() && c.skipped[0].contains("rule `none` has no parameter `p`"),
+            "{c:#?}"
+        );
+        let good = [edit("fate.params.p=0.02"), edit("cell_types.*.adhesion=20")];
+        assert_eq!(check_one(&area, &good, &reg), OneCheck::default());
+        let mut edited = area.clone();
+        apply(&mut edited, &good, &reg).unwrap();
+        assert_eq!(edited.fate.params.number("p"), Some(0.02));
+        assert_eq!(edited.cell_types["epithelial"].adhesion, 20.0);
     }
 }

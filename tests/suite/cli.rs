@@ -467,3 +467,123 @@ fn a_resolved_scenario_reruns_from_its_run_directory() {
         assert!(read(&first, f) == read(&again, f), "{f} differs in the rerun");
     }
 }
+
+#[test]
+fn run_set_edits_the_scenario_as_the_file_would() {
+    // The reference is independent of `--set`: the same edits written into
+    // a copy of the file. Every output must be the same bytes.
+    let tmp = tempfile::tempdir().unwrap();
+    let (edited, written) = (tmp.path().join("edited"), tmp.path().join("written"));
+    let o = run_into(
+        &edited,
+        &[
+            "--set",
+            "monte_carlo.temperature=2.5",
+            "--set",
+            "cell_types.*.adhesion=12",
+            "--iterations",
+            "600",
+        ],
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let source = std::fs::read_to_string(tiny()).unwrap();
+    let copy = source
+        .replace("temperature: 1.0", "temperature: 2.5")
+        .replace("adhesion: 15.0", "adhesion: 12.0");
+    assert_ne!(copy, source);
+    let file = tmp.path().join("tiny.ron");
+    std::fs::write(&file, copy).unwrap();
+    let o = tessera(&[
+        "run",
+        file.to_str().unwrap(),
+        "--iterations",
+        "600",
+        "--out",
+        written.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    for f in [
+        "scenario.resolved.ron",
+        "timeseries.csv",
+        "final.state.json",
+        "summary.json",
+    ] {
+        assert!(
+            read(&edited, f) == read(&written, f),
+            "{f} differs between --set and the edited file"
+        );
+    }
+    let resolved = String::from_utf8(read(&edited, "scenario.resolved.ron")).unwrap();
+    assert!(resolved.contains("temperature: 2.5"), "{resolved}");
+    // And an edit does change the run (the comparison above can fail).
+    let plain = tmp.path().join("plain");
+    assert!(run_into(&plain, &["--iterations", "600"]).status.success());
+    assert!(read(&plain, "timeseries.csv") != read(&edited, "timeseries.csv"));
+}
+
+#[test]
+fn run_set_reports_every_bad_edit_with_exit_code_2_and_writes_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("never");
+    let o = run_into(
+        &out,
+        &[
+            "--set",
+            "monte_carlo.temprature=2",
+            "--set",
+            "fate.params.q=0.1",
+            "--set",
+            "nothing",
+            "--set",
+            "reference_area=Fxed",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.matches("error:").count(), 4, "{err}");
+    assert!(err.contains("write PATH=VALUE"), "{err}");
+    assert!(
+        err.contains("`monte_carlo.temprature=2` does not apply") && err.contains("`temperature`"),
+        "{err}"
+    );
+    assert!(err.contains("`fate.params.q=0.1` does not apply"), "{err}");
+    assert!(err.contains("valid: `TracksDomain`, `Fixed`"), "{err}");
+    assert!(!out.exists(), "a refused run must not create its directory");
+}
+
+#[test]
+fn run_set_skips_with_a_note_what_belongs_to_other_rules() {
+    // One candidate set for every scenario: `p` and `fate[area]` do not
+    // apply to a scenario without death and division, so they are left out
+    // and the run is the one with the other edits alone.
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    let both = ["--iterations", "300", "--set", "monte_carlo.temperature=2.5"];
+    let mut args = both.to_vec();
+    args.extend([
+        "--set",
+        "fate.params.p=0.1",
+        "--set",
+        "fate[area].params.death_form=logistic",
+    ]);
+    let o = run_into(&a, &args);
+    assert!(o.status.success(), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains(
+            "note: --set `fate.params.p=0.1` skipped: this scenario's rule `none` has no parameter `p`"
+        ),
+        "{err}"
+    );
+    assert!(
+        err.contains("note: --set `fate[area].params.death_form=logistic` skipped"),
+        "{err}"
+    );
+    assert!(run_into(&b, &both).status.success());
+    for f in ["scenario.resolved.ron", "timeseries.csv", "final.state.json"] {
+        assert!(
+            read(&a, f) == read(&b, f),
+            "{f}: the skipped edits changed the run"
+        );
+    }
+}

@@ -39,6 +39,7 @@ mod python_page;
 mod quantities;
 mod readings;
 mod reference;
+mod regenerate_states;
 mod relaxation;
 mod relaxation_shared;
 mod reproduce;
