@@ -209,6 +209,60 @@ pub trait FateRule: Send + Sync {
     fn needs(&self) -> Quantities {
         Quantities::NONE
     }
+
+    /// Optional: probabilities at least as large as any cell's of this
+    /// cycle, from the tissue's extremes ([`CycleExtremes`]), the relaxed
+    /// means and `A_0`. Default: `None`.
+    ///
+    /// A cell whose two uniform draws show it cannot be marked under these
+    /// bounds ([`FateDraw::cannot_mark`]) is left out of the cycle without
+    /// calling [`FateRule::probabilities`]: its draws are still made, and the
+    /// decision is the one the exact probabilities give, so no chain changes
+    /// — only the work. A rule that returns a bound promises it; the
+    /// engine inflates it by a relative 10⁻¹² against rounding
+    /// ([`FateProbabilities::inflated`]). Worth it when cycles are frequent
+    /// and probabilities small (a fate test every acceptance at `p ≈ 10⁻⁷`).
+    fn cycle_bound(
+        &self,
+        extremes: &CycleExtremes,
+        means: &ReferenceMeans,
+        reference_area: f64,
+    ) -> Option<FateProbabilities> {
+        let _ = (extremes, means, reference_area);
+        None
+    }
+}
+
+/// The smallest and largest area, perimeter and shape index over the cells
+/// a fate cycle may test (every real cell; phantoms left out), for
+/// [`FateRule::cycle_bound`]. A `NaN` shape index is left out of its extremes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CycleExtremes {
+    /// Smallest and largest area `A_i` (µm²).
+    pub area: (f64, f64),
+    /// Smallest and largest perimeter `P_i` (µm).
+    pub perimeter: (f64, f64),
+    /// Smallest and largest shape index `P_i/√A_i` (dimensionless).
+    pub shape: (f64, f64),
+}
+
+impl CycleExtremes {
+    /// No cell yet: every minimum `+∞`, every maximum `−∞`.
+    pub const EMPTY: CycleExtremes = CycleExtremes {
+        area: (f64::INFINITY, f64::NEG_INFINITY),
+        perimeter: (f64::INFINITY, f64::NEG_INFINITY),
+        shape: (f64::INFINITY, f64::NEG_INFINITY),
+    };
+
+    /// Widened to hold one more cell.
+    pub fn with(self, area: f64, perimeter: f64, shape: f64) -> CycleExtremes {
+        let w = |(lo, hi): (f64, f64), x: f64| (lo.min(x), hi.max(x));
+        CycleExtremes {
+            area: w(self.area, area),
+            perimeter: w(self.perimeter, perimeter),
+            shape: w(self.shape, shape),
+        }
+    }
 }
 
 impl FateProbabilities {
@@ -222,6 +276,17 @@ impl FateProbabilities {
             Some(FateEvent::Division)
         } else {
             None
+        }
+    }
+
+    /// These probabilities raised by a relative 10⁻¹² (and by the smallest
+    /// positive number), capped at 1: a bound that survives the rounding of
+    /// a rule evaluated at other inputs ([`FateRule::cycle_bound`]).
+    pub fn inflated(&self) -> FateProbabilities {
+        let up = |v: f64| (v * (1.0 + 1e-12) + f64::MIN_POSITIVE).min(1.0);
+        FateProbabilities {
+            death: up(self.death),
+            division: up(self.division),
         }
     }
 
@@ -312,6 +377,18 @@ impl FateDraw {
         match self {
             FateDraw::Sequential => p.draw(u_death, u_division),
             FateDraw::Exclusive => p.draw_exclusive(u_death),
+        }
+    }
+
+    /// Whether these draws mark nothing for every probabilities at or below
+    /// `bound` (each component): then [`FateDraw::decide`] is `None` whatever
+    /// a cell's exact probabilities are. A `NaN` bound never decides.
+    pub fn cannot_mark(self, bound: &FateProbabilities, u_death: f64, u_division: f64) -> bool {
+        match self {
+            // Not death: u_d ≥ bound ≥ p_d; not division: u_v ≥ bound ≥ p_v.
+            FateDraw::Sequential => u_death >= bound.death && u_division >= bound.division,
+            // Not death as above; not division: u < 1 − bound ≤ 1 − p_v.
+            FateDraw::Exclusive => u_death >= bound.death && u_death < 1.0 - bound.division,
         }
     }
 }
@@ -439,19 +516,32 @@ impl ReferenceMeans {
         tess: &crate::geometry::Tessellation,
         keep: impl Fn(crate::geometry::CellId) -> bool,
     ) -> ReferenceMeans {
+        Self::of_cells_with_extremes(tess, keep).0
+    }
+
+    /// [`ReferenceMeans::of_cells`] (the same sums, the same bits) and the
+    /// same cells' [`CycleExtremes`], in one pass.
+    pub fn of_cells_with_extremes(
+        tess: &crate::geometry::Tessellation,
+        keep: impl Fn(crate::geometry::CellId) -> bool,
+    ) -> (ReferenceMeans, CycleExtremes) {
         let n = tess.ids().iter().filter(|&&id| keep(id)).count().max(1) as f64;
         let (mut a, mut p, mut s) = (0.0, 0.0, 0.0);
+        let mut ext = CycleExtremes::EMPTY;
         for &id in tess.ids().iter().filter(|&&id| keep(id)) {
             let g = tess.geometry(id);
+            let shape = g.perimeter / g.area.sqrt();
             a += g.area;
             p += g.perimeter;
-            s += g.perimeter / g.area.sqrt();
+            s += shape;
+            ext = ext.with(g.area, g.perimeter, shape);
         }
-        ReferenceMeans {
+        let means = ReferenceMeans {
             area: a / n,
             perimeter: p / n,
             shape: s / n,
-        }
+        };
+        (means, ext)
     }
 }
 

@@ -147,3 +147,120 @@ fn a_population_that_dies_out_stops_the_run() {
     assert!(report.iterations < 100_000);
     check_consistent(&e);
 }
+
+/// A rule seen through a wrapper that counts its `probabilities` calls
+/// and can hide its `cycle_bound`.
+struct Counted {
+    rule: Box<dyn tessera_core::fate::FateRule>,
+    bound: bool,
+    calls: std::sync::Arc<std::sync::atomic::AtomicUsize>,
+}
+
+impl tessera_core::fate::FateRule for Counted {
+    fn probabilities(
+        &self,
+        ctx: &tessera_core::fate::FateContext<'_>,
+    ) -> tessera_core::fate::FateProbabilities {
+        self.calls.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        self.rule.probabilities(ctx)
+    }
+    fn needs(&self) -> tessera_core::quantity::Quantities {
+        self.rule.needs()
+    }
+    fn cycle_bound(
+        &self,
+        e: &tessera_core::fate::CycleExtremes,
+        m: &tessera_core::fate::ReferenceMeans,
+        a0: f64,
+    ) -> Option<tessera_core::fate::FateProbabilities> {
+        if self.bound {
+            self.rule.cycle_bound(e, m, a0)
+        } else {
+            None
+        }
+    }
+}
+
+/// The cycle bound only saves work: with it and without it, every rule of
+/// Table 1 marks the same cells in the same cycles, so the chains are the
+/// same bits (energy, every generator, the fate counts) — while the rule is
+/// asked for far fewer cells' probabilities.
+#[test]
+fn the_cycle_bound_changes_no_chain_only_the_work() {
+    use tessera_core::fate::{FateSetup, ReferenceMeans};
+    let reg = tessera_plugins::builtin_registry();
+    for (name, params) in [
+        ("area", vec![("p", 2e-4)]),
+        ("perimeter", vec![("p", 2e-4)]),
+        ("shape", vec![("p", 2e-4)]),
+        ("random", vec![("p", 2e-4)]),
+    ] {
+        let mut ends = Vec::new();
+        let mut calls = Vec::new();
+        for bound in [true, false] {
+            let entry = reg.fate(name).unwrap();
+            let mut map = std::collections::BTreeMap::new();
+            for (k, v) in &params {
+                map.insert(k.to_string(), tessera_core::registry::ParamValue::Number(*v));
+            }
+            if name == "perimeter" {
+                map.insert(
+                    "p0".into(),
+                    tessera_core::registry::ParamValue::Name("mean_circle".into()),
+                );
+            }
+            let resolved = tessera_core::registry::Params::resolve(&entry.info, &map).unwrap();
+            let counter = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+            let mut e = engine(120, 110.0, 9);
+            let means = ReferenceMeans::of(e.tessellation());
+            e.set_fate(FateSetup {
+                rule: Box::new(Counted {
+                    rule: (entry.factory)(&resolved).unwrap(),
+                    bound,
+                    calls: counter.clone(),
+                }),
+                // Tested every proposal, as the calibration's small-p schedule does.
+                config: FateConfig {
+                    cycle: 1,
+                    transition: 10,
+                    clock: tessera_core::fate::FateClock::Proposals,
+                    population_min: 0.0,
+                    population_max: 10.0,
+                    ..FateConfig::default()
+                },
+                means,
+            })
+            .unwrap();
+            for _ in 0..3000 {
+                e.step();
+            }
+            let t = e.tessellation();
+            let cells: Vec<_> = t
+                .ids()
+                .iter()
+                .map(|&id| {
+                    let g = t.position(id).unwrap();
+                    (id, g.x.to_bits(), g.y.to_bits())
+                })
+                .collect();
+            let c = e.fate_counts().unwrap();
+            ends.push((e.total_energy().to_bits(), cells, c.deaths, c.divisions));
+            calls.push(counter.load(std::sync::atomic::Ordering::Relaxed));
+        }
+        eprintln!("{name}: probabilities asked with / without the bound {calls:?}");
+        assert!(ends[0] == ends[1], "{name}: the bound changed the chain");
+        let (deaths, divisions) = (ends[0].2, ends[0].3);
+        assert!(
+            deaths + divisions >= 3,
+            "{name}: too few events to compare ({deaths}, {divisions})"
+        );
+        // 3000 cycles of 50-120 unmarked cells: without the bound every cell is
+        // asked; with it, only those whose draws fall under the bound (how
+        // many depends on the spread of this unrelaxed random tissue: the
+        // area rule's bound skips about 19 in 20, the perimeter's 3 in 4).
+        assert!(
+            calls[1] > 100_000 && calls[0] * 2 < calls[1],
+            "{name}: calls with / without the bound {calls:?}"
+        );
+    }
+}

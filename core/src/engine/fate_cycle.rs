@@ -241,7 +241,13 @@ impl Engine {
         f.counts.cycles += 1;
         let mut marked: Vec<(CellId, FateEvent)> = Vec::new();
         // The tissue as every rule call of this cycle sees it (reads only; no random numbers).
-        let current = ReferenceMeans::of_cells(&self.tess, |id| !self.is_phantom(id));
+        let (current, extremes) =
+            ReferenceMeans::of_cells_with_extremes(&self.tess, |id| !self.is_phantom(id));
+        // Cells the bound shows unmarkable skip the rule (FateRule::cycle_bound; no chain changes).
+        let bound = f
+            .rule
+            .cycle_bound(&extremes, &f.means, self.reference_area)
+            .map(|b| b.inflated());
         let real = self.real_population();
         for &id in self.tess.ids() {
             // Phantoms are never tested: they never die or divide.
@@ -250,6 +256,9 @@ impl Engine {
             }
             let u_death: f64 = self.rng.random();
             let u_division: f64 = self.rng.random();
+            if bound.is_some_and(|b| f.config.draw.cannot_mark(&b, u_death, u_division)) {
+                continue;
+            }
             let record = self.records[id as usize]
                 .as_ref()
                 .expect("live cell has a record");

@@ -20,8 +20,8 @@
 //!
 //! [`FateContext::reference_area`]: tessera_core::fate::FateContext::reference_area
 
-use super::common::{death_form_param, division, DeathForm, RuleInputs, P_PARAM};
-use tessera_core::fate::{FateContext, FateProbabilities, FateRule};
+use super::common::{bound_over, death_form_param, division, DeathForm, RuleInputs, P_PARAM};
+use tessera_core::fate::{CycleExtremes, FateContext, FateProbabilities, FateRule, ReferenceMeans};
 use tessera_core::registry::{Params, PluginInfo};
 
 /// Registry entry.
@@ -69,12 +69,25 @@ impl FateRule for AreaFate {
     fn probabilities(&self, ctx: &FateContext<'_>) -> FateProbabilities {
         self.probabilities_of(&RuleInputs::from_context(ctx))
     }
+
+    /// Both forms are monotone in `A_i`: the rule at the smallest and the largest area.
+    fn cycle_bound(&self, e: &CycleExtremes, means: &ReferenceMeans, a0: f64) -> Option<FateProbabilities> {
+        let am = means.area;
+        Some(bound_over(
+            e.area.0,
+            e.area.1,
+            |a| self.death_form.death(self.p, a, a0, am),
+            |a| division(self.p, a, a0, am),
+        ))
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fate::common::testutil::{any_p, cell, close, config, geq, is_prob, wide};
+    use crate::fate::common::testutil::{
+        any_p, bound_holds, cell, close, config, geq, is_prob, tissue, wide,
+    };
     use proptest::prelude::*;
     use std::collections::BTreeMap;
     use tessera_core::fate::ReferenceMeans;
@@ -214,6 +227,15 @@ mod tests {
 
     proptest! {
         #![proptest_config(config())]
+
+        #[test]
+        fn no_cell_exceeds_the_cycle_bound(p in any_p(), cells in tissue()) {
+            for f in FORMS {
+                let r = rule(p, f);
+                let held = bound_holds(&r, |x| r.probabilities_of(x), &cells);
+                prop_assert!(held.is_ok(), "{f:?} p {p}: {held:?}");
+            }
+        }
 
         #[test]
         fn probabilities_in_unit_interval(p in any_p(), a in wide(1e6), am in wide(1e6), a0 in wide(1e6)) {

@@ -224,6 +224,22 @@ pub fn death_exponential(p: f64, x: f64, x0: f64, xm: f64) -> f64 {
     p.powf(e).min(1.0)
 }
 
+/// The larger of the two rule probabilities at the ends of `[lo, hi]`, for
+/// each of death and division: a bound over the interval for forms that are
+/// monotone in `x` (both death forms, division, the step), whichever way
+/// they run ([`tessera_core::fate::FateRule::cycle_bound`]).
+pub fn bound_over(
+    lo: f64,
+    hi: f64,
+    death: impl Fn(f64) -> f64,
+    division: impl Fn(f64) -> f64,
+) -> FateProbabilities {
+    FateProbabilities {
+        death: death(lo).max(death(hi)),
+        division: division(lo).max(division(hi)),
+    }
+}
+
 /// Form 2: `1/(1 + (1/p − 1)(1/p)^((x − xm)/x0))`.
 pub fn death_logistic(p: f64, x: f64, x0: f64, xm: f64) -> f64 {
     if let Some(v) = decided_by_p(p, x, x0, xm) {
@@ -327,6 +343,40 @@ pub(crate) mod testutil {
             0.0..=max,
             (-300.0..max.log10()).prop_map(|e| 10f64.powf(e)),
         ]
+    }
+
+    /// Cells of a tissue for [`bound_holds`]: 1–12 cells, areas up to 10⁴ µm²
+    /// (zero included) and perimeters up to 10³ µm, log-spread.
+    pub fn tissue() -> impl Strategy<Value = Vec<(f64, f64)>> {
+        proptest::collection::vec((wide(1e4), wide(1e3)), 1..12)
+    }
+
+    /// Whether every cell's probabilities lie at or below `rule`'s inflated
+    /// cycle bound for these cells (the engine's use of it), with the
+    /// paper's means and `A_0 = 100 µm²`; the first offending cell if not.
+    pub fn bound_holds(
+        rule: &dyn tessera_core::fate::FateRule,
+        probs: impl Fn(&RuleInputs) -> FateProbabilities,
+        cells: &[(f64, f64)],
+    ) -> Result<(), String> {
+        let ext = cells
+            .iter()
+            .fold(tessera_core::fate::CycleExtremes::EMPTY, |e, &(a, p)| {
+                e.with(a, p, shape_index(a, p))
+            });
+        let Some(b) = rule.cycle_bound(&ext, &PAPER_MEANS, 100.0) else {
+            return Err("no bound".into());
+        };
+        let b = b.inflated();
+        for &(a, p) in cells {
+            let x = probs(&cell(a, p));
+            if !(x.death <= b.death && x.division <= b.division) {
+                return Err(format!(
+                    "cell (A {a}, P {p}): {x:?} above the bound {b:?} of {ext:?}"
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// Fixed proptest configuration: 2000 cases, fixed seed, no regression files written.

@@ -37,8 +37,10 @@
 //! (`NaN`, `p` at 0 or 1, `P_m ≤ P_0`) follow the conventions of
 //! [`common`](super::common).
 
-use super::common::{circle_perimeter, death_form_param, division, DeathForm, RuleInputs, P_PARAM};
-use tessera_core::fate::{FateContext, FateProbabilities, FateRule};
+use super::common::{
+    bound_over, circle_perimeter, death_form_param, division, DeathForm, RuleInputs, P_PARAM,
+};
+use tessera_core::fate::{CycleExtremes, FateContext, FateProbabilities, FateRule, ReferenceMeans};
 use tessera_core::registry::{Choice, ParamSpec, Params, PluginInfo};
 
 /// Which circle's perimeter is `P_0` in the death exponent's numerator (the
@@ -145,12 +147,31 @@ impl FateRule for PerimeterFate {
     fn probabilities(&self, ctx: &FateContext<'_>) -> FateProbabilities {
         self.probabilities_of(&RuleInputs::from_context(ctx))
     }
+
+    /// With the mean circle as `P_0` both forms are monotone in `P_i`: the
+    /// rule at the smallest and the largest perimeter. With each cell's own
+    /// circle the death form reads `P_i − 2√(π A_i)`, which the extremes do
+    /// not bound: no bound.
+    fn cycle_bound(&self, e: &CycleExtremes, means: &ReferenceMeans, _a0: f64) -> Option<FateProbabilities> {
+        if self.p0 != PerimeterReference::MeanCircle {
+            return None;
+        }
+        let (p0_mean, pm) = (circle_perimeter(means.area), means.perimeter);
+        Some(bound_over(
+            e.perimeter.0,
+            e.perimeter.1,
+            |x| self.death_form.death(self.p, x, p0_mean, pm),
+            |x| division(self.p, x, p0_mean, pm),
+        ))
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fate::common::testutil::{any_p, cell, close, config, geq, is_prob, wide};
+    use crate::fate::common::testutil::{
+        any_p, bound_holds, cell, close, config, geq, is_prob, tissue, wide,
+    };
     use proptest::prelude::*;
     use std::collections::BTreeMap;
     use std::f64::consts::PI;
@@ -341,6 +362,17 @@ mod tests {
 
     proptest! {
         #![proptest_config(config())]
+
+        #[test]
+        fn no_cell_exceeds_the_cycle_bound_with_the_mean_circle(p in any_p(), cells in tissue()) {
+            for f in FORMS {
+                let r = PerimeterFate { p0: PerimeterReference::MeanCircle, ..rule(p, f) };
+                let held = bound_holds(&r, |x| r.probabilities_of(x), &cells);
+                prop_assert!(held.is_ok(), "{f:?} p {p}: {held:?}");
+                // Each cell's own circle: the extremes do not bound it.
+                prop_assert!(rule(p, f).cycle_bound(&CycleExtremes::EMPTY, &crate::fate::common::testutil::PAPER_MEANS, 100.0).is_none());
+            }
+        }
 
         #[test]
         fn probabilities_in_unit_interval(p in any_p(), per in wide(1e4), pm in wide(1e4), a0 in wide(1e6)) {

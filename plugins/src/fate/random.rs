@@ -9,7 +9,7 @@
 //! even a degenerate cell (zero or `NaN` area) gets `p`.
 
 use super::common::{RuleInputs, P_PARAM};
-use tessera_core::fate::{FateContext, FateProbabilities, FateRule};
+use tessera_core::fate::{CycleExtremes, FateContext, FateProbabilities, FateRule, ReferenceMeans};
 use tessera_core::registry::{Params, PluginInfo};
 
 /// Registry entry.
@@ -52,12 +52,25 @@ impl FateRule for RandomFate {
     fn probabilities(&self, ctx: &FateContext<'_>) -> FateProbabilities {
         self.probabilities_of(&RuleInputs::from_context(ctx))
     }
+
+    /// Every cell's: `(p, p)`.
+    fn cycle_bound(
+        &self,
+        _e: &CycleExtremes,
+        _means: &ReferenceMeans,
+        _a0: f64,
+    ) -> Option<FateProbabilities> {
+        Some(FateProbabilities {
+            death: self.p,
+            division: self.p,
+        })
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fate::common::testutil::{any_p, cell, config};
+    use crate::fate::common::testutil::{any_p, bound_holds, cell, config, tissue};
     use proptest::prelude::*;
     use std::collections::BTreeMap;
 
@@ -101,6 +114,13 @@ mod tests {
 
     proptest! {
         #![proptest_config(config())]
+
+        #[test]
+        fn no_cell_exceeds_the_cycle_bound(p in any_p(), cells in tissue()) {
+            let r = RandomFate::new(p);
+            let held = bound_holds(&r, |x| r.probabilities_of(x), &cells);
+            prop_assert!(held.is_ok(), "p {p}: {held:?}");
+        }
 
         #[test]
         fn probabilities_are_p(p in any_p(), a in 0.0..1e6f64, per in 0.0..1e4f64) {

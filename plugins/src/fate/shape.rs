@@ -27,8 +27,8 @@
 //! is not in Table 1 for this rule, but is a no-op there since `S_i ≥ S_0`
 //! (isoperimetric inequality); it only guards inconsistent inputs.
 
-use super::common::{death_form_param, division, DeathForm, RuleInputs, NO_FATE, P_PARAM, S_0};
-use tessera_core::fate::{FateContext, FateProbabilities, FateRule};
+use super::common::{bound_over, death_form_param, division, DeathForm, RuleInputs, NO_FATE, P_PARAM, S_0};
+use tessera_core::fate::{CycleExtremes, FateContext, FateProbabilities, FateRule, ReferenceMeans};
 use tessera_core::registry::{ParamSpec, Params, PluginInfo};
 
 /// Registry entry.
@@ -95,12 +95,27 @@ impl FateRule for ShapeFate {
     fn probabilities(&self, ctx: &FateContext<'_>) -> FateProbabilities {
         self.probabilities_of(&RuleInputs::from_context(ctx))
     }
+
+    /// Both forms are monotone in `S_i` below `s_max` (above it nothing
+    /// happens): the formulas at the smallest shape index and at the largest
+    /// one capped at `s_max`.
+    fn cycle_bound(&self, e: &CycleExtremes, means: &ReferenceMeans, _a0: f64) -> Option<FateProbabilities> {
+        let sm = means.shape;
+        Some(bound_over(
+            e.shape.0,
+            e.shape.1.min(self.s_max),
+            |s| self.death_form.death(self.p, s, S_0, sm),
+            |s| division(self.p, s, S_0, sm),
+        ))
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fate::common::testutil::{any_p, cell, close, config, geq, is_prob, wide, PAPER_MEANS};
+    use crate::fate::common::testutil::{
+        any_p, bound_holds, cell, close, config, geq, is_prob, tissue, wide, PAPER_MEANS,
+    };
     use proptest::prelude::*;
     use std::collections::BTreeMap;
     use tessera_core::fate::ReferenceMeans;
@@ -290,6 +305,15 @@ mod tests {
 
     proptest! {
         #![proptest_config(config())]
+
+        #[test]
+        fn no_cell_exceeds_the_cycle_bound(p in any_p(), s_max in 3.0..9.0f64, cells in tissue()) {
+            for f in FORMS {
+                let r = ShapeFate { s_max, ..rule(p, f) };
+                let held = bound_holds(&r, |x| r.probabilities_of(x), &cells);
+                prop_assert!(held.is_ok(), "{f:?} p {p} s_max {s_max}: {held:?}");
+            }
+        }
 
         #[test]
         fn probabilities_in_unit_interval(
