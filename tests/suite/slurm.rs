@@ -279,11 +279,16 @@ fn a_job_array_survives_cancellation_and_kills_and_resubmission_finishes_it_iden
 /// speed a pilot measures here first. The pilot's speed is per second of
 /// its CPU time, not of wall time: a pilot slowed by other tests would make
 /// the timed run short, and then it could finish as its limit comes (seen
-/// once at a load average of 8). A run cannot go faster than its CPU, so it
-/// lasts at least 60 s after its sleep, past the 90 s.
+/// once at a load average of 8). But the CPU time per proposal varies with
+/// the load too: in a fresh-clone CI run (2026-12-18) the pilot ran at
+/// 81 000 proposals per CPU second among the other tests and the timed run,
+/// alone by then, at 151 000 a second, so 60 pilot seconds lasted 32 s and
+/// ended before the limit came. The run is sized for [`TIMED_RUN`] pilot
+/// seconds, so that even at twice the pilot's speed it lasts 60 s after its
+/// sleep, past the 90 s.
 const TIMED_SLEEP: u64 = 50;
 /// See [`TIMED_SLEEP`].
-const TIMED_RUN: f64 = 60.0;
+const TIMED_RUN: f64 = 120.0;
 
 /// The timed run's scenario, `iterations` long, with few rows.
 fn timed_scenario(iterations: u64) -> String {
