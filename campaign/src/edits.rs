@@ -113,14 +113,32 @@ pub fn apply(sc: &mut Scenario, edits: &[Edit], registry: &Registry) -> Result<(
     }
 }
 
+/// The problem of edit `i` if an earlier edit sets the same path.
+fn set_twice(edits: &[Edit], i: usize) -> Option<String> {
+    let e = &edits[i];
+    edits[..i]
+        .iter()
+        .any(|o| o.path == e.path)
+        .then(|| format!("--set `{}`: the path is set twice", e.path))
+}
+
+/// What `sc` says is wrong with the edit's path or value (the valid paths),
+/// if setting it fails.
+fn path_error(sc: &Scenario, e: &Edit) -> Option<String> {
+    Scenario::clone(sc)
+        .set_path(&e.path, &e.param())
+        .err()
+        .map(|err| err.to_string())
+}
+
 /// The problems of `edits` over a whole set of scenarios: a path used twice,
 /// a path that none of them has (with what the first scenario says is valid
 /// there), a value one of them refuses.
 pub fn check(scenarios: &[&Scenario], edits: &[Edit], registry: &Registry) -> Vec<String> {
     let mut problems = Vec::new();
     for (i, e) in edits.iter().enumerate() {
-        if edits[..i].iter().any(|o| o.path == e.path) {
-            problems.push(format!("--set `{}`: the path is set twice", e.path));
+        if let Some(m) = set_twice(edits, i) {
+            problems.push(m);
             continue;
         }
         let mut applied = false;
@@ -139,10 +157,7 @@ pub fn check(scenarios: &[&Scenario], edits: &[Edit], registry: &Registry) -> Ve
         } else if !applied {
             let why = scenarios
                 .first()
-                .and_then(|sc| match Scenario::clone(sc).set_path(&e.path, &e.param()) {
-                    Err(err) => Some(err.to_string()),
-                    Ok(_) => None,
-                })
+                .and_then(|sc| path_error(sc, e))
                 .unwrap_or_else(|| format!("`{}`: no rule of the set has this parameter", e.path));
             problems.push(format!(
                 "--set `{}` applies to no scenario of the set: {why}",
@@ -173,9 +188,8 @@ pub struct OneCheck {
 pub fn check_one(sc: &Scenario, edits: &[Edit], registry: &Registry) -> OneCheck {
     let mut out = OneCheck::default();
     for (i, e) in edits.iter().enumerate() {
-        if edits[..i].iter().any(|o| o.path == e.path) {
-            out.problems
-                .push(format!("--set `{}`: the path is set twice", e.path));
+        if let Some(m) = set_twice(edits, i) {
+            out.problems.push(m);
             continue;
         }
         match target(sc, e, registry) {
@@ -204,10 +218,8 @@ pub fn check_one(sc: &Scenario, edits: &[Edit], registry: &Registry) -> OneCheck
                 match scoped {
                     Some(why) => out.skipped.push(format!("--set `{}` skipped: {why}", e.arg())),
                     None => {
-                        let why = match Scenario::clone(sc).set_path(&e.path, &e.param()) {
-                            Err(err) => err.to_string(),
-                            Ok(_) => format!("`{}`: no rule has this parameter", e.path),
-                        };
+                        let why = path_error(sc, e)
+                            .unwrap_or_else(|| format!("`{}`: no rule has this parameter", e.path));
                         out.problems.push(format!(
                             "--set `{}` does not apply to this scenario: {why}",
                             e.arg()
