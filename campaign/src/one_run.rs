@@ -4,9 +4,10 @@
 //! scenario from the same start state is reused when the caller asks (the
 //! reuse rule, [`tessera_runner::provenance`]: the state file's bytes are
 //! compared too, since the resolved scenario names it by path only); an
-//! interrupted one is resumed from its checkpoint (unless its start state
-//! changed since it started); anything else is run (again) into the directory,
-//! which is the campaign's own. Every run leaves the done marker `tessera
+//! interrupted one is resumed from its checkpoint when it is the run of the
+//! same resolved scenario from the same start state (the same rule: a
+//! checkpoint finishes the scenario it was written under); anything else is
+//! run (again) into the directory, which is the campaign's own. Every run leaves the done marker `tessera
 //! run` leaves ([`tessera_runner::ending`]), and a directory's state is read
 //! from it as the Slurm executor reads it ([`is_finished`]), so a run
 //! directory is the same whoever made it. An [`Interrupt`] (SIGTERM, in the
@@ -87,19 +88,15 @@ pub fn make(loaded: Loaded, dir: &Path, options: &MakeOptions) -> RunStatus {
             }
         }
     } else if tessera_runner::is_resumable(dir) {
-        let options = tessera_runner::ResumeOptions {
-            interrupt: interrupt.clone(),
-            relaxations: *relaxations,
-            ..Default::default()
-        };
-        match marked(dir, RunStatus::Resumed, || {
-            tessera_runner::resume_with(dir, &options, |_| true)
-        }) {
-            Ok(status) => return status,
-            Err(e) if e.is_disk_full() => return RunStatus::Failed(e.to_string()),
-            Err(e) => {
-                tracing::warn!(dir = %dir.display(), "cannot resume ({e}): running it again");
+        // A checkpoint holds its own scenario: resuming it under another
+        // (an edit changed since the run started) would finish the old run.
+        match tessera_runner::provenance::holds_run_of(dir, &loaded) {
+            Ok(()) => {
+                if let Some(status) = resumed(dir, interrupt, *relaxations) {
+                    return status;
+                }
             }
+            Err(why) => tracing::warn!(dir = %dir.display(), "{why}: not resuming it; running it again"),
         }
     }
     let options = tessera_runner::RunOptions {
@@ -111,6 +108,26 @@ pub fn make(loaded: Loaded, dir: &Path, options: &MakeOptions) -> RunStatus {
         tessera_runner::run_with(loaded, dir, &options, |_| true)
     })
     .unwrap_or_else(|e| RunStatus::Failed(e.to_string()))
+}
+
+/// Resume the interrupted run in `dir`; `None` when it cannot be resumed
+/// (it is then run again).
+fn resumed(dir: &Path, interrupt: &Interrupt, relaxations: Option<&RelaxationStore>) -> Option<RunStatus> {
+    let options = tessera_runner::ResumeOptions {
+        interrupt: interrupt.clone(),
+        relaxations,
+        ..Default::default()
+    };
+    match marked(dir, RunStatus::Resumed, || {
+        tessera_runner::resume_with(dir, &options, |_| true)
+    }) {
+        Ok(status) => Some(status),
+        Err(e) if e.is_disk_full() => Some(RunStatus::Failed(e.to_string())),
+        Err(e) => {
+            tracing::warn!(dir = %dir.display(), "cannot resume ({e}): running it again");
+            None
+        }
+    }
 }
 
 /// Run `f` (a run or a resume of `dir`), leave its done marker in `dir` and

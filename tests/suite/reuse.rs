@@ -16,6 +16,11 @@
 //! 5. A finished campaign sweep point (its `report.json` written) is reused
 //!    while its runs' start states hold; when one changes, the point's
 //!    reproduction runs that run again and reuses the others.
+//! 6. An interrupted run of another resolved scenario (an edit changed
+//!    since it started) is not resumed, which would finish the old scenario,
+//!    but run again under the new one; the Slurm path's task table drops its
+//!    `resume.json` so that its task does the same, and keeps that of a run
+//!    of the planned scenario.
 
 use crate::relaxation::{load, scenario, states, tmp};
 use crate::run_dirs::{assert_same_files, files_of};
@@ -309,4 +314,54 @@ fn a_finished_campaign_point_runs_again_only_the_runs_whose_start_state_changed(
         text.contains("1 reused"),
         "and the point is reused from then on\n{text}"
     );
+}
+
+/// Interrupt the run of `t` in `run` before its first step, leaving a checkpoint.
+fn interrupted(t: &str, run: &Path) {
+    let options = tessera_runner::RunOptions {
+        force: true,
+        ..Default::default()
+    };
+    options.interrupt.request();
+    let r = tessera_runner::run_with(load(t), run, &options, |_| true);
+    assert!(
+        matches!(r, Err(tessera_runner::RunError::Interrupted { .. })),
+        "{:?}",
+        r.err()
+    );
+    assert!(tessera_runner::is_resumable(run));
+}
+
+#[test]
+fn an_interrupted_run_of_another_scenario_is_run_again_under_the_new_one() {
+    let Setup {
+        dir, text: t, run, ..
+    } = setup("reuse-resume-edited");
+    interrupted(&t, &run);
+    let edited = t.replace("temperature: 30.0", "temperature: 20.0");
+    assert_ne!(edited, t);
+    // The Slurm path: a run of the planned scenario keeps its checkpoint,
+    // a run of another loses it.
+    let planned = |text: &str| tessera_campaign::slurm::PlannedRun {
+        dir: run.clone(),
+        loaded: load(text),
+        cost: 1.0,
+    };
+    let tessera = Path::new("/usr/bin/true");
+    tessera_campaign::slurm::campaign_tasks(&dir.join("same"), &[planned(&t)], tessera).unwrap();
+    assert!(tessera_runner::is_resumable(&run), "the same scenario: resumed");
+    tessera_campaign::slurm::campaign_tasks(&dir.join("other"), &[planned(&edited)], tessera).unwrap();
+    assert!(
+        !tessera_runner::is_resumable(&run),
+        "another scenario: not resumed"
+    );
+    // The local path.
+    interrupted(&t, &run);
+    assert_eq!(run_in(&edited, &run), RunStatus::Ran, "run again, not resumed");
+    let fresh = dir.join("fresh");
+    assert_eq!(run_in(&edited, &fresh), RunStatus::Ran);
+    assert_same_files(&files_of(&run), &files_of(&fresh), "the edited scenario's run");
+    // And the same scenario is still resumed.
+    interrupted(&t, &run);
+    assert_eq!(run_in(&t, &run), RunStatus::Resumed);
 }

@@ -13,7 +13,8 @@
 use super::{SlurmError, Task};
 use crate::one_run::is_finished;
 use std::path::{Path, PathBuf};
-use tessera_report::out_dir::{create_dir, write_atomic};
+use tessera_report::files;
+use tessera_report::out_dir::{create_dir, io_err, write_atomic};
 use tessera_scenario::Loaded;
 
 /// Where the tasks' resolved scenarios go in the campaign directory.
@@ -41,8 +42,15 @@ pub fn reusable(run: &PlannedRun) -> bool {
 
 /// Write each run's resolved scenario to `<campaign>/tasks/<index>.ron` and
 /// return the task table (index = position in `runs`) whose commands run
-/// them with `tessera` (absolute path).
+/// them with `tessera` (absolute path). A run directory holding the
+/// checkpoint of another scenario's run (or one from another start state)
+/// loses its `resume.json`, so that its task runs the planned scenario
+/// instead of resuming the old one, as the local path does
+/// ([`crate::one_run::make`]).
 pub fn campaign_tasks(campaign: &Path, runs: &[PlannedRun], tessera: &Path) -> Result<Vec<Task>, SlurmError> {
+    for run in runs {
+        forget_stale_checkpoint(run)?;
+    }
     let dir = campaign.join(TASK_SCENARIOS);
     create_dir(&dir)?;
     let mut tasks = Vec::with_capacity(runs.len());
@@ -65,4 +73,22 @@ pub fn campaign_tasks(campaign: &Path, runs: &[PlannedRun], tessera: &Path) -> R
         });
     }
     Ok(tasks)
+}
+
+/// Remove `run`'s `resume.json` when its directory holds an interrupted run
+/// that is not the run of `run.loaded` from the same start state; whether
+/// it did.
+fn forget_stale_checkpoint(run: &PlannedRun) -> Result<bool, SlurmError> {
+    if is_finished(&run.dir) || !tessera_runner::is_resumable(&run.dir) {
+        return Ok(false);
+    }
+    match tessera_runner::provenance::holds_run_of(&run.dir, &run.loaded) {
+        Ok(()) => Ok(false),
+        Err(why) => {
+            tracing::warn!(dir = %run.dir.display(), "{why}: its task runs it again instead of resuming it");
+            let resume = run.dir.join(files::RESUME);
+            std::fs::remove_file(&resume).map_err(io_err(&resume))?;
+            Ok(true)
+        }
+    }
 }
