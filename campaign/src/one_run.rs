@@ -7,10 +7,10 @@
 //! interrupted one is resumed from its checkpoint when it is the run of the
 //! same resolved scenario from the same start state (the same rule: a
 //! checkpoint finishes the scenario it was written under); anything else is
-//! run (again) into the directory, which is the campaign's own. Every run leaves the done marker `tessera
-//! run` leaves ([`tessera_runner::ending`]), and a directory's state is read
-//! from it as the Slurm executor reads it ([`is_finished`]), so a run
-//! directory is the same whoever made it. An [`Interrupt`] (SIGTERM, in the
+//! run (again) into the directory, which is the campaign's own. Every run
+//! leaves the done marker `tessera run` leaves ([`tessera_runner::ending`]),
+//! and a directory's state is read from it as the Slurm executor reads it
+//! ([`is_finished`]), so a run directory is the same whoever made it. An [`Interrupt`] (SIGTERM, in the
 //! CLI) stops the run with a checkpoint; the next call resumes it.
 
 use std::path::Path;
