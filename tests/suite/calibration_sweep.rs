@@ -375,7 +375,9 @@ fn the_shipped_small_p_confirmation_is_the_books_screened_schedule_in_full_with_
     // The book's "Small p, short cycles" screened this point with these
     // edits (the `--set` list of its command, with the cycle-1 schedule's
     // p and cycle); the confirmation must run exactly them, with the full
-    // protocol and 3 replicates.
+    // protocol and 3 replicates — except the phantom pressure, which the
+    // book's "10 of 31 claims" section finished at the paper's −1 ε (the
+    // point's −1 616 collapses the phantoms).
     let plan = shipped("calibration_confirm_small_p.ron");
     assert!(plan.campaign && !plan.grid);
     assert_eq!((plan.points.len(), plan.tasks.len()), (1, 1));
@@ -405,7 +407,7 @@ fn the_shipped_small_p_confirmation_is_the_books_screened_schedule_in_full_with_
         "monte_carlo.temperature=31.138258623749785",
         "fate_cycle.transition=45",
         "fate_cycle.dying_pressure=-2402.08582081832",
-        "cell_types.phantom.pressure=-1616.357643646188",
+        "cell_types.phantom.pressure=-1",
         "fate.params.p=0.00000033",
         "fate_cycle.cycle=1",
     ]
