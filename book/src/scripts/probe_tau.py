@@ -1,15 +1,19 @@
 #!/usr/bin/env python3
 """τ_r of compression runs as claim C5 reads it (Calibration page, "Small p,
-short cycles"): the Maxwell fit's τ_r where `tessera fit` accepts it, else the
-τ_r the energy trace's rise ratio r gives under the Maxwell form,
+short cycles"): the Maxwell fit's τ_r where it is finite, accepted or not,
+else the τ_r the energy trace's rise ratio r gives under the Maxwell form,
 T / (2 ln(1/(√(1 + r) − 1))) (0 for r ≤ 0, ∞ for r ≥ 3), as
-`campaign/src/claims/compression.rs` does. Homeostasis runs get N/N_start's
-range instead.
+`campaign/src/claims/compression.rs` does (per run here; the campaign takes
+the replicates' mean first). Homeostasis runs get N/N_start's range instead.
 
     python3 probe_tau.py RUN_DIR...
 
 Each compression is fitted into RUN_DIR/fit (`tessera fit timeseries.csv
---x acceptances --y energy_change --strain-rate 2`) unless that exists.
+--x acceptances --y energy_change --strain-rate 2 --energy-unit-pn-nm 2e6`)
+unless that exists. The energy unit is the campaign's (1 ε = 2 × 10⁶ pN·nm):
+the acceptance test compares each interval with its coefficient's power of
+ten, so whether a fit is accepted depends on the unit, and only this one
+gives the campaign's verdicts (Table 3, C1).
 """
 import csv
 import json
@@ -43,15 +47,19 @@ def compression(run, rows):
     if not os.path.exists(os.path.join(fit, "fit.json")):
         subprocess.run(
             ["tessera", "fit", os.path.join(run, "timeseries.csv"), "--x", "acceptances",
-             "--y", "energy_change", "--strain-rate", "2", "--out", fit],
+             "--y", "energy_change", "--strain-rate", "2", "--energy-unit-pn-nm", "2e6",
+             "--out", fit],
             check=True, capture_output=True)
     maxwell = json.load(open(os.path.join(fit, "fit.json")))[0]
     t = float(rows[-1]["acceptances"])
     e0, eh, et = (value_at(rows, "energy_change", x) for x in (0, t / 2, t))
     r = (et - eh) / (eh - e0)
-    tau = maxwell["tau_r"]["value"] if maxwell["accepted"] else tau_from_rise(r, t)
+    fitted = maxwell["tau_r"]["value"]
+    finite = isinstance(fitted, (int, float)) and math.isfinite(fitted)  # ∞ is written as null
+    tau = fitted if finite else tau_from_rise(r, t)
     n = float(rows[-1]["n_cells"]) / float(rows[0]["n_cells"])
-    how = "Maxwell fit" if maxwell["accepted"] else "rise ratio"
+    how = "rise ratio" if not finite else (
+        "Maxwell fit" if maxwell["accepted"] else "Maxwell fit, rejected")
     return f"compression: N/N_start {n:.3f} at the end, rise ratio {r:.2f}, τ_r {tau:.0f} Iter ({how})"
 
 
