@@ -10,8 +10,9 @@
 //! run (again) into the directory, which is the campaign's own. Every run
 //! leaves the done marker `tessera run` leaves ([`tessera_runner::ending`]),
 //! and a directory's state is read from it as the Slurm executor reads it
-//! ([`is_finished`]), so a run directory is the same whoever made it. An [`Interrupt`] (SIGTERM, in the
-//! CLI) stops the run with a checkpoint; the next call resumes it.
+//! ([`is_finished`]), so a run directory is the same whoever made it. An
+//! [`Interrupt`] (SIGTERM, in the CLI) stops the run with a checkpoint; the
+//! next call resumes it.
 
 use std::path::Path;
 use tessera_report::files;
@@ -88,15 +89,13 @@ pub fn make(loaded: Loaded, dir: &Path, options: &MakeOptions) -> RunStatus {
             }
         }
     } else if tessera_runner::is_resumable(dir) {
-        // A checkpoint holds its own scenario: resuming it under another
-        // (an edit changed since the run started) would finish the old run.
-        match tessera_runner::provenance::holds_run_of(dir, &loaded) {
-            Ok(()) => {
+        match stale_checkpoint(dir, &loaded) {
+            None => {
                 if let Some(status) = resumed(dir, interrupt, *relaxations) {
                     return status;
                 }
             }
-            Err(why) => tracing::warn!(dir = %dir.display(), "{why}: not resuming it; running it again"),
+            Some(why) => tracing::warn!(dir = %dir.display(), "{why}: not resuming it; running it again"),
         }
     }
     let options = tessera_runner::RunOptions {
@@ -108,6 +107,21 @@ pub fn make(loaded: Loaded, dir: &Path, options: &MakeOptions) -> RunStatus {
         tessera_runner::run_with(loaded, dir, &options, |_| true)
     })
     .unwrap_or_else(|e| RunStatus::Failed(e.to_string()))
+}
+
+/// Why the interrupted run in `dir` must not be resumed as the run of
+/// `loaded`, if it must not: a checkpoint finishes the scenario it was
+/// written under, so one of another resolved scenario (an edit changed
+/// since the run started) or from another start state would finish the old
+/// run (the reuse rule, [`tessera_runner::provenance::holds_run_of`]).
+/// `None` too when `dir` holds nothing to resume. The local path runs such a
+/// directory again; the Slurm path removes its `resume.json` before it
+/// submits ([`crate::slurm::campaign_tasks`]).
+pub fn stale_checkpoint(dir: &Path, loaded: &Loaded) -> Option<tessera_runner::provenance::Mismatch> {
+    if is_finished(dir) || !tessera_runner::is_resumable(dir) {
+        return None;
+    }
+    tessera_runner::provenance::holds_run_of(dir, loaded).err()
 }
 
 /// Resume the interrupted run in `dir`; `None` when it cannot be resumed

@@ -75,20 +75,14 @@ pub fn campaign_tasks(campaign: &Path, runs: &[PlannedRun], tessera: &Path) -> R
     Ok(tasks)
 }
 
-/// Remove `run`'s `resume.json` when its directory holds an interrupted run
-/// that is not the run of `run.loaded` from the same start state; whether
-/// it did.
+/// Remove `run`'s `resume.json` when its checkpoint is stale
+/// ([`crate::one_run::stale_checkpoint`]); whether it did.
 fn forget_stale_checkpoint(run: &PlannedRun) -> Result<bool, SlurmError> {
-    if is_finished(&run.dir) || !tessera_runner::is_resumable(&run.dir) {
+    let Some(why) = crate::one_run::stale_checkpoint(&run.dir, &run.loaded) else {
         return Ok(false);
-    }
-    match tessera_runner::provenance::holds_run_of(&run.dir, &run.loaded) {
-        Ok(()) => Ok(false),
-        Err(why) => {
-            tracing::warn!(dir = %run.dir.display(), "{why}: its task runs it again instead of resuming it");
-            let resume = run.dir.join(files::RESUME);
-            std::fs::remove_file(&resume).map_err(io_err(&resume))?;
-            Ok(true)
-        }
-    }
+    };
+    tracing::warn!(dir = %run.dir.display(), "{why}: its task runs it again instead of resuming it");
+    let resume = run.dir.join(files::RESUME);
+    std::fs::remove_file(&resume).map_err(io_err(&resume))?;
+    Ok(true)
 }
