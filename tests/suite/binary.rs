@@ -21,6 +21,17 @@ pub fn text(o: &Output) -> String {
     )
 }
 
+/// The line (1-based) of the `initial:` field of the scenario file `path`,
+/// where a problem with the start state is reported.
+#[allow(dead_code)]
+pub fn initial_line(path: &std::path::Path) -> usize {
+    1 + std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .position(|l| l.trim_start().starts_with("initial:"))
+        .expect("the scenario has an `initial` field")
+}
+
 /// Writes `dir/twin.ron`: `scenarios/homeostasis_none.ron` starting from a
 /// copy of the relaxed state whose cell 1 sits on cell 0's generator. It
 /// parses and resolves, but no run of it can start. Returns its path.

@@ -207,7 +207,8 @@ fn validate_refuses_what_run_would_refuse() {
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(err.contains("initial") && err.contains("coincides"), "{err}");
     // `file:line:col: field:` points at the scenario's `initial` field.
-    assert!(err.contains("twin.ron:21:"), "{err}");
+    let line = binary::initial_line(&p);
+    assert!(err.contains(&format!("twin.ron:{line}:")), "{err}");
     let o = tessera(&[
         "run",
         &p.display().to_string(),

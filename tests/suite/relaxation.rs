@@ -31,7 +31,8 @@ pub(crate) fn states() -> PathBuf {
 
 /// The shipped area-rule compression (2 nm/Iter) from its shipped start
 /// state, under other mechanics than the state was made with (γ 28 instead
-/// of 24, λ 3 000 instead of 1, k_BT 30 instead of 10), with a fate rule
+/// of 25.05, λ 3 000 instead of 3 572, k_BT 3 instead of 31.14: the
+/// shipped set's tissue, cooled ten times), with a fate rule
 /// that would act many times within the stage if it were on (p 0.5 every
 /// 100 acceptances); `relaxation` and `initial` as given.
 pub(crate) fn scenario(relaxation: &str, initial: &str) -> String {
@@ -47,7 +48,7 @@ pub(crate) fn scenario(relaxation: &str, initial: &str) -> String {
     fate_cycle: (cycle: 100, transition: 10, population_min: 0.5, population_max: 1.5),
     reference_area: Fixed,
     observers: [(name: "compression"), (name: "population")],
-    monte_carlo: (temperature: 30.0),
+    monte_carlo: (temperature: 3.0),
     stop: (max_iterations: 1000000, max_acceptances: Some(600)),
     output: (sample_every: 200, checkpoint_every: 150, checkpoint_after_seconds: 0.0),
     relaxation: {relaxation},
@@ -121,14 +122,15 @@ fn the_stage_holds_the_wall_and_fate_and_relaxes_a_state_made_under_other_mechan
     assert_eq!(h, tessera_core::run::SAMPLE_COLUMNS);
     let n = column(&h, "n_cells");
     assert!(rows.iter().all(|r| r[n] == start.cells.len() as f64));
-    // A state made under γ 24, λ 1, k_BT 10 is far from equilibrium under
-    // γ 28, λ 3 000: the energy falls (by ≈ 5 × 10⁴ ε in a first probe of
-    // this scenario, against fluctuations of about √N k_BT ≈ 10³ ε); every
-    // later sample is below the first, and the mean of the second half of
-    // the samples below that of the first half.
+    // A state made under the shipped set (k_BT 31.14) is far from
+    // equilibrium at k_BT 3: cooled, the energy falls (by ≈ 600 ε in the
+    // first 200 proposals, ≈ 8 × 10³ ε in its first 440 acceptances),
+    // against fluctuations of about √N k_BT ≈ 90 ε; every later sample is
+    // at least 300 ε (three fluctuations) below the first, and the mean of
+    // the second half of the samples below that of the first half.
     let e = column(&h, "energy");
     let first = rows[0][e];
-    assert!(rows[1..].iter().all(|r| r[e] < first - 1e3), "{rows:?}");
+    assert!(rows[1..].iter().all(|r| r[e] < first - 300.0), "{rows:?}");
     let half = rows.len() / 2;
     let mean = |r: &[Vec<f64>]| r.iter().map(|x| x[e]).sum::<f64>() / r.len() as f64;
     assert!(mean(&rows[half..]) < mean(&rows[..half]), "{rows:?}");

@@ -42,10 +42,7 @@ fn the_key_holds_what_the_relaxation_depends_on_and_nothing_of_the_protocol() {
     let k = key(&base);
     let differ = [
         ("seed", edit(&base, "seed: 5,", "seed: 6,")),
-        (
-            "temperature",
-            edit(&base, "temperature: 30.0", "temperature: 31.0"),
-        ),
+        ("temperature", edit(&base, "temperature: 3.0", "temperature: 3.1")),
         ("cell type", edit(&base, "adhesion: 28.0", "adhesion: 28.5")),
         ("length", scenario("Acceptances(801)", &shipped_start())),
         ("proposals", scenario("Proposals(800)", &shipped_start())),

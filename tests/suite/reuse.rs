@@ -28,8 +28,8 @@ use std::path::Path;
 use tessera_campaign::one_run::{make, MakeOptions, RunStatus};
 use tessera_runner::provenance::{self, StateDigest};
 
-/// The area-rule state (924 cells) and the no-fate state (900 cells): two
-/// contents for one path.
+/// The area-rule state and the no-fate state: two contents for one path,
+/// told apart by their number of cells ([`cells_of`]).
 const AREA: &str = "homeostatic_area.state.json";
 const NONE: &str = "homeostatic_none.state.json";
 
@@ -57,6 +57,20 @@ fn run_in(t: &str, dir: &Path) -> RunStatus {
         ..Default::default()
     };
     make(load(t), dir, &options)
+}
+
+/// The number of cells of the shipped state `shipped`; the two states differ
+/// in it, which is how a run shows which one it started from.
+fn cells_of(shipped: &str) -> u64 {
+    let s = tessera_scenario::read_state(&states().join(shipped)).unwrap();
+    let n = s.cells.len() as u64;
+    let other = if shipped == AREA { NONE } else { AREA };
+    let m = tessera_scenario::read_state(&states().join(other))
+        .unwrap()
+        .cells
+        .len() as u64;
+    assert_ne!(n, m, "the test needs {AREA} and {NONE} to differ in N");
+    n
 }
 
 fn n_cells(dir: &Path) -> u64 {
@@ -95,7 +109,7 @@ fn a_finished_run_is_reused_only_from_the_same_start_state_bytes() {
         run,
     } = setup("reuse-bytes");
     assert_eq!(run_in(&t, &run), RunStatus::Ran);
-    assert_eq!(n_cells(&run), 924, "the area state's cells, none died");
+    assert_eq!(n_cells(&run), cells_of(AREA), "the area state's cells, none died");
     let area_final = std::fs::read(run.join("final.state.json")).unwrap();
     assert_eq!(
         provenance::recorded(&run).unwrap(),
@@ -120,7 +134,7 @@ fn a_finished_run_is_reused_only_from_the_same_start_state_bytes() {
         "the Slurm path's rule"
     );
     assert_eq!(run_in(&t, &run), RunStatus::Ran, "the start state changed");
-    assert_eq!(n_cells(&run), 900, "it started from the new bytes");
+    assert_eq!(n_cells(&run), cells_of(NONE), "it started from the new bytes");
     assert!(std::fs::read(run.join("final.state.json")).unwrap() != area_final);
     assert_eq!(
         provenance::recorded(&run).unwrap(),
@@ -202,7 +216,7 @@ fn an_interrupted_run_whose_start_state_changed_is_run_again_not_resumed() {
         "{e}"
     );
     assert_eq!(run_in(&t, &run), RunStatus::Ran, "run again, not resumed");
-    assert_eq!(n_cells(&run), 900);
+    assert_eq!(n_cells(&run), cells_of(NONE));
 }
 
 #[test]
@@ -338,7 +352,7 @@ fn an_interrupted_run_of_another_scenario_is_run_again_under_the_new_one() {
         dir, text: t, run, ..
     } = setup("reuse-resume-edited");
     interrupted(&t, &run);
-    let edited = t.replace("temperature: 30.0", "temperature: 20.0");
+    let edited = t.replace("temperature: 3.0", "temperature: 2.0");
     assert_ne!(edited, t);
     // The Slurm path: a run of the planned scenario keeps its checkpoint,
     // a run of another loses it.

@@ -24,7 +24,13 @@
 //!   `max_iterations`, `max_acceptances`, the fate `cycle` (so a twin
 //!   holds as many death-and-division cycles as its scenario),
 //!   `sample_every`, and the duration parameters in [`DURATIONS`] (the
-//!   compressing wall's start, the MSD window, the clock rule's ages);
+//!   compressing wall's start, the MSD window, the clock rule's ages); a
+//!   cycle shorter than [`TIME_DIVISOR`] acceptances (the shipped schedule
+//!   tests at every acceptance) cannot be divided, so the per-cycle
+//!   probabilities in [`PER_CYCLE`] are multiplied instead by
+//!   `TIME_DIVISOR × twin cycle / cycle` (10 for a cycle of 1): a twin's cell
+//!   then meets as many death and division tests' worth of probability as a
+//!   scenario's cell, as it does when the cycle divides (factor 1);
 //! - parameters in [`LENGTHS`] (domain sizes, the channel mouth) are divided
 //!   by 3, and the wall speed ([`RATES`]) is multiplied by 10/3 so that the
 //!   wall travels the same fraction of the (smaller) box in the (shorter) run;
@@ -96,6 +102,9 @@ const DURATIONS: &[(&str, &str)] = &[
     ("clock", "division_age"),
     ("clock", "lifespan"),
 ];
+/// Probabilities per fate cycle: multiplied by `TIME_DIVISOR × twin cycle /
+/// cycle` (1 whenever the cycle divides by [`TIME_DIVISOR`]).
+const PER_CYCLE: &[(&str, &str)] = &[("area", "p"), ("perimeter", "p"), ("random", "p"), ("shape", "p")];
 /// Speeds: multiplied by [`TIME_DIVISOR`] / [`LENGTH_DIVISOR`].
 const RATES: &[(&str, &str)] = &[("compressing_wall", "rate")];
 /// Cell-scale lengths and durations: kept.
@@ -309,7 +318,28 @@ fn derive_twin(sc: &mut Scenario, base: &Path, work: &Path, registry: &Registry)
     }
     sc.stop.max_iterations = shorter(sc.stop.max_iterations);
     sc.stop.max_acceptances = sc.stop.max_acceptances.map(shorter);
-    sc.fate_cycle.cycle = shorter(sc.fate_cycle.cycle);
+    let cycle = shorter(sc.fate_cycle.cycle);
+    let per_cycle = TIME_DIVISOR * cycle as f64 / sc.fate_cycle.cycle as f64;
+    if per_cycle != 1.0 && sc.fate.path.is_none() {
+        for &(rule, param) in PER_CYCLE.iter().filter(|(rule, _)| *rule == sc.fate.name) {
+            let info = registry.fate(rule).map_err(|e| e.to_string())?.info;
+            let default = info
+                .params
+                .iter()
+                .find(|s| s.name == param)
+                .and_then(|s| match s.kind {
+                    ParamKind::Number { default, .. } => Some(default),
+                    _ => None,
+                });
+            let p = sc.fate.params.number(param).or(default).ok_or_else(|| {
+                format!(
+                    "`{param}` of fate rule `{rule}` is listed in PER_CYCLE but is not a number parameter"
+                )
+            })?;
+            sc.fate.params.set_number(param, (p * per_cycle).min(1.0));
+        }
+    }
+    sc.fate_cycle.cycle = cycle;
     sc.output.sample_every = shorter(sc.output.sample_every);
     sc.output.pictures = false;
     Ok(())

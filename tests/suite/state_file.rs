@@ -260,10 +260,12 @@ fn a_final_state_gives_its_own_energy_back_with_cells_in_transition() {
 }
 
 #[test]
-fn a_shipped_version_1_state_is_read_and_gives_its_energy_back() {
+fn a_once_shipped_version_1_state_is_read_and_gives_its_energy_back() {
     // Version 1 files hold no per-cell mechanics: every cell has its type's,
     // which is right for a state with no cell in transition (the relaxed state).
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/states/relaxed.state.json");
+    // The fixture is the relaxed state shipped until session 17 (the previous
+    // parameter set), byte for byte: the states shipped now are version 2.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/state-v1/relaxed.state.json");
     let state = read_state(&path);
     assert_eq!(state.version, 1);
     assert!(state

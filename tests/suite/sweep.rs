@@ -344,7 +344,7 @@ fn collect_writes_the_results_of_what_is_finished_and_runs_nothing() {
 #[test]
 fn a_sweep_of_runs_that_could_not_start_is_refused_before_anything_runs() {
     let tmp = tempfile::tempdir().unwrap();
-    binary::coincident_twin_scenario(tmp.path());
+    let twin = binary::coincident_twin_scenario(tmp.path());
     let file = tmp.path().join("doomed.ron");
     std::fs::write(
         &file,
@@ -359,7 +359,7 @@ fn a_sweep_of_runs_that_could_not_start_is_refused_before_anything_runs() {
     let o = sweep(&[file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     let t = text(&o);
     assert_eq!(o.status.code(), Some(2), "{t}");
-    let at = format!("{}:21:", tmp.path().join("twin.ron").display());
+    let at = format!("{}:{}:", twin.display(), binary::initial_line(&twin));
     assert!(
         t.contains(&at) && t.contains("initial: cannot start the simulation"),
         "{t}"

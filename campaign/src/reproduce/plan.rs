@@ -286,9 +286,19 @@ mod tests {
         .unwrap();
         let mut sc = scenario::parse_str(&text, Path::new("h.ron")).unwrap();
         sc.observers.retain(|o| o.name == "msd");
+        // A cycle that divides (the previous set's homeostasis cycle); the
+        // shipped one, 1, cannot be shortened (below).
+        sc.fate_cycle.cycle = 62_500;
+        let mut every_acceptance = sc.clone();
+        every_acceptance.fate_cycle.cycle = 1;
         reduce(&mut sc, 0.04);
+        reduce(&mut every_acceptance, 0.04);
         assert_eq!(sc.stop.max_acceptances, Some(20_000));
         assert_eq!(sc.fate_cycle.cycle, 2500);
+        assert_eq!(
+            every_acceptance.fate_cycle.cycle, 1,
+            "a cycle is at least one tick"
+        );
         assert_eq!(sc.output.sample_every, 400);
         assert_eq!(sc.observers[0].params.number("window_length"), Some(5000.0));
         assert_eq!(sc.observers[0].params.number("interval"), Some(100.0));
