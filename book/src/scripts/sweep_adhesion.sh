@@ -7,7 +7,7 @@
 set -e
 mkdir -p runs/adhesion
 for g in 16 20 24 28 32; do
-  sed "s/adhesion: 24.0/adhesion: $g.0/" scenarios/initial_optimization.ron \
+  sed "s/adhesion: [0-9.]*/adhesion: $g.0/" scenarios/initial_optimization.ron \
       > "runs/adhesion/adhesion_$g.ron"
   target/release/tessera run "runs/adhesion/adhesion_$g.ron" \
       --out "runs/adhesion/$g" --force > /dev/null
