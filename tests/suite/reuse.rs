@@ -59,18 +59,13 @@ fn run_in(t: &str, dir: &Path) -> RunStatus {
     make(load(t), dir, &options)
 }
 
-/// The number of cells of the shipped state `shipped`; the two states differ
-/// in it, which is how a run shows which one it started from.
+/// The number of cells of the shipped state `shipped`: how a run shows
+/// which of the two states it started from.
 fn cells_of(shipped: &str) -> u64 {
-    let s = tessera_scenario::read_state(&states().join(shipped)).unwrap();
-    let n = s.cells.len() as u64;
-    let other = if shipped == AREA { NONE } else { AREA };
-    let m = tessera_scenario::read_state(&states().join(other))
+    tessera_scenario::read_state(&states().join(shipped))
         .unwrap()
         .cells
-        .len() as u64;
-    assert_ne!(n, m, "the test needs {AREA} and {NONE} to differ in N");
-    n
+        .len() as u64
 }
 
 fn n_cells(dir: &Path) -> u64 {
@@ -89,6 +84,12 @@ struct Setup {
 }
 
 fn setup(name: &str) -> Setup {
+    // The runs show which state they started from by their N.
+    assert_ne!(
+        cells_of(AREA),
+        cells_of(NONE),
+        "the tests need {AREA} and {NONE} to differ in N"
+    );
     let dir = tmp(name);
     let state = dir.join("start.state.json");
     put(&state, AREA);

@@ -141,9 +141,14 @@ fn round_all(v: Value) -> Value {
     }
 }
 
-fn scale_factor(plugin: &str, param: &str) -> Option<f64> {
+/// How the twin scales `plugin`'s `param`; `per_cycle` is the factor of the
+/// probabilities in [`PER_CYCLE`] (1 but for the fate rule of a scenario
+/// whose cycle does not divide).
+fn scale_factor(plugin: &str, param: &str, per_cycle: f64) -> Option<f64> {
     let key = (plugin, param);
-    if LENGTHS.contains(&key) {
+    if PER_CYCLE.contains(&key) {
+        Some(per_cycle)
+    } else if LENGTHS.contains(&key) {
         Some(1.0 / LENGTH_DIVISOR)
     } else if DURATIONS.contains(&key) {
         Some(1.0 / TIME_DIVISOR)
@@ -158,11 +163,12 @@ fn shorter(n: u64) -> u64 {
     ((n as f64 / TIME_DIVISOR).round() as u64).max(1)
 }
 
-/// Scale the run-scale parameters of one plugin reference (given or default).
-fn scale_plugin(r: &mut PluginRef, info: Option<&PluginInfo>) -> Result<(), String> {
+/// Scale the run-scale parameters of one plugin reference (given or default);
+/// `per_cycle` as in [`scale_factor`].
+fn scale_plugin(r: &mut PluginRef, info: Option<&PluginInfo>, per_cycle: f64) -> Result<(), String> {
     if let Some(info) = info {
         for spec in info.params {
-            match scale_factor(&r.name, spec.name) {
+            match scale_factor(&r.name, spec.name, per_cycle) {
                 Some(f) => {
                     let ParamKind::Number { default, .. } = spec.kind else {
                         return Err(format!(
@@ -170,8 +176,10 @@ fn scale_plugin(r: &mut PluginRef, info: Option<&PluginInfo>) -> Result<(), Stri
                             spec.name, r.name
                         ));
                     };
-                    let v = r.params.number(spec.name).unwrap_or(default);
-                    r.params.set_number(spec.name, v * f);
+                    let v = r.params.number(spec.name).unwrap_or(default) * f;
+                    // A probability stays one.
+                    let v = if PER_CYCLE.contains(&(r.name.as_str(), spec.name)) { v.min(1.0) } else { v };
+                    r.params.set_number(spec.name, v);
                 }
                 None if KEPT.contains(&(r.name.as_str(), spec.name)) => {}
                 None if SCALED_UNITS.contains(&spec.unit) => {
@@ -190,7 +198,7 @@ fn scale_plugin(r: &mut PluginRef, info: Option<&PluginInfo>) -> Result<(), Stri
         let mut map = config_numbers(config)
             .ok_or_else(|| format!("config of plugin `{}` is not a struct of numbers", r.name))?;
         for (k, v) in map.iter_mut() {
-            if let Some(f) = scale_factor(&r.name, k) {
+            if let Some(f) = scale_factor(&r.name, k, per_cycle) {
                 *v *= f;
             }
         }
@@ -287,16 +295,18 @@ fn derive_twin(sc: &mut Scenario, base: &Path, work: &Path, registry: &Registry)
         &sc.boundary,
         registry.boundary(&sc.boundary.name).ok().map(|e| e.info),
     );
-    scale_plugin(&mut sc.boundary, i.as_ref())?;
+    scale_plugin(&mut sc.boundary, i.as_ref(), 1.0)?;
+    let cycle = shorter(sc.fate_cycle.cycle);
+    let per_cycle = TIME_DIVISOR * cycle as f64 / sc.fate_cycle.cycle as f64;
     let i = builtin(&sc.fate, registry.fate(&sc.fate.name).ok().map(|e| e.info));
-    scale_plugin(&mut sc.fate, i.as_ref())?;
+    scale_plugin(&mut sc.fate, i.as_ref(), per_cycle)?;
     for o in &mut sc.observers {
         let i = builtin(o, registry.observer(&o.name).ok().map(|e| e.info));
-        scale_plugin(o, i.as_ref())?;
+        scale_plugin(o, i.as_ref(), 1.0)?;
     }
     for e in &mut sc.energy {
         let i = builtin(e, registry.energy(&e.name).ok().map(|e| e.info));
-        scale_plugin(e, i.as_ref())?;
+        scale_plugin(e, i.as_ref(), 1.0)?;
     }
     for r in std::iter::once(&mut sc.fate)
         .chain(sc.observers.iter_mut())
@@ -318,27 +328,6 @@ fn derive_twin(sc: &mut Scenario, base: &Path, work: &Path, registry: &Registry)
     }
     sc.stop.max_iterations = shorter(sc.stop.max_iterations);
     sc.stop.max_acceptances = sc.stop.max_acceptances.map(shorter);
-    let cycle = shorter(sc.fate_cycle.cycle);
-    let per_cycle = TIME_DIVISOR * cycle as f64 / sc.fate_cycle.cycle as f64;
-    if per_cycle != 1.0 && sc.fate.path.is_none() {
-        for &(rule, param) in PER_CYCLE.iter().filter(|(rule, _)| *rule == sc.fate.name) {
-            let info = registry.fate(rule).map_err(|e| e.to_string())?.info;
-            let default = info
-                .params
-                .iter()
-                .find(|s| s.name == param)
-                .and_then(|s| match s.kind {
-                    ParamKind::Number { default, .. } => Some(default),
-                    _ => None,
-                });
-            let p = sc.fate.params.number(param).or(default).ok_or_else(|| {
-                format!(
-                    "`{param}` of fate rule `{rule}` is listed in PER_CYCLE but is not a number parameter"
-                )
-            })?;
-            sc.fate.params.set_number(param, (p * per_cycle).min(1.0));
-        }
-    }
     sc.fate_cycle.cycle = cycle;
     sc.output.sample_every = shorter(sc.output.sample_every);
     sc.output.pictures = false;
