@@ -585,8 +585,47 @@ mod tests {
         }
     }
 
+    /// The paper's form 1 for death with the logistic division can give a
+    /// cell less than `2p` in all, which the logistic pair cannot
+    /// (`logistic_pair_gives_every_cell_at_least_2p`): for small `p` the
+    /// sum is about `p(e^{−b u} + e^{a u})` with `u = S − S_m`,
+    /// `a = ln(1/p)/S_0` and `b = ln(1/p)/(S_m − S_0)`, smallest at
+    /// `u* = ln(b/a)/(a + b)`. At the adopted `p = 3.3 × 10⁻⁷` and the
+    /// paper's `S_m = 4.297` that is `u* ≈ 0.0645` and a sum of about
+    /// `0.795 × 2p` (the numbers worked by hand: `a = 4.210`, `b = 19.84`,
+    /// `e^{−1.279} + e^{0.2714} = 0.2783 + 1.3118`). The bounds 0.78–0.81
+    /// allow for the logistic's small-`p` approximation.
+    #[test]
+    fn form_one_with_division_can_fall_below_2p() {
+        let (p, sm) = (3.3e-7, 4.297);
+        let s = sm + 0.0645;
+        let sum = death_exponential(p, s, S_0, sm) + division(p, s, S_0, sm);
+        let ratio = sum / (2.0 * p);
+        assert!((0.78..0.81).contains(&ratio), "{ratio}");
+    }
+
     proptest! {
         #![proptest_config(config())]
+
+        /// Claim H3 of the paper (book, Calibration, "Every claim that
+        /// fails under the adopted set") asks for the random rule to turn
+        /// over more cells than the shape rule. Under the logistic pair no
+        /// cell gets less than the random rule's `p + p`, whatever its `X`:
+        /// with `c = 1/p − 1` and `y = (1/p)^{(X − X_m)/X_0}` the sum is
+        /// `1/(1 + c y) + 1/(1 + c/y)`, unchanged by `y → 1/y`, with its one
+        /// critical point at `y = 1` (value `2/(1 + c) = 2p`), a minimum for
+        /// `c > 1`, that is `p < 1/2`. The tolerance, 1e-12 relative, is
+        /// rounding in `powf` near `y = 1`.
+        #[test]
+        fn logistic_pair_gives_every_cell_at_least_2p(
+            p in prop_oneof![Just(0.5), Just(3.3e-7), Just(1e-300), (-300.0..-0.302f64).prop_map(|e| 10f64.powf(e))],
+            x in wide(1e6),
+            x0 in wide(1e6),
+            xm in wide(1e6),
+        ) {
+            let sum = death_logistic(p, x, x0, xm) + division(p, x, x0, xm);
+            prop_assert!(sum >= 2.0 * p * (1.0 - 1e-12), "p {p}: {sum}");
+        }
 
         #[test]
         fn forms_are_probabilities_for_wide_inputs(p in any_p(), x in wide(1e6), x0 in wide(1e6), xm in wide(1e6)) {
