@@ -623,8 +623,13 @@ mod tests {
             x0 in wide(1e6),
             xm in wide(1e6),
         ) {
-            let sum = death_logistic(p, x, x0, xm) + division(p, x, x0, xm);
-            prop_assert!(sum >= 2.0 * p * (1.0 - 1e-12), "p {p}: {sum}");
+            let (d, v) = (death_logistic(p, x, x0, xm), division(p, x, x0, xm));
+            prop_assert!(d + v >= 2.0 * p * (1.0 - 1e-12), "p {p}: {d} + {v}");
+            // With the sequential draw a cell's chance of an event is
+            // d + v − dv, and dv = 1/(1 + c(y + 1/y) + c²) ≤ p² since
+            // y + 1/y ≥ 2: the random rule's 2p − p² bounds it too.
+            let random = 2.0 * p - p * p;
+            prop_assert!(d + v - d * v >= random * (1.0 - 1e-12), "p {p}: {d}, {v}");
         }
 
         #[test]
