@@ -159,6 +159,16 @@ fn scale_factor(plugin: &str, param: &str, per_cycle: f64) -> Option<f64> {
     }
 }
 
+/// A scaled value of `plugin`'s `param`, a probability ([`PER_CYCLE`])
+/// capped at one.
+fn capped(plugin: &str, param: &str, v: f64) -> f64 {
+    if PER_CYCLE.contains(&(plugin, param)) {
+        v.min(1.0)
+    } else {
+        v
+    }
+}
+
 fn shorter(n: u64) -> u64 {
     ((n as f64 / TIME_DIVISOR).round() as u64).max(1)
 }
@@ -177,9 +187,7 @@ fn scale_plugin(r: &mut PluginRef, info: Option<&PluginInfo>, per_cycle: f64) ->
                         ));
                     };
                     let v = r.params.number(spec.name).unwrap_or(default) * f;
-                    // A probability stays one.
-                    let v = if PER_CYCLE.contains(&(r.name.as_str(), spec.name)) { v.min(1.0) } else { v };
-                    r.params.set_number(spec.name, v);
+                    r.params.set_number(spec.name, capped(&r.name, spec.name, v));
                 }
                 None if KEPT.contains(&(r.name.as_str(), spec.name)) => {}
                 None if SCALED_UNITS.contains(&spec.unit) => {
@@ -199,7 +207,7 @@ fn scale_plugin(r: &mut PluginRef, info: Option<&PluginInfo>, per_cycle: f64) ->
             .ok_or_else(|| format!("config of plugin `{}` is not a struct of numbers", r.name))?;
         for (k, v) in map.iter_mut() {
             if let Some(f) = scale_factor(&r.name, k, per_cycle) {
-                *v *= f;
+                *v = capped(&r.name, k, *v * f);
             }
         }
         let body: Vec<String> = map.iter().map(|(k, v)| format!("{k}: {v:?}")).collect();
